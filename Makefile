@@ -1,0 +1,34 @@
+# The README's commands. Each target creates .venv if missing and installs what it needs.
+PYTHON ?= python3
+VENV := .venv
+PY := $(VENV)/bin/python
+PIP := $(VENV)/bin/pip
+# torch is pinned through the constraints file (a CPU build); an unpinned torch pulls CUDA.
+INSTALL := $(PIP) install -q -c constraints.txt
+RESULTS ?= results
+
+.PHONY: demo test test-slow lint bench clean
+
+$(VENV)/.installed: pyproject.toml constraints.txt
+	test -x $(PY) || $(PYTHON) -m venv $(VENV)
+	$(INSTALL) -e ".[train,dev,fast]"
+	touch $@
+
+demo: $(VENV)/.installed
+	$(PY) -m train.demo --out $(RESULTS)
+
+test: $(VENV)/.installed
+	$(PY) -m pytest -m "not slow" -q
+
+test-slow: $(VENV)/.installed
+	$(PY) -m pytest -m slow -q
+
+lint: $(VENV)/.installed
+	$(VENV)/bin/ruff check rover_env agents train tests
+
+bench: $(VENV)/.installed
+	$(PY) -m rover_env.terramechanics.benchmark
+	$(PY) -m rover_env.benchmark
+
+clean:
+	rm -rf $(VENV) $(RESULTS) build *.egg-info

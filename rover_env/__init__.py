@@ -1,0 +1,1 @@
+"""rover_env: Gymnasium environments for a four-wheel planetary rover on loose soil."""

@@ -1,0 +1,310 @@
+"""Wheel-soil contact forces of a rigid wheel on loose soil (paper eqs. 3-18).
+
+The stresses under the wheel (normal stress sigma, eqs. 3-6; Janosi shear, eq. 7-9) are
+integrated over the contact patch theta_r..theta_f with one fixed quadrature rule: Gauss-Legendre
+with ``QUADRATURE_NODES`` nodes on each of the two segments [theta_r, theta_m] and
+[theta_m, theta_f], graded (p = u^2) towards the ends where sigma vanishes. Splitting at theta_m
+puts the kink of sigma(theta) at a segment boundary and the grading absorbs the infinite slope
+of (cos theta - cos theta_f)^n for n < 1, so the rule converges fast; its error against adaptive
+quadrature is tested for every preset (<= 0.5% of max(|F|, 1 N)).
+
+Numerical choices (model.md, "Numerical points"):
+
+* sinkage is clipped to [0, r]; zero sinkage gives an empty patch and exactly zero force;
+* the slip ratio is clipped to [-1, 1], and theta_m to [theta_r, theta_f];
+* the Janosi shear law saturates symmetrically: ``sign(j) (1 - exp(-|j|/k))``;
+* ``cos(theta) - cos(theta_f)`` is clamped at 0 before the power n (no NaN near theta_f);
+* sigma is written as ``r^n (k_c/b + k_phi) (cos theta_eq - cos theta_f)^n``, which is eqs. 3, 4
+  and 6 combined without the division by ``cos theta_m - cos theta_f`` (0 when theta_m = theta_f);
+* the bulldozing force F_s is a magnitude; it is applied against the lateral slip and faded in
+  with ``tanh(beta / BULLDOZING_FADE_RAD)`` (76% at 2 deg, 99.5% at 6 deg), so the side force is
+  a smooth, odd function of the slip angle instead of jumping by F_s at beta = 0.
+
+Sign conventions (wheel frame: x heading, y left, z up; forces *on the wheel* from the soil):
+drawbar pull F_x > 0 pushes forward; the side force has the sign opposite to the slip angle;
+F_z > 0 supports the wheel; the resisting torque T = r^2 b * integral(tau_x) is > 0 when driving
+(it opposes the wheel's spin and is what the motor must supply). The model describes a wheel
+rolling forward; for a reversing wheel multiply F_x and T by
+:func:`~rover_env.terramechanics.kinematics.rolling_direction`.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+from typing import NamedTuple
+
+import numpy as np
+
+from .soil import SoilParameters, WheelGeometry
+
+__all__ = [
+    "ContactForces",
+    "contact_forces",
+    "contact_forces_numpy",
+    "static_sinkage",
+    "free_rolling_slip",
+    "QUADRATURE_NODES",
+    "BULLDOZING_FADE_RAD",
+    "STANDARD_GRAVITY_M_S2",
+    "hegedus_coefficients",
+]
+
+QUADRATURE_NODES = 8
+BULLDOZING_FADE_RAD = math.radians(2.0)
+STANDARD_GRAVITY_M_S2 = 9.80665
+
+_GL_X, _GL_W = np.polynomial.legendre.leggauss(QUADRATURE_NODES)
+_U = 0.5 * (_GL_X + 1.0)  # Gauss-Legendre on [0, 1]
+_WU = 0.5 * _GL_W
+# Graded nodes: sigma ~ (cos theta - cos theta_f)^n has an infinite slope where the normal stress
+# vanishes (at theta_f and, through eq. 4, at theta_r) when n < 1. The substitution p = u^2
+# towards that end smooths it (for n = 0.5 the integrand becomes polynomial-like in u).
+# Rear segment: fraction p_r of [theta_r, theta_m], dense near theta_r.
+_P_REAR = _U**2
+_W_REAR = 2.0 * _U * _WU
+# Front segment: fraction p_f of [theta_m, theta_f], dense near theta_f.
+_P_FRONT = 1.0 - (1.0 - _U) ** 2
+_W_FRONT = 2.0 * (1.0 - _U) * _WU
+
+
+class ContactForces(NamedTuple):
+    """Forces and torque on one wheel (or an array of wheels) in the wheel frame [N, N m, rad]."""
+
+    drawbar_pull_n: np.ndarray
+    side_force_n: np.ndarray
+    vertical_force_n: np.ndarray
+    resisting_torque_nm: np.ndarray
+    entry_angle_rad: np.ndarray
+    exit_angle_rad: np.ndarray
+
+
+def hegedus_coefficients(friction_angle_rad: float) -> tuple[float, float]:
+    """Hegedus bulldozing coefficients (D1, D2) of eqs. 14-16 for a vertical blade."""
+    x_c = math.pi / 4 - friction_angle_rad / 2
+    cot_xc = 1.0 / math.tan(x_c)
+    d1 = cot_xc + math.tan(x_c + friction_angle_rad)
+    d2 = cot_xc + cot_xc**2 * math.tan(friction_angle_rad)  # cot^2 Xc / cot(phi)
+    return d1, d2
+
+
+def _kernel(z, s, beta, r, b, c, tan_phi, k_sigma, n, a0, a1, kx, ky, lam, d1, d2, rho_g, p_rear,
+            w_rear, p_front, w_front, fade_rad):
+    """Forces for flat float arrays z, s, beta of equal length M. Works in numpy and numba.
+
+    Returns (F_x, F_y, F_z, T, theta_f, theta_r), each of length M.
+    """
+    z = np.minimum(np.maximum(z, 0.0), r)
+    s = np.minimum(np.maximum(s, -1.0), 1.0)
+    # |beta| < 90 deg keeps tan(beta) finite; beyond 89.9 deg the shear is saturated anyway.
+    beta = np.minimum(np.maximum(beta, -1.5692), 1.5692)
+    cos_f = 1.0 - z / r
+    theta_f = np.arccos(cos_f)
+    theta_r = -np.arccos(1.0 - lam * z / r)
+    theta_m = np.minimum(np.maximum((a0 + a1 * s) * theta_f, theta_r), theta_f)
+
+    span_f = theta_f - theta_m
+    span_r = theta_m - theta_r
+    pr = p_rear.reshape(1, -1)
+    # Front segment [theta_m, theta_f]: eq. 3.  Rear segment [theta_r, theta_m]: eq. 4, whose
+    # equivalent angle theta_f - (theta - theta_r)/(theta_m - theta_r) (theta_f - theta_m) is,
+    # at the rear node of fraction p, theta_f - p (theta_f - theta_m).
+    th_front = theta_m.reshape(-1, 1) + span_f.reshape(-1, 1) * p_front.reshape(1, -1)
+    th_rear = theta_r.reshape(-1, 1) + span_r.reshape(-1, 1) * pr
+    th_eq_rear = theta_f.reshape(-1, 1) - span_f.reshape(-1, 1) * pr
+    theta = np.concatenate((th_rear, th_front), axis=1)
+    theta_eq = np.concatenate((th_eq_rear, th_front), axis=1)
+    weight = np.concatenate(
+        (span_r.reshape(-1, 1) * w_rear.reshape(1, -1),
+         span_f.reshape(-1, 1) * w_front.reshape(1, -1)),
+        axis=1,
+    )
+
+    cf = cos_f.reshape(-1, 1)
+    sf = np.sin(theta_f).reshape(-1, 1)
+    cos_t = np.cos(theta)
+    sin_t = np.sin(theta)
+    base = np.maximum(np.cos(theta_eq) - cf, 0.0)
+    if n == 1.0:
+        sigma = k_sigma * base
+    else:
+        sigma = k_sigma * base**n
+    tau_max = c + sigma * tan_phi
+
+    one_minus_s = (1.0 - s).reshape(-1, 1)
+    j_x = r * (theta_f.reshape(-1, 1) - theta - one_minus_s * (sf - sin_t))
+    tan_b = np.tan(beta).reshape(-1, 1)
+    j_y = r * one_minus_s * (theta_f.reshape(-1, 1) - theta) * tan_b
+    tau_x = tau_max * np.sign(j_x) * (1.0 - np.exp(-np.abs(j_x) / kx))
+    tau_y = tau_max * np.sign(j_y) * (1.0 - np.exp(-np.abs(j_y) / ky))
+
+    h = r * np.maximum(cos_t - cf, 0.0)
+    r_b = d1 * (c * h + 0.5 * d2 * rho_g * h * h)
+
+    f_x = r * b * np.sum(weight * (tau_x * cos_t - sigma * sin_t), axis=1)
+    f_z = r * b * np.sum(weight * (tau_x * sin_t + sigma * cos_t), axis=1)
+    f_u = r * b * np.sum(weight * tau_y, axis=1)
+    f_s = np.sum(weight * r_b * (r - h * cos_t), axis=1)
+    torque = r * r * b * np.sum(weight * tau_x, axis=1)
+    f_y = -(f_u + np.tanh(beta / fade_rad) * f_s)
+    return f_x, f_y, f_z, torque, theta_f, theta_r
+
+
+try:  # numba is optional (extra "fast"); the numpy path is the reference the tests compare with.
+    import numba as _numba
+
+    _kernel_fast = _numba.njit(cache=True, fastmath=False)(_kernel)
+    HAVE_NUMBA = True
+except ImportError:  # pragma: no cover - exercised only without the extra
+    _kernel_fast = _kernel
+    HAVE_NUMBA = False
+
+
+@functools.lru_cache(maxsize=64)
+def _soil_args(soil: SoilParameters, wheel: WheelGeometry, gravity_m_s2: float):
+    """Kernel arguments derived from the parameters (cached: the parameters are frozen)."""
+    d1, d2 = hegedus_coefficients(soil.friction_angle_rad)
+    r, b = float(wheel.radius_m), float(wheel.width_m)
+    k_sigma = r**soil.n * (soil.k_c / b + soil.k_phi)
+    return (
+        r, b, float(soil.cohesion_pa), math.tan(soil.friction_angle_rad), k_sigma, float(soil.n),
+        float(soil.a0), float(soil.a1), float(soil.k_x_m), float(soil.k_y_m),
+        float(soil.sinkage_ratio), d1, d2, soil.density_kg_m3 * gravity_m_s2, _P_REAR, _W_REAR, _P_FRONT,
+        _W_FRONT,
+        BULLDOZING_FADE_RAD,
+    )
+
+
+def _check_finite(name: str, value: np.ndarray) -> None:
+    if not np.all(np.isfinite(value)):
+        bad = float(value[~np.isfinite(value)].ravel()[0])
+        raise ValueError(f"{name} must be finite, got {bad!r}")
+
+
+def _evaluate(kernel, soil, wheel, sinkage_m, slip_ratio, slip_angle_rad, gravity_m_s2):
+    if not isinstance(soil, SoilParameters):
+        raise TypeError(f"soil must be SoilParameters, got {type(soil).__name__}")
+    if not isinstance(wheel, WheelGeometry):
+        raise TypeError(f"wheel must be WheelGeometry, got {type(wheel).__name__}")
+    z = np.asarray(sinkage_m, dtype=float)
+    s = np.asarray(slip_ratio, dtype=float)
+    beta = np.asarray(slip_angle_rad, dtype=float)
+    if z.shape == s.shape == beta.shape:
+        shape = z.shape
+    else:
+        shape = np.broadcast_shapes(z.shape, s.shape, beta.shape)
+        z, s, beta = (np.broadcast_to(a, shape) for a in (z, s, beta))
+    z, s, beta = z.ravel(), s.ravel(), beta.ravel()
+    if not math.isfinite(z.sum() + s.sum() + beta.sum()):  # one cheap test on the hot path
+        for name, value in (("sinkage_m", z), ("slip_ratio", s), ("slip_angle_rad", beta)):
+            _check_finite(name, value)
+    out = kernel(z, s, beta, *_soil_args(soil, wheel, float(gravity_m_s2)))
+    return ContactForces(*(a.reshape(shape) for a in out))
+
+
+def contact_forces(
+    soil: SoilParameters,
+    wheel: WheelGeometry,
+    sinkage_m,
+    slip_ratio,
+    slip_angle_rad,
+    gravity_m_s2: float = STANDARD_GRAVITY_M_S2,
+) -> ContactForces:
+    """Drawbar pull, side force, vertical force and resisting torque of rigid wheels.
+
+    Args:
+        soil, wheel: parameters.
+        sinkage_m: sinkage z of the wheel's lowest point below the soil surface [m] (clipped to
+            [0, r]).
+        slip_ratio: s in [-1, 1] (clipped), see :func:`~.kinematics.slip_ratio`.
+        slip_angle_rad: beta [rad], see :func:`~.kinematics.slip_angle`.
+        gravity_m_s2: gravity for the soil weight rho*g in the bulldozing term (Earth by
+            default: the paper's test bed).
+
+    The three arrays broadcast against each other (scalars, shape (4,) for four wheels, (N,)
+    for a batch); every field of the result has the broadcast shape. Uses the numba kernel when
+    numba is installed, else :func:`contact_forces_numpy` (identical results, tested).
+    """
+    return _evaluate(_kernel_fast, soil, wheel, sinkage_m, slip_ratio, slip_angle_rad,
+                     gravity_m_s2)
+
+
+def contact_forces_numpy(soil, wheel, sinkage_m, slip_ratio, slip_angle_rad,
+                         gravity_m_s2: float = STANDARD_GRAVITY_M_S2) -> ContactForces:
+    """The pure-numpy reference path of :func:`contact_forces` (same signature)."""
+    return _evaluate(_kernel, soil, wheel, sinkage_m, slip_ratio, slip_angle_rad, gravity_m_s2)
+
+
+def static_sinkage(
+    soil: SoilParameters,
+    wheel: WheelGeometry,
+    load_n,
+    slip_ratio=0.0,
+    slip_angle_rad=0.0,
+    gravity_m_s2: float = STANDARD_GRAVITY_M_S2,
+    tolerance_m: float = 1e-9,
+):
+    """Sinkage [m] at which the vertical force F_z equals ``load_n`` (bisection, vectorized).
+
+    F_z increases monotonically with sinkage (tested), so bisection on [0, r] is exact to
+    ``tolerance_m``. Raises ValueError when a load is negative or cannot be carried with a
+    sinkage below the wheel radius.
+    """
+    load = np.asarray(load_n, dtype=float)
+    _check_finite("load_n", load)
+    if np.any(load < 0.0):
+        raise ValueError(f"load_n must be >= 0, got {float(load[load < 0].ravel()[0])!r}")
+    shape = np.broadcast_shapes(load.shape, np.shape(slip_ratio), np.shape(slip_angle_rad))
+    load = np.broadcast_to(load, shape)
+    s = np.broadcast_to(np.asarray(slip_ratio, dtype=float), shape)
+    beta = np.broadcast_to(np.asarray(slip_angle_rad, dtype=float), shape)
+    r = wheel.radius_m
+    capacity = contact_forces(soil, wheel, np.full(shape, r), s, beta, gravity_m_s2)
+    too_heavy = load > capacity.vertical_force_n
+    if np.any(too_heavy):
+        i = np.flatnonzero(too_heavy.ravel())[0]
+        raise ValueError(
+            f"load_n={float(load.ravel()[i])!r} cannot be carried with sinkage < radius_m={r}: "
+            f"the soil supports at most {capacity.vertical_force_n.ravel()[i]:.1f} N"
+        )
+    lo = np.zeros(shape)
+    hi = np.full(shape, float(r))
+    for _ in range(int(np.ceil(np.log2(r / tolerance_m))) + 1):
+        mid = 0.5 * (lo + hi)
+        f_z = contact_forces(soil, wheel, mid, s, beta, gravity_m_s2).vertical_force_n
+        below = f_z < load
+        lo = np.where(below, mid, lo)
+        hi = np.where(below, hi, mid)
+    result = 0.5 * (lo + hi)
+    return result if result.shape else float(result)
+
+
+def free_rolling_slip(
+    soil: SoilParameters,
+    wheel: WheelGeometry,
+    load_n: float,
+    gravity_m_s2: float = STANDARD_GRAVITY_M_S2,
+) -> tuple[float, float]:
+    """Slip ratio at which a driven wheel carrying ``load_n`` has zero drawbar pull.
+
+    Returns ``(slip_ratio, sinkage_m)``: the sinkage is the static sinkage at that slip (F_z =
+    load), so the pair is a consistent operating point of a wheel that neither pulls nor brakes
+    the vehicle. A vehicle whose wheels all turn at omega then travels at r*omega*(1 - s) on
+    level ground. Raises ValueError if F_x stays negative up to s = 1 (the wheel bogs down).
+    """
+
+    def pull(s: float) -> tuple[float, float]:
+        z = static_sinkage(soil, wheel, load_n, s, 0.0, gravity_m_s2)
+        return float(contact_forces(soil, wheel, z, s, 0.0, gravity_m_s2).drawbar_pull_n), z
+
+    lo, hi = -1.0, 1.0
+    if pull(hi)[0] < 0.0:
+        raise ValueError(f"load_n={load_n!r}: drawbar pull is negative at every slip (bogged down)")
+    for _ in range(50):
+        mid = 0.5 * (lo + hi)
+        if pull(mid)[0] < 0.0:
+            lo = mid
+        else:
+            hi = mid
+    s = 0.5 * (lo + hi)
+    return s, pull(s)[1]

@@ -1,0 +1,310 @@
+"""Wheel-soil contact model: validation, kinematics, quadrature accuracy, physics, operating point."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+from scipy import integrate
+
+from rover_env.terramechanics import (
+    BULLDOZING_FADE_RAD,
+    SOIL_PRESETS,
+    SoilParameters,
+    WheelGeometry,
+    contact_forces,
+    contact_forces_numpy,
+    free_rolling_slip,
+    relax_slip,
+    rolling_direction,
+    slip_angle,
+    slip_ratio,
+    static_sinkage,
+)
+from rover_env.terramechanics.forces import STANDARD_GRAVITY_M_S2, hegedus_coefficients
+
+TABLE1 = SOIL_PRESETS["ishigami_lunar_simulant"]
+WHEEL = WheelGeometry(radius_m=0.09, width_m=0.11)
+LOAD_N = 85.8  # 35 kg on four wheels
+
+
+# ---------------------------------------------------------------- parameters
+@pytest.mark.parametrize(
+    "field, value",
+    [
+        ("cohesion_pa", -1.0),
+        ("friction_angle_rad", math.radians(95)),
+        ("friction_angle_rad", 0.0),
+        ("n", 0.0),
+        ("k_x_m", 0.0),
+        ("k_y_m", -0.01),
+        ("density_kg_m3", 0.0),
+        ("sinkage_ratio", 1.5),
+        ("a0", float("nan")),
+    ],
+)
+def test_soil_validation_names_field_and_value(field, value):
+    with pytest.raises(ValueError, match=field) as err:
+        dataclasses.replace(TABLE1, **{field: value})
+    assert repr(value) in str(err.value)
+
+
+@pytest.mark.parametrize("field", ["radius_m", "width_m"])
+def test_wheel_validation(field):
+    kwargs = {"radius_m": 0.09, "width_m": 0.11, field: -0.1}
+    with pytest.raises(ValueError, match=field):
+        WheelGeometry(**kwargs)
+
+
+def test_presets():
+    assert len(SOIL_PRESETS) >= 6
+    t = TABLE1
+    assert (t.cohesion_pa, t.k_c, t.k_phi, t.n, t.a0, t.a1) == (800.0, 1.37e3, 8.14e5, 1.0, 0.4, 0.15)
+    assert math.isclose(math.degrees(t.friction_angle_rad), 37.2)
+    assert 0.014 <= t.k_x_m <= 0.023 and 0.016 <= t.k_y_m <= 0.022
+    assert t.sinkage_ratio == 0.0
+    for soil in SOIL_PRESETS.values():
+        assert isinstance(soil, SoilParameters)
+
+
+# ---------------------------------------------------------------- kinematics
+def test_slip_ratio_matches_eq1_in_both_branches():
+    r = 0.1
+    # driving: (r w - v) / (r w)
+    assert slip_ratio(10.0, 0.8, r) == pytest.approx(0.2)
+    # braking: (r w - v) / v
+    assert slip_ratio(5.0, 1.0, r) == pytest.approx(-0.5)
+    # reversing is the mirror image
+    assert slip_ratio(-10.0, -0.8, r) == pytest.approx(0.2)
+    assert slip_ratio(-5.0, -1.0, r) == pytest.approx(-0.5)
+    # skidding against the spin saturates
+    assert slip_ratio(10.0, -1.0, r) == 1.0
+    assert slip_ratio(-10.0, 1.0, r) == 1.0
+    assert slip_ratio(0.0, 1.0, r) == -1.0
+    assert rolling_direction(-10.0, -0.8, r) == -1.0
+    assert rolling_direction(0.0, 0.0, r) == 1.0
+
+
+def test_slip_ratio_regularized_at_rest():
+    assert slip_ratio(0.0, 0.0, 0.09) == 0.0
+    # below v_eps the slip goes linearly to zero instead of jumping to +-1
+    assert abs(slip_ratio(0.0, 1e-5, 0.09)) == pytest.approx(1e-2)
+    rng = np.random.default_rng(0)
+    w = rng.normal(scale=10.0, size=10000) * rng.choice([0.0, 1e-6, 1.0], size=10000)
+    v = rng.normal(scale=1.0, size=10000) * rng.choice([0.0, 1e-6, 1.0], size=10000)
+    s = slip_ratio(w, v, 0.09)
+    assert s.shape == (10000,) and np.all(np.isfinite(s)) and np.all(np.abs(s) <= 1.0)
+
+
+def test_slip_angle():
+    assert slip_angle(1.0, 1.0) == pytest.approx(math.pi / 4)
+    assert slip_angle(1.0, -0.2) == pytest.approx(math.atan(-0.2))
+    assert slip_angle(0.0, 0.0) == 0.0
+    assert slip_angle(-1.0, 0.5) == pytest.approx(math.atan(0.5))  # sign of v_y when reversing
+    assert slip_angle(0.0, 0.3) == pytest.approx(math.atan2(0.3, 1e-3))
+    b = slip_angle(np.zeros((3, 4)), np.ones(4))
+    assert b.shape == (3, 4) and np.all(np.isfinite(b))
+
+
+def test_relaxed_slip_converges_to_eq1_eq2_and_holds_at_rest():
+    s, tb = 0.0, 0.0
+    for _ in range(2000):
+        s, tb = relax_slip(s, tb, 1.0, 0.072, 0.02, 0.09, 1 / 240, 0.01)
+    assert s == pytest.approx(float(slip_ratio(1.0, 0.072, 0.09)), abs=1e-9)
+    assert tb == pytest.approx(0.02 / 0.072, abs=1e-9)
+    # a stopped wheel displaced sideways by 1 mm: tan(beta) = displacement / relaxation length
+    s, tb = 0.0, 0.0
+    for _ in range(10):
+        s, tb = relax_slip(s, tb, 0.0, 0.0, 0.001 / (10 / 240), 0.09, 1 / 240, 0.01)
+    assert tb == pytest.approx(0.001 / 0.01)
+
+
+# ---------------------------------------------------------------- forces: shapes, limits, bad input
+def test_zero_sinkage_gives_zero_force():
+    f = contact_forces(TABLE1, WHEEL, 0.0, 0.5, 0.3)
+    assert all(float(x) == 0.0 for x in f[:4])
+    f = contact_forces(TABLE1, WHEEL, -0.01, 0.5, 0.3)
+    assert all(float(x) == 0.0 for x in f[:4])
+
+
+def test_broadcasting_shapes():
+    f = contact_forces(TABLE1, WHEEL, 0.02, 0.2, 0.1)
+    assert all(np.shape(x) == () for x in f)
+    f4 = contact_forces(TABLE1, WHEEL, np.full(4, 0.02), 0.2, np.array([0.1, -0.1, 0.0, 0.2]))
+    assert all(np.shape(x) == (4,) for x in f4)
+    assert f4.drawbar_pull_n[0] == pytest.approx(float(f.drawbar_pull_n))
+    fb = contact_forces(TABLE1, WHEEL, np.linspace(0.001, 0.04, 4096), 0.3, 0.1)
+    assert all(np.shape(x) == (4096,) for x in fb)
+    grid = contact_forces(TABLE1, WHEEL, 0.02, np.linspace(0, 1, 5)[:, None], np.zeros(3))
+    assert grid.side_force_n.shape == (5, 3)
+
+
+@pytest.mark.parametrize("field", ["sinkage_m", "slip_ratio", "slip_angle_rad"])
+def test_non_finite_input_is_a_clear_error(field):
+    args = {"sinkage_m": 0.02, "slip_ratio": 0.1, "slip_angle_rad": 0.1, field: np.array([0.1, np.nan])}
+    with pytest.raises(ValueError, match=f"{field} must be finite, got nan"):
+        contact_forces(TABLE1, WHEEL, **args)
+
+
+def test_extreme_finite_inputs_stay_finite():
+    rng = np.random.default_rng(1)
+    big = 10.0 ** rng.uniform(-8, 8, size=(3, 2000)) * rng.choice([-1, 1], size=(3, 2000))
+    for soil in SOIL_PRESETS.values():
+        f = contact_forces(soil, WHEEL, big[0], big[1], big[2])
+        for x in f:
+            assert np.all(np.isfinite(x))
+    f = contact_forces(TABLE1, WHEEL, 0.02, 1e300, -1e300)
+    assert all(np.isfinite(x) for x in f)
+
+
+def test_numba_and_numpy_paths_agree():
+    rng = np.random.default_rng(2)
+    z = rng.uniform(0, 0.05, 500)
+    s = rng.uniform(-1, 1, 500)
+    b = rng.uniform(-1, 1, 500)
+    for soil in SOIL_PRESETS.values():
+        fast = contact_forces(soil, WHEEL, z, s, b)
+        ref = contact_forces_numpy(soil, WHEEL, z, s, b)
+        for a, c in zip(fast, ref):
+            np.testing.assert_allclose(a, c, rtol=1e-10, atol=1e-9)
+
+
+# ---------------------------------------------------------------- quadrature against adaptive quad
+def _reference_forces(soil, wheel, z, s, beta, g=STANDARD_GRAVITY_M_S2):
+    """The paper's integrals, evaluated literally (eqs. 3-18) with scipy's adaptive quad."""
+    r, b = wheel.radius_m, wheel.width_m
+    theta_f = math.acos(1 - z / r)
+    theta_r = -math.acos(1 - soil.sinkage_ratio * z / r)
+    theta_m = min(max((soil.a0 + soil.a1 * s) * theta_f, theta_r), theta_f)
+    sigma_m = r**soil.n * (soil.k_c / b + soil.k_phi) * (math.cos(theta_m) - math.cos(theta_f)) ** soil.n
+    denom = math.cos(theta_m) - math.cos(theta_f)
+    tan_phi = math.tan(soil.friction_angle_rad)
+    d1, d2 = hegedus_coefficients(soil.friction_angle_rad)
+
+    def sigma(t):
+        if t >= theta_m:
+            num = math.cos(t) - math.cos(theta_f)
+        else:
+            num = math.cos(theta_f - (t - theta_r) / (theta_m - theta_r) * (theta_f - theta_m)) - math.cos(theta_f)
+        return sigma_m * (max(num, 0.0) / denom) ** soil.n
+
+    def shear(j, k):
+        return math.copysign(1 - math.exp(-abs(j) / k), j)
+
+    def tau_x(t):
+        j = r * (theta_f - t - (1 - s) * (math.sin(theta_f) - math.sin(t)))
+        return (soil.cohesion_pa + sigma(t) * tan_phi) * shear(j, soil.k_x_m)
+
+    def tau_y(t):
+        j = r * (1 - s) * (theta_f - t) * math.tan(beta)
+        return (soil.cohesion_pa + sigma(t) * tan_phi) * shear(j, soil.k_y_m)
+
+    def bulldozing(t):
+        h = r * (math.cos(t) - math.cos(theta_f))
+        return d1 * (soil.cohesion_pa * h + d2 * soil.density_kg_m3 * g * h * h / 2) * (r - h * math.cos(t))
+
+    def q(fun):
+        return integrate.quad(fun, theta_r, theta_f, points=[theta_m], epsabs=1e-12, epsrel=1e-10, limit=200)[0]
+
+    f_x = r * b * q(lambda t: tau_x(t) * math.cos(t) - sigma(t) * math.sin(t))
+    f_z = r * b * q(lambda t: tau_x(t) * math.sin(t) + sigma(t) * math.cos(t))
+    f_u = r * b * q(tau_y)
+    f_s = q(bulldozing)
+    torque = r * r * b * q(tau_x)
+    f_y = -(f_u + math.tanh(beta / BULLDOZING_FADE_RAD) * f_s)
+    return f_x, f_y, f_z, torque
+
+
+QUAD_SOILS = dict(SOIL_PRESETS, table1_with_rebound=dataclasses.replace(TABLE1, sinkage_ratio=0.4))
+
+
+@pytest.mark.parametrize("name", sorted(QUAD_SOILS))
+def test_quadrature_error_against_adaptive_quad(name):
+    soil = QUAD_SOILS[name]
+    zs = np.array([0.001, 0.005, 0.012, 0.025, 0.04])
+    ss = np.array([-0.9, -0.4, 0.0, 0.3, 0.9])
+    bs = np.radians([-40.0, -8.0, 0.0, 3.0, 40.0])
+    Z, S, B = (a.ravel() for a in np.meshgrid(zs, ss, bs, indexing="ij"))
+    fast = contact_forces(soil, WHEEL, Z, S, B)
+    worst = 0.0
+    for i in range(Z.size):
+        ref = _reference_forces(soil, WHEEL, Z[i], S[i], B[i])
+        got = (fast.drawbar_pull_n[i], fast.side_force_n[i], fast.vertical_force_n[i], fast.resisting_torque_nm[i])
+        for g_, r_ in zip(got, ref):
+            worst = max(worst, abs(g_ - r_) / max(abs(r_), 1.0))
+    assert worst <= 0.005, f"{name}: worst relative quadrature error {worst:.2e}"
+
+
+# ---------------------------------------------------------------- physics on Table-1 soil
+@pytest.fixture(scope="module")
+def z_static():
+    return static_sinkage(TABLE1, WHEEL, LOAD_N)
+
+
+def test_drawbar_pull_rises_with_slip(z_static):
+    s = np.linspace(0, 0.9, 91)
+    f = contact_forces(TABLE1, WHEEL, z_static, s, 0.0)
+    assert np.all(np.diff(f.drawbar_pull_n) > 0)
+    assert f.drawbar_pull_n[0] < 0  # compaction resistance at zero slip
+    assert f.drawbar_pull_n[0] == pytest.approx(-12.0, abs=0.2)
+    assert np.all(f.resisting_torque_nm > 0)
+
+
+def test_braking_gives_negative_pull_and_torque(z_static):
+    f = contact_forces(TABLE1, WHEEL, z_static, np.linspace(-0.9, -0.1, 9), 0.0)
+    assert np.all(f.drawbar_pull_n < 0)
+    # the torque changes sign at a small braking slip (about -0.13 here), not at s = 0
+    assert np.all(f.resisting_torque_nm[:-2] < 0) and f.resisting_torque_nm[-1] > 0
+
+
+def test_vertical_force_rises_with_sinkage():
+    z = np.linspace(0.0005, 0.09, 200)
+    for s in (-0.5, 0.0, 0.5):
+        f = contact_forces(TABLE1, WHEEL, z, s, 0.0)
+        assert np.all(np.diff(f.vertical_force_n) > 0)
+
+
+def test_side_force_grows_with_slip_angle_and_is_odd(z_static):
+    b = np.radians(np.linspace(0.0, 40.0, 81))
+    for s in (0.0, 0.2, 0.6):
+        pos = contact_forces(TABLE1, WHEEL, z_static, s, b).side_force_n
+        neg = contact_forces(TABLE1, WHEEL, z_static, s, -b).side_force_n
+        assert pos[0] == 0.0
+        assert np.all(pos[1:] < 0) and np.all(np.diff(np.abs(pos)) > 0)
+        np.testing.assert_allclose(neg, -pos, atol=1e-9)
+
+
+def test_side_force_is_continuous_at_zero_slip_angle(z_static):
+    b = np.radians(np.linspace(-1, 1, 2001))
+    f_y = contact_forces(TABLE1, WHEEL, z_static, 0.2, b).side_force_n
+    assert np.max(np.abs(np.diff(f_y))) < 0.05  # N per 0.001 deg: no jump
+
+
+def test_static_sinkage_and_errors(z_static):
+    f = contact_forces(TABLE1, WHEEL, z_static, 0.0, 0.0)
+    assert float(f.vertical_force_n) == pytest.approx(LOAD_N, rel=1e-6)
+    assert z_static == pytest.approx(0.0278, abs=0.0001)
+    zs = static_sinkage(TABLE1, WHEEL, np.array([20.0, 50.0, 85.8, 150.0]))
+    assert np.all(np.diff(zs) > 0)
+    with pytest.raises(ValueError, match="cannot be carried with sinkage < radius_m"):
+        static_sinkage(SOIL_PRESETS["snow_us"], WHEEL, LOAD_N)
+    with pytest.raises(ValueError, match="load_n must be >= 0"):
+        static_sinkage(TABLE1, WHEEL, -1.0)
+
+
+def test_free_rolling_operating_point():
+    """35 kg rover on four wheels: the figures reported in the README."""
+    s0, z0 = free_rolling_slip(TABLE1, WHEEL, LOAD_N)
+    speed = WHEEL.radius_m * 12 * 2 * math.pi / 60 * (1 - s0)
+    assert s0 == pytest.approx(0.189, abs=0.001)
+    assert z0 == pytest.approx(0.0276, abs=0.0001)
+    assert speed == pytest.approx(0.0917, abs=0.0005)
+    assert 0.08 <= speed <= 0.10
+    # across the Table-1 range of k_x the free-rolling speed spans the paper's ~0.08 m/s
+    speeds = []
+    for k_x in (0.014, 0.023):
+        s, _ = free_rolling_slip(dataclasses.replace(TABLE1, k_x_m=k_x), WHEEL, LOAD_N)
+        speeds.append(WHEEL.radius_m * 12 * 2 * math.pi / 60 * (1 - s))
+    assert speeds[0] == pytest.approx(0.102, abs=0.001) and speeds[1] == pytest.approx(0.078, abs=0.001)
