@@ -123,9 +123,7 @@ class Rover:
         wheel_torque_limit_nm: float = WHEEL_TORQUE_LIMIT_NM,
     ) -> None:
         if not wheel_torque_limit_nm > 0.0:
-            raise ValueError(
-                f"wheel_torque_limit_nm must be > 0, got {wheel_torque_limit_nm!r}"
-            )
+            raise ValueError(f"wheel_torque_limit_nm must be > 0, got {wheel_torque_limit_nm!r}")
         self.client_id = int(client_id)
         self.wheel_torque_limit_nm = float(wheel_torque_limit_nm)
         self.urdf_path = pathlib.Path(urdf_path) if urdf_path is not None else DEFAULT_URDF_PATH
@@ -173,49 +171,75 @@ class Rover:
         self.wheel_link_ids = np.array([link(f"{w}_wheel") for w in WHEEL_NAMES], dtype=int)
         self.steer_joint_ids = np.array([joint(f"{w}_steer_joint") for w in WHEEL_NAMES], dtype=int)
         self.steer_link_ids = np.array([link(f"{w}_steer") for w in WHEEL_NAMES], dtype=int)
-        self.rocker_joint_ids = np.array([joint(f"{s}_rocker_joint") for s in ROCKER_NAMES], dtype=int)
+        self.rocker_joint_ids = np.array(
+            [joint(f"{s}_rocker_joint") for s in ROCKER_NAMES], dtype=int
+        )
         self.rocker_link_ids = np.array([link(f"{s}_rocker") for s in ROCKER_NAMES], dtype=int)
         if len(links) != _LINK_COUNT:
-            logger.warning("rover URDF %s has %d links, expected %d", self.urdf_path, len(links), _LINK_COUNT)
+            logger.warning(
+                "rover URDF %s has %d links, expected %d", self.urdf_path, len(links), _LINK_COUNT
+            )
         # lists for the PyBullet calls (they want Python ints)
         self._wheel_joints = self.wheel_joint_ids.tolist()
         self._steer_joints = self.steer_joint_ids.tolist()
         self._rocker_joints = self.rocker_joint_ids.tolist()
 
         for j in self._rocker_joints:
-            p.changeDynamics(self.body_id, j, jointDamping=ROCKER_DAMPING_NM_S_RAD,
-                             physicsClientId=self.client_id)
+            p.changeDynamics(
+                self.body_id,
+                j,
+                jointDamping=ROCKER_DAMPING_NM_S_RAD,
+                physicsClientId=self.client_id,
+            )
         for j in self._steer_joints:
-            p.changeDynamics(self.body_id, j, jointDamping=STEER_DAMPING_NM_S_RAD,
-                             physicsClientId=self.client_id)
+            p.changeDynamics(
+                self.body_id, j, jointDamping=STEER_DAMPING_NM_S_RAD, physicsClientId=self.client_id
+            )
         for j in self._wheel_joints:
-            p.changeDynamics(self.body_id, j, jointDamping=WHEEL_DAMPING_NM_S_RAD,
-                             physicsClientId=self.client_id)
+            p.changeDynamics(
+                self.body_id, j, jointDamping=WHEEL_DAMPING_NM_S_RAD, physicsClientId=self.client_id
+            )
         # Passive rockers: switch off PyBullet's default velocity motor (it would act as a brake).
         p.setJointMotorControlArray(
-            self.body_id, self._rocker_joints, p.VELOCITY_CONTROL,
-            targetVelocities=[0.0, 0.0], forces=[0.0, 0.0], physicsClientId=self.client_id,
+            self.body_id,
+            self._rocker_joints,
+            p.VELOCITY_CONTROL,
+            targetVelocities=[0.0, 0.0],
+            forces=[0.0, 0.0],
+            physicsClientId=self.client_id,
         )
         # The differential: PyBullet's JOINT_GEAR enforces ratio * qdot_a + qdot_b = 0 (its
         # example: "gearRatio > 0 reverses direction"), so gearRatio = +1 gives
         # q_left = -q_right, which keeps the body pitch at the mean of the two rocker pitches.
         # (gearRatio = -1 would lock both rockers to turn together.)
         self.differential_id = p.createConstraint(
-            self.body_id, int(self.rocker_link_ids[0]), self.body_id, int(self.rocker_link_ids[1]),
-            jointType=p.JOINT_GEAR, jointAxis=[0, 1, 0],
-            parentFramePosition=[0, 0, 0], childFramePosition=[0, 0, 0],
+            self.body_id,
+            int(self.rocker_link_ids[0]),
+            self.body_id,
+            int(self.rocker_link_ids[1]),
+            jointType=p.JOINT_GEAR,
+            jointAxis=[0, 1, 0],
+            parentFramePosition=[0, 0, 0],
+            childFramePosition=[0, 0, 0],
             physicsClientId=self.client_id,
         )
         p.changeConstraint(
-            self.differential_id, gearRatio=1.0, maxForce=DIFFERENTIAL_MAX_TORQUE_NM,
-            erp=DIFFERENTIAL_ERP, physicsClientId=self.client_id,
+            self.differential_id,
+            gearRatio=1.0,
+            maxForce=DIFFERENTIAL_MAX_TORQUE_NM,
+            erp=DIFFERENTIAL_ERP,
+            physicsClientId=self.client_id,
         )
         self._steer_target_rad = np.zeros(4)
         self._wheel_target_rad_s = np.zeros(4)
         self.set_steering_rad(self._steer_target_rad)
         self.set_wheel_speeds_rad_s(self._wheel_target_rad_s)
-        logger.debug("loaded rover %s as body %d, mass %.2f kg", self.urdf_path, self.body_id,
-                     self.total_mass_kg())
+        logger.debug(
+            "loaded rover %s as body %d, mass %.2f kg",
+            self.urdf_path,
+            self.body_id,
+            self.total_mass_kg(),
+        )
 
     # ------------------------------------------------------------------ commands
     def set_steering_rad(self, angles_rad: Sequence[float] | np.ndarray) -> None:
@@ -223,18 +247,26 @@ class Rover:
 
         Position control with torque limit STEER_TORQUE_LIMIT_NM, slew-rate limit
         STEER_MAX_SPEED_RAD_S and time constant STEER_TIME_CONSTANT_S; angles are clipped to
-        +-STEER_LIMIT_RAD. Holds until the next call.
+        +-STEER_LIMIT_RAD. Holds until the next call. The PyBullet position gain is derived
+        from the physics time step at the time of the call: call again after setTimeStep.
         """
         target = np.clip(_vector(angles_rad, 4, "angles_rad"), -STEER_LIMIT_RAD, STEER_LIMIT_RAD)
         self._steer_target_rad = target
         dt_s = p.getPhysicsEngineParameters(physicsClientId=self.client_id)["fixedTimeStep"]
         gain = min(1.0, dt_s / STEER_TIME_CONSTANT_S)
-        for j, q in zip(self._steer_joints, target.tolist()):
+        for j, q in zip(self._steer_joints, target.tolist(), strict=True):
             # setJointMotorControlArray takes no maxVelocity, hence one call per joint.
             p.setJointMotorControl2(
-                self.body_id, j, p.POSITION_CONTROL, targetPosition=q, targetVelocity=0.0,
-                force=STEER_TORQUE_LIMIT_NM, positionGain=gain, velocityGain=STEER_VELOCITY_GAIN,
-                maxVelocity=STEER_MAX_SPEED_RAD_S, physicsClientId=self.client_id,
+                self.body_id,
+                j,
+                p.POSITION_CONTROL,
+                targetPosition=q,
+                targetVelocity=0.0,
+                force=STEER_TORQUE_LIMIT_NM,
+                positionGain=gain,
+                velocityGain=STEER_VELOCITY_GAIN,
+                maxVelocity=STEER_MAX_SPEED_RAD_S,
+                physicsClientId=self.client_id,
             )
 
     def set_wheel_speeds_rad_s(self, omega_rad_s: Sequence[float] | np.ndarray) -> None:
@@ -243,12 +275,16 @@ class Rover:
         Velocity control; each motor applies at most ``wheel_torque_limit_nm``. Speeds are
         clipped to +-WHEEL_MAX_SPEED_RAD_S. Holds until the next call.
         """
-        target = np.clip(_vector(omega_rad_s, 4, "omega_rad_s"),
-                         -WHEEL_MAX_SPEED_RAD_S, WHEEL_MAX_SPEED_RAD_S)
+        target = np.clip(
+            _vector(omega_rad_s, 4, "omega_rad_s"), -WHEEL_MAX_SPEED_RAD_S, WHEEL_MAX_SPEED_RAD_S
+        )
         self._wheel_target_rad_s = target
         p.setJointMotorControlArray(
-            self.body_id, self._wheel_joints, p.VELOCITY_CONTROL,
-            targetVelocities=target.tolist(), forces=[self.wheel_torque_limit_nm] * 4,
+            self.body_id,
+            self._wheel_joints,
+            p.VELOCITY_CONTROL,
+            targetVelocities=target.tolist(),
+            forces=[self.wheel_torque_limit_nm] * 4,
             physicsClientId=self.client_id,
         )
 
@@ -289,10 +325,12 @@ class Rover:
 
     def total_mass_kg(self) -> float:
         """Sum of the masses of all links, as PyBullet holds them."""
-        return float(sum(
-            p.getDynamicsInfo(self.body_id, i, physicsClientId=self.client_id)[0]
-            for i in range(-1, p.getNumJoints(self.body_id, physicsClientId=self.client_id))
-        ))
+        return float(
+            sum(
+                p.getDynamicsInfo(self.body_id, i, physicsClientId=self.client_id)[0]
+                for i in range(-1, p.getNumJoints(self.body_id, physicsClientId=self.client_id))
+            )
+        )
 
     def link_index(self, name: str) -> int:
         """PyBullet link index of a named link (-1 for the base ``body``)."""
@@ -312,8 +350,9 @@ class Rover:
         the motor commands back to steering 0 and wheel speed 0."""
         pos = _vector(base_position_m, 3, "base_position_m")
         orn = _vector(base_orientation_xyzw, 4, "base_orientation_xyzw")
-        p.resetBasePositionAndOrientation(self.body_id, pos.tolist(), orn.tolist(),
-                                          physicsClientId=self.client_id)
+        p.resetBasePositionAndOrientation(
+            self.body_id, pos.tolist(), orn.tolist(), physicsClientId=self.client_id
+        )
         p.resetBaseVelocity(self.body_id, [0, 0, 0], [0, 0, 0], physicsClientId=self.client_id)
         for j in range(p.getNumJoints(self.body_id, physicsClientId=self.client_id)):
             p.resetJointState(self.body_id, j, 0.0, 0.0, physicsClientId=self.client_id)

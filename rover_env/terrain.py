@@ -70,8 +70,9 @@ class Terrain(abc.ABC):
     @staticmethod
     def _finish_body(body_id: int, client_id: int) -> int:
         """Give a new terrain body its friction and sandy colour."""
-        p.changeDynamics(body_id, -1, lateralFriction=TERRAIN_LATERAL_FRICTION,
-                         physicsClientId=client_id)
+        p.changeDynamics(
+            body_id, -1, lateralFriction=TERRAIN_LATERAL_FRICTION, physicsClientId=client_id
+        )
         p.changeVisualShape(body_id, -1, rgbaColor=list(SAND_RGBA), physicsClientId=client_id)
         return body_id
 
@@ -119,14 +120,20 @@ class SlopeTerrain(Terrain):
         """A thick box rotated about x by the slope angle, its top face through the origin."""
         half = [self.half_extent_m, self.half_extent_m, BOX_THICKNESS_M / 2]
         col = p.createCollisionShape(p.GEOM_BOX, halfExtents=half, physicsClientId=client_id)
-        vis = p.createVisualShape(p.GEOM_BOX, halfExtents=half, rgbaColor=list(SAND_RGBA),
-                                  physicsClientId=client_id)
+        vis = p.createVisualShape(
+            p.GEOM_BOX, halfExtents=half, rgbaColor=list(SAND_RGBA), physicsClientId=client_id
+        )
         # Rotating +slope about x maps the box's +z (top-face normal) onto self._n.
         centre = (-self._n * BOX_THICKNESS_M / 2).tolist()
         orn = p.getQuaternionFromEuler([self._slope_rad, 0.0, 0.0])
-        body = p.createMultiBody(baseMass=0.0, baseCollisionShapeIndex=col,
-                                 baseVisualShapeIndex=vis, basePosition=centre,
-                                 baseOrientation=orn, physicsClientId=client_id)
+        body = p.createMultiBody(
+            baseMass=0.0,
+            baseCollisionShapeIndex=col,
+            baseVisualShapeIndex=vis,
+            basePosition=centre,
+            baseOrientation=orn,
+            physicsClientId=client_id,
+        )
         return self._finish_body(body, client_id)
 
 
@@ -163,8 +170,9 @@ class HeightfieldTerrain(Terrain):
     def __init__(self, heights_m: np.ndarray, cell_size_m: float) -> None:
         h = np.array(heights_m, dtype=float)
         if h.ndim != 2 or h.shape[0] < 2 or h.shape[1] < 2:
-            raise ValueError(f"heights_m must be a 2-D array (ny, nx) with ny, nx >= 2, "
-                             f"got shape {h.shape}")
+            raise ValueError(
+                f"heights_m must be a 2-D array (ny, nx) with ny, nx >= 2, got shape {h.shape}"
+            )
         if not np.all(np.isfinite(h)):
             raise ValueError("heights_m must be finite, got NaN or inf values")
         cell_size_m = float(cell_size_m)
@@ -181,7 +189,7 @@ class HeightfieldTerrain(Terrain):
     @property
     def slope_rad(self) -> float:
         """Mean inclination: angle of the least-squares plane through the nodes."""
-        ys, xs = np.mgrid[0:self.ny, 0:self.nx] * self.cell_size_m
+        ys, xs = np.mgrid[0 : self.ny, 0 : self.nx] * self.cell_size_m
         a = np.column_stack([xs.ravel(), ys.ravel(), np.ones(xs.size)])
         gx, gy, _ = np.linalg.lstsq(a, self.heights_m.ravel(), rcond=None)[0]
         return float(math.atan(math.hypot(gx, gy)))
@@ -206,8 +214,7 @@ class HeightfieldTerrain(Terrain):
     def height_m(self, x_m, y_m) -> np.ndarray:
         i, j, fx, fy, _, _ = self._cell(x_m, y_m)
         h00, h10, h01, h11 = self._corners(i, j)
-        return ((1 - fx) * (1 - fy) * h00 + fx * (1 - fy) * h10
-                + (1 - fx) * fy * h01 + fx * fy * h11)
+        return (1 - fx) * (1 - fy) * h00 + fx * (1 - fy) * h10 + (1 - fx) * fy * h01 + fx * fy * h11
 
     def normal(self, x_m, y_m) -> np.ndarray:
         i, j, fx, fy, inside_x, inside_y = self._cell(x_m, y_m)
@@ -233,6 +240,10 @@ class HeightfieldTerrain(Terrain):
             physicsClientId=client_id,
         )
         z_mid_m = 0.5 * (float(h.min()) + float(h.max()))
-        body = p.createMultiBody(baseMass=0.0, baseCollisionShapeIndex=col,
-                                 basePosition=[0.0, 0.0, z_mid_m], physicsClientId=client_id)
+        body = p.createMultiBody(
+            baseMass=0.0,
+            baseCollisionShapeIndex=col,
+            basePosition=[0.0, 0.0, z_mid_m],
+            physicsClientId=client_id,
+        )
         return self._finish_body(body, client_id)

@@ -1,0 +1,381 @@
+"""The all-wheel dynamics simulation: PyBullet rigid-body rover + terramechanics wheel forces.
+
+Each physics step (default 1/240 s):
+
+1. read the four wheel links' poses and velocities in one ``getLinkStates`` call;
+2. build each wheel's contact frame from the terrain normal ``n`` under the wheel centre and
+   the wheel's axle ``a``: heading ``e_x = normalize(a x n)`` (the wheel heading projected on the
+   tangent plane), lateral ``e_y = n x e_x``, ``e_z = n``;
+3. sinkage along the normal: ``z = r sqrt(1 - (a.n)^2) - d`` with ``d`` the height of the wheel
+   centre above the surface along ``n`` (the lowest point of the tilted wheel disc);
+4. ``v_x, v_y`` of the wheel centre in that frame and the spin ``omega = w.a`` -> relaxed slip
+   ratio and slip angle (:func:`~rover_env.terramechanics.relax_slip`) -> ``contact_forces``;
+5. apply ``F_x e_x + F_y e_y + F_z n`` at the wheel centre (the paper applies the wheel forces at
+   each wheel's centre of gravity) and the resisting torque ``-T a`` on the wheel, then step.
+
+How the wheels are supported: the wheels have no rigid contact with the ground (no collision
+shapes). Their sinkage comes from their position, the vertical force from the soil model, plus a
+vertical damping ``-c_z v_n`` for the soil's plasticity (the pressure-sinkage law alone is an
+undamped spring); the normal force is never negative (soil does not pull). The chassis and
+rockers keep rigid contacts with the terrain body for belly strikes and tip-over.
+
+At rest the rolling resistance of the model (F_x(s=0) < 0) is faded out (see
+``SimConfig.rest_speed_m_s``): otherwise a parked rover is pushed backwards by a resistance that
+only a rolling wheel has.
+
+Slip at low speed: eq. 1 and 2 divide by the travel speed. Here the slip states follow
+first-order relaxation dynamics with relaxation length ``relaxation_length_m`` (steady rolling
+gives eq. 1 and 2 exactly; a stopped wheel's soil deflects like a spring, so a parked rover holds
+on a slope instead of creeping), and a damping term ``slip_damping_time_s`` times the rate of
+the slip state is added to the slip the forces see (it vanishes in steady rolling, and damps the
+otherwise undamped soil spring of a parked wheel).
+
+The simulation knows nothing of rewards: it exposes pose, velocities and per-wheel telemetry
+(:class:`WheelTelemetry`), motor torques and the drive energy.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import logging
+import math
+from typing import NamedTuple
+
+import numpy as np
+import pybullet as p
+
+from . import rover as rover_mod
+from .rover import WHEEL_RADIUS_M, WHEEL_WIDTH_M, Rover
+from .terrain import Terrain
+from .terramechanics import (
+    ContactForces,
+    SoilParameters,
+    WheelGeometry,
+    contact_forces,
+    relax_slip,
+    rolling_direction,
+    static_sinkage,
+)
+
+log = logging.getLogger(__name__)
+
+__all__ = ["SimConfig", "RoverSim", "WheelTelemetry", "RoverPose", "quat_to_matrix"]
+
+
+@dataclasses.dataclass(frozen=True)
+class SimConfig:
+    """Numerical settings of the coupled simulation (SI units).
+
+    Attributes:
+        physics_dt_s: physics time step (PyBullet fixedTimeStep).
+        gravity_m_s2: gravity magnitude (Earth: the paper's test bed).
+        relaxation_length_m: slip relaxation length sigma. 0.01 m, about a third of the contact
+            patch length at the static sinkage: short enough that at 0.09 m/s the slip lags
+            by 0.11 s, long enough that the parked-wheel soil spring is stable at 240 Hz.
+        slip_damping_time_s: damping of the slip states (s); 0.02 s damps the parked-wheel
+            spring (natural period ~0.1 s) to a damping ratio of about 0.5.
+        soil_damping_n_s_m: vertical damping c_z per wheel (N s/m). The soil spring is about
+            5 kN/m per wheel at the static sinkage; 300 N s/m with ~9 kg per wheel gives a
+            damping ratio of about 0.7.
+        rest_speed_m_s: below about this wheel speed the rolling part of the model fades out.
+            The model's F_x(s = 0) < 0 (compaction resistance) and T(s = 0) > 0 describe a
+            *rolling* wheel's asymmetric stress; a wheel at rest has neither. The simulation
+            applies ``F(s) - (1 - tanh(V / rest_speed_m_s)) F(s = 0)`` for F_x and T, with V the
+            larger of |r omega| and |v_x|: the full model above ~2 rest speeds, a pure
+            slip-displacement spring at rest. 0.01 m/s is 11% of the paper's travel speed.
+        wheel_torque_limit_nm: drive torque limit of each wheel motor.
+    """
+
+    physics_dt_s: float = 1.0 / 240.0
+    gravity_m_s2: float = 9.81
+    relaxation_length_m: float = 0.01
+    slip_damping_time_s: float = 0.02
+    soil_damping_n_s_m: float = 300.0
+    rest_speed_m_s: float = 0.01
+    wheel_torque_limit_nm: float = rover_mod.WHEEL_TORQUE_LIMIT_NM
+
+    def __post_init__(self) -> None:
+        for f in dataclasses.fields(self):
+            value = getattr(self, f.name)
+            if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
+                if f.name == "slip_damping_time_s" and value == 0:
+                    continue
+                raise ValueError(f"{f.name}={value!r} is invalid: must be finite and > 0")
+        if self.physics_dt_s > 0.02:
+            raise ValueError(f"physics_dt_s={self.physics_dt_s!r} is invalid: must be <= 0.02 s")
+
+
+class WheelTelemetry(NamedTuple):
+    """Per-wheel state of the last physics step, each shape (4,) in order WHEEL_NAMES
+    (forces in the wheel contact frame, as applied)."""
+
+    slip_ratio: np.ndarray
+    slip_angle_rad: np.ndarray
+    sinkage_m: np.ndarray
+    drawbar_pull_n: np.ndarray
+    side_force_n: np.ndarray
+    vertical_force_n: np.ndarray
+    resisting_torque_nm: np.ndarray
+    motor_torque_nm: np.ndarray
+    wheel_speed_rad_s: np.ndarray
+    v_x_m_s: np.ndarray
+    v_y_m_s: np.ndarray
+
+
+class RoverPose(NamedTuple):
+    """Base (chassis) state in the world frame."""
+
+    position_m: np.ndarray  # (3,)
+    orientation_xyzw: np.ndarray  # (4,)
+    roll_pitch_yaw_rad: np.ndarray  # (3,)
+    linear_velocity_m_s: np.ndarray  # (3,)
+    angular_velocity_rad_s: np.ndarray  # (3,)
+
+
+def quat_to_matrix(q_xyzw: np.ndarray) -> np.ndarray:
+    """Rotation matrices (..., 3, 3) of quaternions (..., 4) in PyBullet's (x, y, z, w) order."""
+    x, y, z, w = np.moveaxis(np.asarray(q_xyzw, dtype=float), -1, 0)
+    return np.stack([
+        np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)], -1),
+        np.stack([2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)], -1),
+        np.stack([2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)], -1),
+    ], -2)
+
+
+def _axle_axis(q_xyzw: np.ndarray) -> np.ndarray:
+    """World direction (4, 3) of each wheel link's local +y axis (the spin axis)."""
+    x, y, z, w = q_xyzw.T
+    return np.stack([2 * (x * y - w * z), 1 - 2 * (x * x + z * z), 2 * (y * z + w * x)], -1)
+
+
+class RoverSim:
+    """The rover on a terrain of one soil, stepped with terramechanics wheel forces.
+
+    Args:
+        terrain: ground geometry (height and normal under each wheel).
+        soil: soil parameters.
+        config: numerical settings.
+        gui: open the PyBullet GUI instead of a headless (DIRECT) client.
+    """
+
+    def __init__(self, terrain: Terrain, soil: SoilParameters, config: SimConfig | None = None,
+                 gui: bool = False) -> None:
+        if not isinstance(soil, SoilParameters):
+            raise ValueError(f"soil must be SoilParameters, got {soil!r}")
+        self.terrain = terrain
+        self.soil = soil
+        self.config = config or SimConfig()
+        self.wheel = WheelGeometry(WHEEL_RADIUS_M, WHEEL_WIDTH_M)
+        self.client_id = p.connect(p.GUI if gui else p.DIRECT)
+        cid = self.client_id
+        p.setTimeStep(self.config.physics_dt_s, physicsClientId=cid)
+        p.setGravity(0.0, 0.0, -self.config.gravity_m_s2, physicsClientId=cid)
+        self.terrain_id = terrain.add_to_pybullet(cid)
+        self.rover = Rover(cid, wheel_torque_limit_nm=self.config.wheel_torque_limit_nm)
+        self._body = self.rover.body_id
+        self._wheel_links = [int(i) for i in self.rover.wheel_link_ids]
+        self.wheel_mass_share_n = self.rover.total_mass_kg() * self.config.gravity_m_s2 / 4.0
+        self._zero4 = np.zeros(4)
+        self._reset_state()
+
+    # ------------------------------------------------------------------ set-up
+    def _reset_state(self) -> None:
+        self.time_s = 0.0
+        self.energy_j = 0.0
+        self._slip = np.zeros(4)
+        self._tan_beta = np.zeros(4)
+        z = self._zero4
+        self.telemetry = WheelTelemetry(*([z.copy() for _ in WheelTelemetry._fields]))
+
+    def static_sinkage_m(self, load_n: float | None = None) -> float:
+        """Sinkage at which one wheel carries ``load_n`` (default: a quarter of the weight)."""
+        load = self.wheel_mass_share_n if load_n is None else load_n
+        return float(static_sinkage(self.soil, self.wheel, load, gravity_m_s2=self.config.gravity_m_s2))
+
+    def reset(self, x_m: float = 0.0, y_m: float = 0.0, yaw_rad: float = 0.0,
+              steering_rad=None) -> None:
+        """Place the rover on the terrain at (x, y) with heading ``yaw_rad`` (about the surface
+        normal, 0 = +x), its wheels at the static sinkage of a quarter of its weight, at rest.
+
+        The base orientation aligns the body's z with the terrain normal at (x, y); steering
+        joints start at ``steering_rad`` (default 0) so no time is spent turning them.
+        """
+        for name, v in (("x_m", x_m), ("y_m", y_m), ("yaw_rad", yaw_rad)):
+            if not math.isfinite(v):
+                raise ValueError(f"{name} must be finite, got {v!r}")
+        n = self.terrain.normal(x_m, y_m).reshape(3)
+        h = float(self.terrain.height_m(x_m, y_m))
+        # Body frame: z = n, x = heading rotated by yaw inside the tangent plane.
+        ref = np.array([1.0, 0.0, 0.0])
+        e1 = ref - ref.dot(n) * n
+        e1 /= np.linalg.norm(e1)
+        e2 = np.cross(n, e1)
+        bx = math.cos(yaw_rad) * e1 + math.sin(yaw_rad) * e2
+        by = np.cross(n, bx)
+        rot = np.column_stack([bx, by, n])
+        quat = _matrix_to_quat(rot)
+        sink = self.static_sinkage_m()
+        centre = np.array([x_m, y_m, h]) + n * (rover_mod.NOMINAL_BASE_HEIGHT_M - sink)
+        self.rover.reset(centre, quat)
+        steer = np.zeros(4) if steering_rad is None else np.asarray(steering_rad, dtype=float)
+        for j, q in zip(self.rover.steer_joint_ids, steer):
+            p.resetJointState(self._body, int(j), float(q), 0.0, physicsClientId=self.client_id)
+        self.rover.set_steering_rad(steer)
+        self.rover.set_wheel_speeds_rad_s(np.zeros(4))
+        self._reset_state()
+
+    def set_commands(self, steering_rad, wheel_speed_rad_s) -> None:
+        """Steering angle targets [rad] and wheel spin-rate targets [rad/s], order WHEEL_NAMES.
+        Clipped to the actuator limits (see :mod:`rover_env.rover`)."""
+        self.rover.set_steering_rad(steering_rad)
+        self.rover.set_wheel_speeds_rad_s(wheel_speed_rad_s)
+
+    # ------------------------------------------------------------------ the loop
+    def wheel_forces(self):
+        """Compute (without applying) the soil forces from the current state.
+
+        Returns ``(force_world_n (4,3), torque_world_nm (4,3), positions (4,3), telemetry)``;
+        also advances the slip states by one physics step.
+        """
+        cid = self.client_id
+        cfg = self.config
+        r = self.wheel.radius_m
+        states = p.getLinkStates(self._body, self._wheel_links, computeLinkVelocity=1,
+                                 computeForwardKinematics=1, physicsClientId=cid)
+        pos = np.array([s[0] for s in states])
+        quat = np.array([s[1] for s in states])
+        vel = np.array([s[6] for s in states])
+        ang = np.array([s[7] for s in states])
+
+        normal = self.terrain.normal(pos[:, 0], pos[:, 1])
+        ground = self.terrain.height_m(pos[:, 0], pos[:, 1])
+        axle = _axle_axis(quat)
+        a_dot_n = np.einsum("ij,ij->i", axle, normal)
+        e_x = np.cross(axle, normal)
+        e_x /= np.linalg.norm(e_x, axis=1, keepdims=True)
+        e_y = np.cross(normal, e_x)
+        height = (pos[:, 2] - ground) * normal[:, 2]  # plane distance of the centre
+        sinkage = r * np.sqrt(np.maximum(1.0 - a_dot_n**2, 0.0)) - height
+
+        v_x = np.einsum("ij,ij->i", vel, e_x)
+        v_y = np.einsum("ij,ij->i", vel, e_y)
+        v_n = np.einsum("ij,ij->i", vel, normal)
+        omega = np.einsum("ij,ij->i", ang, axle)
+
+        rate = cfg.slip_damping_time_s / cfg.relaxation_length_m
+        direction = rolling_direction(omega, v_x, r)
+        speed = np.maximum(np.abs(omega * r), np.abs(v_x))
+        self._slip, self._tan_beta = relax_slip(self._slip, self._tan_beta, omega, v_x, v_y, r,
+                                                cfg.physics_dt_s, cfg.relaxation_length_m)
+        slip = np.clip(self._slip + rate * (direction * (omega * r - v_x) - speed * self._slip),
+                       -1.0, 1.0)
+        tan_beta = self._tan_beta + rate * (v_y - np.abs(v_x) * self._tan_beta)
+        beta = np.arctan(tan_beta)
+
+        # One call for eight wheel states: the four wheels at their slip, and at zero slip (the
+        # compaction resistance and rolling torque that the rest correction removes).
+        f8 = contact_forces(self.soil, self.wheel, np.concatenate((sinkage, sinkage)),
+                            np.concatenate((slip, self._zero4)), np.concatenate((beta, beta)),
+                            cfg.gravity_m_s2)
+        rest = 1.0 - np.tanh(speed / cfg.rest_speed_m_s)
+        drawbar = f8.drawbar_pull_n[:4] - rest * f8.drawbar_pull_n[4:]
+        torque_soil = f8.resisting_torque_nm[:4] - rest * f8.resisting_torque_nm[4:]
+        f = ContactForces(drawbar, f8.side_force_n[:4], f8.vertical_force_n[:4], torque_soil,
+                          f8.entry_angle_rad[:4], f8.exit_angle_rad[:4])
+        in_soil = sinkage > 0.0
+        f_n = np.where(in_soil, np.maximum(f.vertical_force_n - cfg.soil_damping_n_s_m * v_n, 0.0),
+                       0.0)
+        f_x = direction * f.drawbar_pull_n
+        torque = direction * f.resisting_torque_nm
+        force_world = f_x[:, None] * e_x + f.side_force_n[:, None] * e_y + f_n[:, None] * normal
+        torque_world = -torque[:, None] * axle
+        telemetry = WheelTelemetry(
+            slip_ratio=slip, slip_angle_rad=beta, sinkage_m=np.maximum(sinkage, 0.0),
+            drawbar_pull_n=f_x, side_force_n=f.side_force_n, vertical_force_n=f_n,
+            resisting_torque_nm=torque, motor_torque_nm=self.telemetry.motor_torque_nm,
+            wheel_speed_rad_s=self.telemetry.wheel_speed_rad_s, v_x_m_s=v_x, v_y_m_s=v_y,
+        )
+        return force_world, torque_world, pos, telemetry
+
+    def step(self, n_steps: int = 1) -> None:
+        """Advance ``n_steps`` physics steps, applying the soil forces before each."""
+        cid = self.client_id
+        body = self._body
+        links = self._wheel_links
+        dt = self.config.physics_dt_s
+        wheel_joints = self.rover.wheel_joint_ids
+        for _ in range(n_steps):
+            force, torque, pos, tel = self.wheel_forces()
+            fl, tl, pl = force.tolist(), torque.tolist(), pos.tolist()
+            for i in range(4):
+                p.applyExternalForce(body, links[i], fl[i], pl[i], p.WORLD_FRAME, physicsClientId=cid)
+                p.applyExternalTorque(body, links[i], tl[i], p.WORLD_FRAME, physicsClientId=cid)
+            p.stepSimulation(physicsClientId=cid)
+            js = p.getJointStates(body, wheel_joints, physicsClientId=cid)
+            speed = np.array([s[1] for s in js])
+            motor = np.array([s[3] for s in js])
+            self.energy_j += float(np.abs(motor * speed).sum()) * dt
+            self.time_s += dt
+            self.telemetry = tel._replace(motor_torque_nm=motor, wheel_speed_rad_s=speed)
+
+    # ------------------------------------------------------------------ readings
+    def pose(self) -> RoverPose:
+        """Base pose and velocity in the world frame."""
+        cid = self.client_id
+        pos, orn = p.getBasePositionAndOrientation(self._body, physicsClientId=cid)
+        lin, ang = p.getBaseVelocity(self._body, physicsClientId=cid)
+        return RoverPose(np.array(pos), np.array(orn),
+                         np.array(p.getEulerFromQuaternion(orn)), np.array(lin), np.array(ang))
+
+    def slope_frame(self, pose: RoverPose | None = None) -> dict:
+        """Position and heading in the slope frame: x along the contour, y uphill along the
+        surface (for flat ground, the world x, y), yaw of the body x axis in the tangent plane
+        (0 = along +x, positive = turned uphill/left), roll and pitch relative to the surface."""
+        pose = pose or self.pose()
+        alpha = self.terrain.slope_rad
+        e_up = np.array([0.0, math.cos(alpha), math.sin(alpha)])
+        n = np.array([0.0, -math.sin(alpha), math.cos(alpha)])
+        rot = quat_to_matrix(pose.orientation_xyzw)
+        bx, by = rot[:, 0], rot[:, 1]
+        yaw = math.atan2(bx.dot(e_up), bx[0])
+        pitch = -math.asin(float(np.clip(bx.dot(n), -1.0, 1.0)))
+        roll = math.asin(float(np.clip(by.dot(n), -1.0, 1.0)))
+        return {
+            "x_m": float(pose.position_m[0]),
+            "y_m": float(pose.position_m.dot(e_up)),
+            "yaw_rad": yaw,
+            "roll_rad": roll,
+            "pitch_rad": pitch,
+            "speed_m_s": float(np.linalg.norm(pose.linear_velocity_m_s)),
+        }
+
+    def close(self) -> None:
+        """Disconnect the PyBullet client (idempotent)."""
+        if self.client_id is not None and p.isConnected(self.client_id):
+            p.disconnect(self.client_id)
+        self.client_id = None
+
+    def __del__(self):  # pragma: no cover - best effort
+        try:
+            self.close()
+        except Exception:
+            pass
+
+
+def _matrix_to_quat(rot: np.ndarray) -> list[float]:
+    """Quaternion (x, y, z, w) of a proper rotation matrix."""
+    m = rot
+    tr = m[0, 0] + m[1, 1] + m[2, 2]
+    if tr > 0:
+        s = 2.0 * math.sqrt(tr + 1.0)
+        w, x, y, z = 0.25 * s, (m[2, 1] - m[1, 2]) / s, (m[0, 2] - m[2, 0]) / s, (m[1, 0] - m[0, 1]) / s
+    elif m[0, 0] > m[1, 1] and m[0, 0] > m[2, 2]:
+        s = 2.0 * math.sqrt(1.0 + m[0, 0] - m[1, 1] - m[2, 2])
+        w, x, y, z = (m[2, 1] - m[1, 2]) / s, 0.25 * s, (m[0, 1] + m[1, 0]) / s, (m[0, 2] + m[2, 0]) / s
+    elif m[1, 1] > m[2, 2]:
+        s = 2.0 * math.sqrt(1.0 + m[1, 1] - m[0, 0] - m[2, 2])
+        w, x, y, z = (m[0, 2] - m[2, 0]) / s, (m[0, 1] + m[1, 0]) / s, 0.25 * s, (m[1, 2] + m[2, 1]) / s
+    else:
+        s = 2.0 * math.sqrt(1.0 + m[2, 2] - m[0, 0] - m[1, 1])
+        w, x, y, z = (m[1, 0] - m[0, 1]) / s, (m[0, 2] + m[2, 0]) / s, (m[1, 2] + m[2, 1]) / s, 0.25 * s
+    return [x, y, z, w]
