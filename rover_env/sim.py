@@ -47,15 +47,9 @@ import pybullet as p
 from . import rover as rover_mod
 from .rover import WHEEL_RADIUS_M, WHEEL_WIDTH_M, Rover
 from .terrain import Terrain
-from .terramechanics import (
-    ContactForces,
-    SoilParameters,
-    WheelGeometry,
-    contact_forces,
-    relax_slip,
-    rolling_direction,
-    static_sinkage,
-)
+from .terramechanics import SoilParameters, WheelGeometry, static_sinkage
+from .terramechanics.forces import QUADRATURE_TABLE, _soil_args
+from .wheel_contact import wheel_contact
 
 log = logging.getLogger(__name__)
 
@@ -142,12 +136,6 @@ def quat_to_matrix(q_xyzw: np.ndarray) -> np.ndarray:
     ], -2)
 
 
-def _axle_axis(q_xyzw: np.ndarray) -> np.ndarray:
-    """World direction (4, 3) of each wheel link's local +y axis (the spin axis)."""
-    x, y, z, w = q_xyzw.T
-    return np.stack([2 * (x * y - w * z), 1 - 2 * (x * x + z * z), 2 * (y * z + w * x)], -1)
-
-
 class RoverSim:
     """The rover on a terrain of one soil, stepped with terramechanics wheel forces.
 
@@ -160,12 +148,14 @@ class RoverSim:
 
     def __init__(self, terrain: Terrain, soil: SoilParameters, config: SimConfig | None = None,
                  gui: bool = False) -> None:
-        if not isinstance(soil, SoilParameters):
-            raise ValueError(f"soil must be SoilParameters, got {soil!r}")
         self.terrain = terrain
-        self.soil = soil
         self.config = config or SimConfig()
         self.wheel = WheelGeometry(WHEEL_RADIUS_M, WHEEL_WIDTH_M)
+        self.soil = soil
+        cfg = self.config
+        self._sim_params = np.array([cfg.physics_dt_s, cfg.relaxation_length_m,
+                                     cfg.slip_damping_time_s, cfg.soil_damping_n_s_m,
+                                     cfg.rest_speed_m_s])
         self.client_id = p.connect(p.GUI if gui else p.DIRECT)
         cid = self.client_id
         p.setTimeStep(self.config.physics_dt_s, physicsClientId=cid)
@@ -174,8 +164,8 @@ class RoverSim:
         self.rover = Rover(cid, wheel_torque_limit_nm=self.config.wheel_torque_limit_nm)
         self._body = self.rover.body_id
         self._wheel_links = [int(i) for i in self.rover.wheel_link_ids]
+        self._wheel_joints = [int(i) for i in self.rover.wheel_joint_ids]
         self.wheel_mass_share_n = self.rover.total_mass_kg() * self.config.gravity_m_s2 / 4.0
-        self._zero4 = np.zeros(4)
         self._reset_state()
 
     # ------------------------------------------------------------------ set-up
@@ -184,8 +174,20 @@ class RoverSim:
         self.energy_j = 0.0
         self._slip = np.zeros(4)
         self._tan_beta = np.zeros(4)
-        z = self._zero4
-        self.telemetry = WheelTelemetry(*([z.copy() for _ in WheelTelemetry._fields]))
+        self._last_tel = None
+        self._last_joints = None
+
+    @property
+    def soil(self) -> SoilParameters:
+        """The soil under the rover; may be replaced between steps (e.g. on env reset)."""
+        return self._soil
+
+    @soil.setter
+    def soil(self, soil: SoilParameters) -> None:
+        if not isinstance(soil, SoilParameters):
+            raise ValueError(f"soil must be SoilParameters, got {soil!r}")
+        self._soil = soil
+        self._soil_params = _soil_args(soil, self.wheel, float(self.config.gravity_m_s2))
 
     def static_sinkage_m(self, load_n: float | None = None) -> float:
         """Sinkage at which one wheel carries ``load_n`` (default: a quarter of the weight)."""
@@ -232,70 +234,21 @@ class RoverSim:
 
     # ------------------------------------------------------------------ the loop
     def wheel_forces(self):
-        """Compute (without applying) the soil forces from the current state.
+        """Compute (without applying) the soil forces from the current state and advance the
+        slip states by one physics step.
 
-        Returns ``(force_world_n (4,3), torque_world_nm (4,3), positions (4,3), telemetry)``;
-        also advances the slip states by one physics step.
+        Returns ``(force_world_n (4, 3), torque_world_nm (4, 3), positions_m (4, 3),
+        telemetry (11, 4))``, telemetry rows as in ``wheel_contact.TELEMETRY_ROWS``.
         """
-        cid = self.client_id
-        cfg = self.config
-        r = self.wheel.radius_m
         states = p.getLinkStates(self._body, self._wheel_links, computeLinkVelocity=1,
-                                 computeForwardKinematics=1, physicsClientId=cid)
-        pos = np.array([s[0] for s in states])
-        quat = np.array([s[1] for s in states])
-        vel = np.array([s[6] for s in states])
-        ang = np.array([s[7] for s in states])
-
-        normal = self.terrain.normal(pos[:, 0], pos[:, 1])
-        ground = self.terrain.height_m(pos[:, 0], pos[:, 1])
-        axle = _axle_axis(quat)
-        a_dot_n = np.einsum("ij,ij->i", axle, normal)
-        e_x = np.cross(axle, normal)
-        e_x /= np.linalg.norm(e_x, axis=1, keepdims=True)
-        e_y = np.cross(normal, e_x)
-        height = (pos[:, 2] - ground) * normal[:, 2]  # plane distance of the centre
-        sinkage = r * np.sqrt(np.maximum(1.0 - a_dot_n**2, 0.0)) - height
-
-        v_x = np.einsum("ij,ij->i", vel, e_x)
-        v_y = np.einsum("ij,ij->i", vel, e_y)
-        v_n = np.einsum("ij,ij->i", vel, normal)
-        omega = np.einsum("ij,ij->i", ang, axle)
-
-        rate = cfg.slip_damping_time_s / cfg.relaxation_length_m
-        direction = rolling_direction(omega, v_x, r)
-        speed = np.maximum(np.abs(omega * r), np.abs(v_x))
-        self._slip, self._tan_beta = relax_slip(self._slip, self._tan_beta, omega, v_x, v_y, r,
-                                                cfg.physics_dt_s, cfg.relaxation_length_m)
-        slip = np.clip(self._slip + rate * (direction * (omega * r - v_x) - speed * self._slip),
-                       -1.0, 1.0)
-        tan_beta = self._tan_beta + rate * (v_y - np.abs(v_x) * self._tan_beta)
-        beta = np.arctan(tan_beta)
-
-        # One call for eight wheel states: the four wheels at their slip, and at zero slip (the
-        # compaction resistance and rolling torque that the rest correction removes).
-        f8 = contact_forces(self.soil, self.wheel, np.concatenate((sinkage, sinkage)),
-                            np.concatenate((slip, self._zero4)), np.concatenate((beta, beta)),
-                            cfg.gravity_m_s2)
-        rest = 1.0 - np.tanh(speed / cfg.rest_speed_m_s)
-        drawbar = f8.drawbar_pull_n[:4] - rest * f8.drawbar_pull_n[4:]
-        torque_soil = f8.resisting_torque_nm[:4] - rest * f8.resisting_torque_nm[4:]
-        f = ContactForces(drawbar, f8.side_force_n[:4], f8.vertical_force_n[:4], torque_soil,
-                          f8.entry_angle_rad[:4], f8.exit_angle_rad[:4])
-        in_soil = sinkage > 0.0
-        f_n = np.where(in_soil, np.maximum(f.vertical_force_n - cfg.soil_damping_n_s_m * v_n, 0.0),
-                       0.0)
-        f_x = direction * f.drawbar_pull_n
-        torque = direction * f.resisting_torque_nm
-        force_world = f_x[:, None] * e_x + f.side_force_n[:, None] * e_y + f_n[:, None] * normal
-        torque_world = -torque[:, None] * axle
-        telemetry = WheelTelemetry(
-            slip_ratio=slip, slip_angle_rad=beta, sinkage_m=np.maximum(sinkage, 0.0),
-            drawbar_pull_n=f_x, side_force_n=f.side_force_n, vertical_force_n=f_n,
-            resisting_torque_nm=torque, motor_torque_nm=self.telemetry.motor_torque_nm,
-            wheel_speed_rad_s=self.telemetry.wheel_speed_rad_s, v_x_m_s=v_x, v_y_m_s=v_y,
-        )
-        return force_world, torque_world, pos, telemetry
+                                 computeForwardKinematics=1, physicsClientId=self.client_id)
+        state = np.array([s[0] + s[1] + s[6] + s[7] for s in states])
+        ground, normal = self.terrain.height_and_normal(state[:, 0], state[:, 1])
+        force, torque, tel = wheel_contact(
+            state, normal, ground, self._slip,
+            self._tan_beta, self._sim_params, self._soil_params, QUADRATURE_TABLE)
+        self._slip, self._tan_beta = tel[9], tel[10]
+        return force, torque, state[:, 0:3], tel
 
     def step(self, n_steps: int = 1) -> None:
         """Advance ``n_steps`` physics steps, applying the soil forces before each."""
@@ -303,20 +256,36 @@ class RoverSim:
         body = self._body
         links = self._wheel_links
         dt = self.config.physics_dt_s
-        wheel_joints = self.rover.wheel_joint_ids
+        wheel_joints = self._wheel_joints
+        apply_force, apply_torque, world = p.applyExternalForce, p.applyExternalTorque, p.WORLD_FRAME
         for _ in range(n_steps):
             force, torque, pos, tel = self.wheel_forces()
             fl, tl, pl = force.tolist(), torque.tolist(), pos.tolist()
             for i in range(4):
-                p.applyExternalForce(body, links[i], fl[i], pl[i], p.WORLD_FRAME, physicsClientId=cid)
-                p.applyExternalTorque(body, links[i], tl[i], p.WORLD_FRAME, physicsClientId=cid)
+                apply_force(body, links[i], fl[i], pl[i], world, physicsClientId=cid)
+                apply_torque(body, links[i], tl[i], world, physicsClientId=cid)
             p.stepSimulation(physicsClientId=cid)
             js = p.getJointStates(body, wheel_joints, physicsClientId=cid)
-            speed = np.array([s[1] for s in js])
-            motor = np.array([s[3] for s in js])
-            self.energy_j += float(np.abs(motor * speed).sum()) * dt
+            self.energy_j += sum(abs(s[1] * s[3]) for s in js) * dt
             self.time_s += dt
-            self.telemetry = tel._replace(motor_torque_nm=motor, wheel_speed_rad_s=speed)
+            self._last_tel = tel
+            self._last_joints = js
+
+    @property
+    def telemetry(self) -> WheelTelemetry:
+        """Per-wheel state of the last physics step (see :class:`WheelTelemetry`)."""
+        tel, js = self._last_tel, self._last_joints
+        if js is None:
+            zero = np.zeros(4)
+            return WheelTelemetry(*([zero.copy() for _ in WheelTelemetry._fields]))
+        return WheelTelemetry(
+            slip_ratio=tel[0].copy(), slip_angle_rad=tel[1].copy(), sinkage_m=tel[2].copy(),
+            drawbar_pull_n=tel[3].copy(), side_force_n=tel[4].copy(),
+            vertical_force_n=tel[5].copy(), resisting_torque_nm=tel[6].copy(),
+            motor_torque_nm=np.array([s[3] for s in js]),
+            wheel_speed_rad_s=np.array([s[1] for s in js]),
+            v_x_m_s=tel[7].copy(), v_y_m_s=tel[8].copy(),
+        )
 
     # ------------------------------------------------------------------ readings
     def pose(self) -> RoverPose:

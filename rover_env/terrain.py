@@ -62,6 +62,11 @@ class Terrain(abc.ABC):
     def add_to_pybullet(self, client_id: int) -> int:
         """Create the static collision + visual body of this surface; return its body id."""
 
+    def height_and_normal(self, x_m, y_m) -> tuple[np.ndarray, np.ndarray]:
+        """``(height_m(x, y), normal(x, y))`` in one call (the simulation's per-step query;
+        subclasses may override it with a faster path)."""
+        return self.height_m(x_m, y_m), self.normal(x_m, y_m)
+
     @property
     def slope_rad(self) -> float:
         """Nominal inclination of the terrain (0 for flat)."""
@@ -102,6 +107,8 @@ class SlopeTerrain(Terrain):
         self.half_extent_m = float(half_extent_m)
         self._tan = math.tan(slope_rad)
         self._n = np.array([0.0, -math.sin(slope_rad), math.cos(slope_rad)])
+        self._n_rows = np.tile(self._n, (4, 1))  # read-only normals for 4 wheels
+        self._n_rows.flags.writeable = False
 
     @property
     def slope_rad(self) -> float:
@@ -115,6 +122,14 @@ class SlopeTerrain(Terrain):
     def normal(self, x_m, y_m) -> np.ndarray:
         x, _ = _xy(x_m, y_m)
         return np.broadcast_to(self._n, x.shape + (3,)).copy()
+
+    def height_and_normal(self, x_m, y_m) -> tuple[np.ndarray, np.ndarray]:
+        """Fast path for the simulation's per-step query: the normal is constant."""
+        y = np.asarray(y_m, dtype=float)
+        if y.shape != self._n_rows.shape[:1]:
+            self._n_rows = np.tile(self._n, (y.size, 1)).reshape(y.shape + (3,))
+            self._n_rows.flags.writeable = False
+        return y * self._tan, self._n_rows
 
     def add_to_pybullet(self, client_id: int) -> int:
         """A thick box rotated about x by the slope angle, its top face through the origin."""

@@ -88,12 +88,17 @@ def hegedus_coefficients(friction_angle_rad: float) -> tuple[float, float]:
     return d1, d2
 
 
-def _kernel(z, s, beta, r, b, c, tan_phi, k_sigma, n, a0, a1, kx, ky, lam, d1, d2, rho_g, p_rear,
-            w_rear, p_front, w_front, fade_rad):
+def _kernel(z, s, beta, params, nodes):
     """Forces for flat float arrays z, s, beta of equal length M. Works in numpy and numba.
 
-    Returns (F_x, F_y, F_z, T, theta_f, theta_r), each of length M.
+    ``params`` is the float array made by :func:`_soil_args`, ``nodes`` the (4, N) array of
+    quadrature fractions and weights (rear p, rear w, front p, front w). Returns
+    (F_x, F_y, F_z, T, theta_f, theta_r), each of length M.
     """
+    r, b, c, tan_phi, k_sigma, n = params[0], params[1], params[2], params[3], params[4], params[5]
+    a0, a1, kx, ky, lam = params[6], params[7], params[8], params[9], params[10]
+    d1, d2, rho_g, fade_rad = params[11], params[12], params[13], params[14]
+    p_rear, w_rear, p_front, w_front = nodes[0], nodes[1], nodes[2], nodes[3]
     z = np.minimum(np.maximum(z, 0.0), r)
     s = np.minimum(np.maximum(s, -1.0), 1.0)
     # |beta| < 90 deg keeps tan(beta) finite; beyond 89.9 deg the shear is saturated anyway.
@@ -150,29 +155,107 @@ def _kernel(z, s, beta, r, b, c, tan_phi, k_sigma, n, a0, a1, kx, ky, lam, d1, d
     return f_x, f_y, f_z, torque, theta_f, theta_r
 
 
+def _forces_one(z, s, beta, params, nodes):
+    """Scalar twin of :func:`_kernel` for one wheel (the numba path loops over wheels with it).
+
+    Same equations, same clipping, same quadrature; the tests compare it with the numpy kernel.
+    Returns (F_x, F_y, F_z, T, theta_f, theta_r).
+    """
+    r, b, c, tan_phi, k_sigma, n = params[0], params[1], params[2], params[3], params[4], params[5]
+    a0, a1, kx, ky, lam = params[6], params[7], params[8], params[9], params[10]
+    d1, d2, rho_g, fade_rad = params[11], params[12], params[13], params[14]
+    z = min(max(z, 0.0), r)
+    s = min(max(s, -1.0), 1.0)
+    beta = min(max(beta, -1.5692), 1.5692)
+    cos_f = 1.0 - z / r
+    theta_f = math.acos(cos_f)
+    theta_r = -math.acos(1.0 - lam * z / r)
+    theta_m = min(max((a0 + a1 * s) * theta_f, theta_r), theta_f)
+    span_f = theta_f - theta_m
+    span_r = theta_m - theta_r
+    sin_f = math.sin(theta_f)
+    tan_b = math.tan(beta)
+    one_minus_s = 1.0 - s
+    sx = sz = su = ss = st = 0.0
+    for seg in range(2):
+        for k in range(nodes.shape[1]):
+            if seg == 0:  # rear segment, eq. 4
+                frac = nodes[0, k]
+                theta = theta_r + span_r * frac
+                theta_eq = theta_f - span_f * frac
+                w = span_r * nodes[1, k]
+            else:  # front segment, eq. 3
+                frac = nodes[2, k]
+                theta = theta_m + span_f * frac
+                theta_eq = theta
+                w = span_f * nodes[3, k]
+            cos_t = math.cos(theta)
+            sin_t = math.sin(theta)
+            base = max(math.cos(theta_eq) - cos_f, 0.0)
+            sigma = k_sigma * base if n == 1.0 else k_sigma * base**n
+            tau_max = c + sigma * tan_phi
+            j_x = r * (theta_f - theta - one_minus_s * (sin_f - sin_t))
+            j_y = r * one_minus_s * (theta_f - theta) * tan_b
+            tau_x = tau_max * math.copysign(1.0 - math.exp(-abs(j_x) / kx), j_x)
+            tau_y = tau_max * math.copysign(1.0 - math.exp(-abs(j_y) / ky), j_y)
+            h = r * max(cos_t - cos_f, 0.0)
+            r_b = d1 * (c * h + 0.5 * d2 * rho_g * h * h)
+            sx += w * (tau_x * cos_t - sigma * sin_t)
+            sz += w * (tau_x * sin_t + sigma * cos_t)
+            su += w * tau_y
+            ss += w * r_b * (r - h * cos_t)
+            st += w * tau_x
+    f_y = -(r * b * su + math.tanh(beta / fade_rad) * ss)
+    return r * b * sx, f_y, r * b * sz, r * r * b * st, theta_f, theta_r
+
+
+def _kernel_loops(z, s, beta, params, nodes):
+    """:func:`_kernel` as a loop over wheels of :func:`_forces_one` (fast under numba)."""
+    m = z.shape[0]
+    f_x = np.empty(m)
+    f_y = np.empty(m)
+    f_z = np.empty(m)
+    torque = np.empty(m)
+    theta_f = np.empty(m)
+    theta_r = np.empty(m)
+    for i in range(m):
+        f_x[i], f_y[i], f_z[i], torque[i], theta_f[i], theta_r[i] = _forces_one(
+            z[i], s[i], beta[i], params, nodes)
+    return f_x, f_y, f_z, torque, theta_f, theta_r
+
+
 try:  # numba is optional (extra "fast"); the numpy path is the reference the tests compare with.
     import numba as _numba
 
-    _kernel_fast = _numba.njit(cache=True, fastmath=False)(_kernel)
+    _forces_one = _numba.njit(cache=True)(_forces_one)
+    _kernel_fast = _numba.njit(cache=True)(_kernel_loops)
     HAVE_NUMBA = True
 except ImportError:  # pragma: no cover - exercised only without the extra
     _kernel_fast = _kernel
     HAVE_NUMBA = False
 
 
+#: Quadrature nodes of the kernel: rows rear fraction, rear weight, front fraction, front weight.
+QUADRATURE_TABLE = np.stack([_P_REAR, _W_REAR, _P_FRONT, _W_FRONT])
+
+
 @functools.lru_cache(maxsize=64)
-def _soil_args(soil: SoilParameters, wheel: WheelGeometry, gravity_m_s2: float):
-    """Kernel arguments derived from the parameters (cached: the parameters are frozen)."""
+def _soil_args(soil: SoilParameters, wheel: WheelGeometry, gravity_m_s2: float) -> np.ndarray:
+    """The kernel's parameter array, derived from the parameters (cached: they are frozen).
+
+    Order: r, b, c, tan(phi), r^n (k_c/b + k_phi), n, a0, a1, k_x, k_y, lambda, D1, D2, rho g,
+    bulldozing fade angle. Callers must not modify it.
+    """
     d1, d2 = hegedus_coefficients(soil.friction_angle_rad)
     r, b = float(wheel.radius_m), float(wheel.width_m)
     k_sigma = r**soil.n * (soil.k_c / b + soil.k_phi)
-    return (
-        r, b, float(soil.cohesion_pa), math.tan(soil.friction_angle_rad), k_sigma, float(soil.n),
-        float(soil.a0), float(soil.a1), float(soil.k_x_m), float(soil.k_y_m),
-        float(soil.sinkage_ratio), d1, d2, soil.density_kg_m3 * gravity_m_s2, _P_REAR, _W_REAR, _P_FRONT,
-        _W_FRONT,
-        BULLDOZING_FADE_RAD,
-    )
+    params = np.array([
+        r, b, soil.cohesion_pa, math.tan(soil.friction_angle_rad), k_sigma, soil.n, soil.a0,
+        soil.a1, soil.k_x_m, soil.k_y_m, soil.sinkage_ratio, d1, d2,
+        soil.density_kg_m3 * gravity_m_s2, BULLDOZING_FADE_RAD,
+    ], dtype=float)
+    params.flags.writeable = False
+    return params
 
 
 def _check_finite(name: str, value: np.ndarray) -> None:
@@ -198,7 +281,7 @@ def _evaluate(kernel, soil, wheel, sinkage_m, slip_ratio, slip_angle_rad, gravit
     if not math.isfinite(z.sum() + s.sum() + beta.sum()):  # one cheap test on the hot path
         for name, value in (("sinkage_m", z), ("slip_ratio", s), ("slip_angle_rad", beta)):
             _check_finite(name, value)
-    out = kernel(z, s, beta, *_soil_args(soil, wheel, float(gravity_m_s2)))
+    out = kernel(z, s, beta, _soil_args(soil, wheel, float(gravity_m_s2)), QUADRATURE_TABLE)
     return ContactForces(*(a.reshape(shape) for a in out))
 
 
