@@ -148,7 +148,8 @@ def plot(results: dict[str, dict[str, np.ndarray]], out: Path) -> list[Path]:
         ax.set_ylabel("y [m] (uphill)" if group == "slope" else "y [m]")
         ax.set_aspect("equal")
         ax.grid(True, alpha=0.3)
-        ax.legend(fontsize=8)
+        if ax.get_legend_handles_labels()[0]:
+            ax.legend(fontsize=8)
         ax.set_title(f"{title}\n12 rpm, 15 s, dots every 1 s", fontsize=10)
         fig.tight_layout()
         path = out / f"trajectories_{group}.png"
@@ -162,7 +163,8 @@ def plot(results: dict[str, dict[str, np.ndarray]], out: Path) -> list[Path]:
     ax.set_xlabel("time [s]")
     ax.set_ylabel("yaw [deg] (+ = uphill)")
     ax.grid(True, alpha=0.3)
-    ax.legend()
+    if ax.get_legend_handles_labels()[0]:
+        ax.legend()
     ax.set_title("Yaw on the 10 deg slope (paper Fig. 15)", fontsize=10)
     fig.tight_layout()
     path = out / "yaw_slope.png"
