@@ -2,7 +2,8 @@
 
     python -m train.demo --out results
 
-Steps: single-wheel curves on the paper's soil (rover_env.terramechanics.curves).
+Steps: single-wheel curves on the paper's soil (rover_env.terramechanics.curves); the paper's
+five steering experiments (train.reproduce_paper).
 """
 
 from __future__ import annotations
@@ -12,6 +13,7 @@ import logging
 from pathlib import Path
 
 from rover_env.terramechanics import curves
+from train import reproduce_paper
 
 
 def main(argv=None) -> None:
@@ -21,6 +23,7 @@ def main(argv=None) -> None:
     logging.basicConfig(level=logging.INFO, format="%(message)s")
     out = args.out.resolve()
     curves.main(["--soil", "ishigami_lunar_simulant", "--load-n", "85.8", "--out", str(out / "curves")])
+    reproduce_paper.main(["--out", str(out / "paper")])
     print(f"results written to {out}")
 
 
