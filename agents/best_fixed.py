@@ -1,0 +1,109 @@
+"""The best fixed-angle agent for a condition: a grid search over front/rear steering angles and
+wheel speed ("better steering angles can be obtained using the proposed model", the paper).
+
+    python -m agents.best_fixed --slope-deg 10 --soil ishigami_lunar_simulant [--out DIR]
+
+Every candidate drives one episode of ``RoverSlopeTraverse-v0`` on the fixed condition (no
+randomization: the episode is deterministic). Candidates are ranked by success first, then by
+the mean cross-track error |y - y_goal| over the episode, then by time. The result is printed
+and written to ``DIR/best_fixed_<soil>_<slope>deg.json`` with the whole table in a CSV beside it.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import dataclasses
+import itertools
+import json
+import logging
+import math
+from collections.abc import Sequence
+from pathlib import Path
+
+import gymnasium as gym
+from .fixed import ENV_MAX_WHEEL_SPEED_RAD_S, PAPER_WHEEL_RPM, FixedSteeringAgent
+from .rollout import run_episode
+
+log = logging.getLogger(__name__)
+
+__all__ = ["SearchResult", "search_best_fixed", "DEFAULT_ANGLES_DEG"]
+
+ENV_ID = "rover_env:RoverSlopeTraverse-v0"
+#: Default grid: -10..40 deg in 5 deg steps for the front and for the rear wheels.
+DEFAULT_ANGLES_DEG: tuple[float, ...] = tuple(float(a) for a in range(-10, 41, 5))
+#: The env's max wheel speed in rpm (2.5 rad/s).
+ENV_MAX_WHEEL_RPM = ENV_MAX_WHEEL_SPEED_RAD_S * 60.0 / (2.0 * math.pi)
+DEFAULT_WHEEL_RPMS: tuple[float, ...] = (PAPER_WHEEL_RPM, ENV_MAX_WHEEL_RPM)
+
+
+@dataclasses.dataclass(frozen=True)
+class SearchResult:
+    """One candidate's episode."""
+
+    front_deg: float
+    rear_deg: float
+    wheel_rpm: float
+    success: bool
+    termination_reason: str | None
+    mean_cross_track_error_m: float
+    time_s: float
+    energy_j: float
+
+    def rank_key(self) -> tuple:
+        return (not self.success, self.mean_cross_track_error_m, self.time_s)
+
+    def agent(self) -> FixedSteeringAgent:
+        return FixedSteeringAgent(self.front_deg, self.rear_deg, self.wheel_rpm,
+                                  name=f"best_fixed_{self.wheel_rpm:.3g}rpm")
+
+
+def search_best_fixed(slope_deg: float = 10.0, soil: str = "ishigami_lunar_simulant",
+                      angles_deg: Sequence[float] = DEFAULT_ANGLES_DEG,
+                      wheel_rpms: Sequence[float] = DEFAULT_WHEEL_RPMS,
+                      env_kwargs: dict | None = None) -> list[SearchResult]:
+    """Evaluate every (front, rear, rpm) of the grid on the fixed condition; best first."""
+    env = gym.make(ENV_ID, slope_deg=slope_deg, soil=soil, randomize=False, **(env_kwargs or {}))
+    results = []
+    try:
+        for front, rear, rpm in itertools.product(angles_deg, angles_deg, wheel_rpms):
+            out = run_episode(FixedSteeringAgent(front, rear, rpm), env, seed=0)
+            results.append(SearchResult(
+                float(front), float(rear), float(rpm), out["success"], out["termination_reason"],
+                out["mean_cross_track_error_m"], out["time_s"], out["energy_j"]))
+            log.info("front %5.1f rear %5.1f %5.2f rpm: %s", front, rear, rpm, out)
+    finally:
+        env.close()
+    return sorted(results, key=SearchResult.rank_key)
+
+
+def main(argv=None) -> SearchResult:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--slope-deg", type=float, default=10.0)
+    parser.add_argument("--soil", default="ishigami_lunar_simulant")
+    parser.add_argument("--angles-deg", type=float, nargs="+", default=list(DEFAULT_ANGLES_DEG))
+    parser.add_argument("--wheel-rpms", type=float, nargs="+", default=list(DEFAULT_WHEEL_RPMS))
+    parser.add_argument("--out", type=Path, default=Path("results"))
+    args = parser.parse_args(argv)
+    results = search_best_fixed(args.slope_deg, args.soil, args.angles_deg, args.wheel_rpms)
+    args.out.mkdir(parents=True, exist_ok=True)
+    stem = f"best_fixed_{args.soil}_{args.slope_deg:g}deg"
+    with (args.out / f"{stem}.csv").open("w", newline="") as fh:
+        writer = csv.DictWriter(fh, fieldnames=[f.name for f in dataclasses.fields(SearchResult)])
+        writer.writeheader()
+        for r in results:
+            writer.writerow(dataclasses.asdict(r))
+    best = results[0]
+    (args.out / f"{stem}.json").write_text(json.dumps(
+        {"slope_deg": args.slope_deg, "soil": args.soil, **dataclasses.asdict(best)}, indent=2))
+    print(f"best fixed angles on {args.soil}, {args.slope_deg:g} deg: front {best.front_deg:g} deg, "
+          f"rear {best.rear_deg:g} deg, {best.wheel_rpm:.3g} rpm -> "
+          f"{'success' if best.success else best.termination_reason}, mean cross-track error "
+          f"{best.mean_cross_track_error_m:.3f} m, {best.time_s:.1f} s "
+          f"({sum(r.success for r in results)}/{len(results)} candidates succeed)")
+    print(f"written to {args.out / stem}.json and .csv")
+    return best
+
+
+if __name__ == "__main__":
+    main()

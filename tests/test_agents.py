@@ -1,0 +1,83 @@
+"""Baselines: the paper's fixed cases, the best fixed angle, the closed-loop controller."""
+
+from __future__ import annotations
+
+import math
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from stable_baselines3.common.evaluation import evaluate_policy
+
+import rover_env  # noqa: F401  (registers the env)
+from agents import FixedSteeringAgent, SlipCompensatingController, paper_cases
+from stable_baselines3.common.monitor import Monitor
+
+from agents.best_fixed import main as best_fixed_main
+from agents.best_fixed import search_best_fixed
+from agents.rollout import run_episode
+
+ENV_ID = "rover_env:RoverSlopeTraverse-v0"
+
+
+@pytest.fixture
+def env():
+    e = gym.make(ENV_ID)
+    yield e
+    e.close()
+
+
+def test_fixed_agent_maps_degrees_and_rpm_to_actions():
+    agent = FixedSteeringAgent(15.0, -9.0, 12.0)
+    action, state = agent.predict(np.zeros(28))
+    np.testing.assert_allclose(action[:4], [15 / 45, 15 / 45, -9 / 45, -9 / 45], rtol=1e-6)
+    np.testing.assert_allclose(action[4:], 12 * 2 * math.pi / 60 / 2.5, rtol=1e-6)
+    assert state is None
+    batch, _ = agent.predict(np.zeros((3, 28)))
+    assert batch.shape == (3, 8)
+    with pytest.raises(ValueError, match="front_deg"):
+        FixedSteeringAgent(60.0, 0.0)
+    with pytest.raises(ValueError, match="wheel_rpm"):
+        FixedSteeringAgent(0.0, 0.0, wheel_rpm=100.0)
+
+
+def test_paper_case_a_fails_on_the_nominal_condition(env):
+    cases = paper_cases()
+    assert set(cases) == {"A", "B", "C"}
+    out = run_episode(cases["A"], env)
+    assert not out["success"]  # the paper: slides off the slope, fails to traverse
+    assert out["termination_reason"] in ("missed_goal", "slid_downhill")
+
+
+def test_best_fixed_beats_the_paper_cases(env):
+    paper = {name: run_episode(agent, env) for name, agent in paper_cases().items()}
+    results = search_best_fixed(10.0, angles_deg=(0.0, 5.0, 15.0), wheel_rpms=(12.0,))
+    best = results[0]
+    assert best.success
+    paper_best = min(o["mean_cross_track_error_m"] for o in paper.values() if o["success"])
+    # the grid contains the paper's angles, so "beats" means strictly better
+    assert best.mean_cross_track_error_m < paper_best - 0.005
+    assert (best.front_deg, best.rear_deg) == (5.0, 0.0)
+
+
+def test_best_fixed_cli_writes_json(tmp_path, capsys):
+    best_fixed_main(["--slope-deg", "10", "--angles-deg", "5", "15", "--wheel-rpms", "12",
+                     "--out", str(tmp_path)])
+    assert (tmp_path / "best_fixed_ishigami_lunar_simulant_10deg.json").is_file()
+    assert "best fixed angles" in capsys.readouterr().out
+
+
+def test_closed_loop_succeeds_on_the_nominal_condition(env):
+    controller = SlipCompensatingController()
+    out = run_episode(controller, env)
+    assert out["success"]
+    assert out["mean_cross_track_error_m"] < 0.03
+
+
+def test_closed_loop_through_sb3_evaluate_policy():
+    env = Monitor(gym.make(ENV_ID, randomize=True))
+    try:
+        mean_reward, _ = evaluate_policy(SlipCompensatingController(), env, n_eval_episodes=2)
+        assert np.isfinite(mean_reward) and mean_reward > 0
+    finally:
+        env.close()
