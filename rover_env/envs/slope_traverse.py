@@ -1,0 +1,767 @@
+"""The slope-traverse task: drive the four-wheel rover along the contour of a loose-soil slope to
+a goal without sliding out of a corridor, tipping over or bogging down.
+
+The environment owns the task (spaces, reward, termination, randomization, rendering) and the
+control loop (one action held for ``control_period_s``, i.e. an integer number of physics
+steps); :class:`rover_env.sim.RoverSim` owns the physics and knows nothing of the task.
+"""
+
+from __future__ import annotations
+
+import collections
+import dataclasses
+import logging
+import math
+import time
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+import pybullet as p
+from gymnasium import spaces
+
+from .. import rover as rover_mod
+from ..sim import RoverSim, SimConfig, quat_to_matrix
+from ..terrain import MAX_SLOPE_RAD, SlopeTerrain
+from ..terramechanics import SOIL_PRESETS, SoilParameters
+
+log = logging.getLogger(__name__)
+
+__all__ = [
+    "RoverSlopeTraverseEnv",
+    "DEFAULT_REWARD_WEIGHTS",
+    "DEFAULT_SOIL_RANGES",
+    "OBSERVATION_LAYOUT",
+    "TERMINATION_REASONS",
+]
+
+#: The paper's travel command: 12 rpm in rad/s.
+PAPER_WHEEL_SPEED_RAD_S = 12.0 * 2.0 * math.pi / 60.0
+
+#: Reward weights (see the class docstring, "Rewards"): progress per metre along x,
+#: cross-track per metre-second, energy per joule, success bonus and failure penalty.
+DEFAULT_REWARD_WEIGHTS: dict[str, float] = {
+    "progress": 10.0,
+    "cross_track": 1.0,
+    "energy": 0.01,
+    "success": 20.0,
+    "failure": 20.0,
+}
+
+#: Default randomization of the soil: multiplicative factor ranges (low, high) applied to the
+#: nominal soil's fields. The moduli and cohesion of one lunar simulant vary by tens of percent
+#: between batches and compaction states; the friction angle by a few degrees (x0.85-1.1 on
+#: 37.2 deg gives 31.6-40.9 deg). The sinkage exponent n is left fixed because the units of
+#: k_c and k_phi depend on it.
+DEFAULT_SOIL_RANGES: dict[str, tuple[float, float]] = {
+    "cohesion_pa": (0.5, 1.5),
+    "friction_angle_rad": (0.85, 1.1),
+    "k_c": (0.5, 1.5),
+    "k_phi": (0.5, 1.5),
+    "k_x_m": (0.75, 1.3),
+    "k_y_m": (0.75, 1.3),
+}
+
+#: Name and index range [start, stop) of each observation block.
+OBSERVATION_LAYOUT: dict[str, tuple[int, int]] = {
+    "gravity_body": (0, 3),
+    "linear_velocity_body_m_s": (3, 6),
+    "angular_velocity_body_rad_s": (6, 9),
+    "steering_angle_rad": (9, 13),
+    "wheel_speed_rad_s": (13, 17),
+    "goal_body_m": (17, 19),
+    "goal_distance_m": (19, 20),
+    "slip_ratio": (20, 24),
+    "slip_angle_rad": (24, 28),
+}
+_OBS_SIZE = 28
+
+#: Values of ``info["termination_reason"]`` (None while the episode runs or when it is
+#: truncated by the time limit). All but "goal_reached" are failures.
+TERMINATION_REASONS: tuple[str, ...] = (
+    "goal_reached",
+    "missed_goal",
+    "slid_downhill",
+    "left_corridor_uphill",
+    "tipped_over",
+    "bogged_down",
+)
+
+_RENDER_MODES = (None, "human", "rgb_array")
+#: Chase camera: distance behind the rover along its heading, height along the surface normal
+#: and look-ahead of the target point, in metres; vertical field of view in degrees.
+_CAMERA_BACK_M = 2.0
+_CAMERA_UP_M = 1.2
+_CAMERA_AHEAD_M = 0.6
+_CAMERA_FOV_DEG = 60.0
+_GOAL_MARKER_RGBA = (0.1, 0.8, 0.2, 1.0)
+
+
+def _finite(name: str, value: Any) -> float:
+    """``value`` as a float, or ValueError naming the argument if it is not a finite number."""
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)):
+        raise ValueError(f"{name}={value!r} is invalid: must be a real number")
+    number = float(value)
+    if not math.isfinite(number):
+        raise ValueError(f"{name}={value!r} is invalid: must be finite")
+    return number
+
+
+def _positive(name: str, value: Any) -> float:
+    number = _finite(name, value)
+    if number <= 0.0:
+        raise ValueError(f"{name}={value!r} is invalid: must be > 0")
+    return number
+
+
+def _non_negative(name: str, value: Any) -> float:
+    number = _finite(name, value)
+    if number < 0.0:
+        raise ValueError(f"{name}={value!r} is invalid: must be >= 0")
+    return number
+
+
+def _pair(name: str, value: Any) -> tuple[float, float]:
+    """A (low, high) pair of finite floats with low <= high."""
+    try:
+        low, high = value
+    except (TypeError, ValueError):
+        raise ValueError(f"{name}={value!r} is invalid: must be a pair (low, high)") from None
+    low, high = _finite(name, low), _finite(name, high)
+    if low > high:
+        raise ValueError(f"{name}={value!r} is invalid: low must be <= high")
+    return low, high
+
+
+def _slope_deg(name: str, value: Any) -> float:
+    number = _finite(name, value)
+    max_deg = math.degrees(MAX_SLOPE_RAD)
+    if not 0.0 <= number < max_deg:
+        raise ValueError(f"{name}={value!r} is invalid: must be in [0, {max_deg:g}) deg")
+    return number
+
+
+class RoverSlopeTraverseEnv(gym.Env):
+    r"""## Description
+
+    A four-wheel, all-wheel-steered rocker rover (35 kg, 0.18 m wheels; the test bed of
+    Ishigami, Miwa, Nagatani & Yoshida) stands on a uniform loose-soil slope and must traverse
+    it along the contour line to a goal a few metres ahead. The wheel-soil forces come from a
+    terramechanics model (sinkage, slip ratio and slip angle -> drawbar pull, side force,
+    vertical force, resisting torque), so a rover driven straight along the contour slips and
+    slides downhill (the paper's case A); the agent must steer and drive the wheels to
+    compensate, holding its line without spending too much drive energy.
+
+    Frames: the *slope frame* has x along the contour line (the traverse direction) and y uphill
+    along the surface; the start is at slope-frame (0, 0), heading +x, downhill on the rover's
+    right. The *body frame* is x forward, y left, z up (chassis).
+
+    ## Action Space
+
+    ``Box(-1, 1, (8,), float32)``, each component mapped linearly to its actuator range.
+    Out-of-range actions are clipped to [-1, 1]; non-finite actions raise ``ValueError``.
+    Wheel order everywhere: front-left (FL), front-right (FR), rear-left (RL), rear-right (RR).
+
+    | Num | Action                              | Min | Max | Maps to                     | Unit  |
+    |-----|-------------------------------------|-----|-----|-----------------------------|-------|
+    | 0-3 | steering angle target FL, FR, RL, RR | -1  | 1   | +-``max_steering_deg``      | rad   |
+    | 4-7 | wheel speed target FL, FR, RL, RR    | -1  | 1   | +-``max_wheel_speed_rad_s`` | rad/s |
+
+    Positive steering turns a wheel to the left (towards uphill when heading +x); positive
+    wheel speed rolls the rover forward. The paper's 12 rpm is
+    ``1.2566 / max_wheel_speed_rad_s`` (0.503 at the default 2.5 rad/s). The steering motors
+    are position servos (time constant 0.05 s, slew limit 1 rad/s), the wheel motors velocity
+    servos with a torque limit of 10 N m (see :mod:`rover_env.rover`).
+
+    ## Observation Space
+
+    ``Box(low, high, (28,), float32)``. The layout is also in ``OBSERVATION_LAYOUT``.
+
+    | Num   | Observation                                             | Min   | Max  | Unit  |
+    |-------|---------------------------------------------------------|-------|------|-------|
+    | 0-2   | gravity direction (unit vector) in the body frame x,y,z | -1    | 1    | -     |
+    | 3-5   | chassis linear velocity in the body frame x, y, z       | -inf  | inf  | m/s   |
+    | 6-8   | chassis angular velocity in the body frame x, y, z      | -inf  | inf  | rad/s |
+    | 9-12  | steering joint angles FL, FR, RL, RR                    | -pi   | pi   | rad   |
+    | 13-16 | wheel spin rates FL, FR, RL, RR                         | -inf  | inf  | rad/s |
+    | 17    | goal position ahead of the rover (body heading)         | -inf  | inf  | m     |
+    | 18    | goal position to the rover's left                       | -inf  | inf  | m     |
+    | 19    | distance to the goal in the slope plane                 | 0     | inf  | m     |
+    | 20-23 | slip ratio estimate FL, FR, RL, RR                      | -1    | 1    | -     |
+    | 24-27 | slip angle estimate FL, FR, RL, RR                      | -pi/2 | pi/2 | rad   |
+
+    The gravity direction and body rates are what an IMU gives; the goal comes from the
+    rover's localization. Slip ratio and slip angle are the per-wheel slip states the soil
+    model sees (relaxed versions of ``s = (r w - v_x) / max(r w, v_x)`` and
+    ``beta = atan(v_y / |v_x|)``, equal to them in steady rolling; see :mod:`rover_env.sim`);
+    a real rover estimates them by comparing wheel odometry (``r w``) with the wheel-centre
+    velocity from visual odometry, so they are legitimate observations. All values are read at
+    the end of the control period (the wheel values from its last physics step).
+
+    ## Rewards
+
+    Per control step (``dt = control_period_s``), with slope-frame position (x, y), the goal's
+    y ``y_g``, the drive energy ``E`` (motor work, sum of ``|tau w| dt`` over the physics steps)
+    and the weights ``w`` (``reward_weights``, defaults in ``DEFAULT_REWARD_WEIGHTS``):
+
+    - ``reward_progress    = w_progress * (x_t - x_{t-1})``  (``w_progress`` = 10 per m)
+    - ``reward_cross_track = -w_cross_track * |y_t - y_g| * dt``  (1 per m s)
+    - ``reward_energy      = -w_energy * (E_t - E_{t-1})``  (0.01 per J)
+    - ``reward_success     = w_success`` if the goal is reached, else 0  (20)
+    - ``reward_failure     = -w_failure`` on a failure termination, else 0  (20)
+
+    ``reward = reward_progress + reward_cross_track + reward_energy + reward_success +
+    reward_failure``; each term is in ``info`` under its name. For scale: at the paper's
+    0.09 m/s the 3 m traverse earns 30 for progress and takes ~35 s, costing ~5 for energy and
+    ~7 for a mean cross-track error of 0.2 m. Time-limit truncation carries no penalty.
+
+    ## Starting State
+
+    The rover is placed at slope-frame ``(0, 0)`` heading +x, its body aligned with the surface,
+    wheels at the static sinkage of a quarter of its weight, at rest, steering at 0. The goal is
+    at ``(goal_distance_m, y_g)`` with ``y_g = 0``. With ``randomize=True`` every reset draws
+    (uniformly, from ``self.np_random``): the slope from ``slope_deg_range``, each soil field in
+    ``soil_ranges`` as a factor on the nominal soil, ``y_g`` from
+    ``+-goal_offset_range_m``, and the start x, y from ``+-start_pose_noise[0]`` m and the yaw
+    from ``+-start_pose_noise[1]`` deg. With ``randomize=False`` (default) the condition is the
+    fixed nominal one and the seed has no effect.
+
+    ## Episode End
+
+    ``terminated`` (checked after each control step, in this order; the reason is in
+    ``info["termination_reason"]``):
+
+    1. ``"tipped_over"``: |roll| or |pitch| relative to the surface > ``max_tilt_deg`` (45).
+    2. ``"goal_reached"`` (success): x >= goal x while ``|y - y_g| <= goal_tolerance_m`` (0.5 m).
+    3. ``"missed_goal"``: x >= goal x with ``|y - y_g| > goal_tolerance_m``.
+    4. ``"slid_downhill"``: ``y < y_g - corridor_half_width_m`` (1.0 m);
+       ``"left_corridor_uphill"``: ``y > y_g + corridor_half_width_m``.
+    5. ``"bogged_down"``: once ``bog_window_s`` (3 s) have passed, the mean speed of progress
+       along x over the last ``bog_window_s`` is below ``bog_min_speed_m_s`` (0.01 m/s), or
+       the slip ratio averaged over the four wheels and that window exceeds
+       ``bog_max_slip`` (0.9). (A rover that stops, drives backwards or digs in.)
+
+    All but ``"goal_reached"`` are failures (``reward_failure``). ``truncated`` only by the time
+    limit: the registered ``max_episode_steps=600`` (60 s at the default 0.1 s control period;
+    pass ``max_episode_steps`` to ``gym.make`` when changing ``control_period_s``). The
+    environment itself never truncates.
+
+    ## Arguments
+
+    ``gym.make("rover_env:RoverSlopeTraverse-v0", **kwargs)``. Invalid values raise
+    ``ValueError`` naming the argument and the value.
+
+    | Parameter               | Type                      | Default                     | Description |
+    |-------------------------|---------------------------|-----------------------------|-------------|
+    | `slope_deg`             | float                     | 10.0                        | Nominal slope inclination, [0, 60) deg |
+    | `soil`                  | str or SoilParameters     | "ishigami_lunar_simulant"   | Nominal soil: a name in `SOIL_PRESETS` or parameters |
+    | `randomize`             | bool                      | False                       | Draw slope, soil, goal offset and start pose at each reset |
+    | `slope_deg_range`       | (float, float) or None    | (5.0, 20.0)                 | Slope range when randomizing (None: keep `slope_deg`) |
+    | `soil_ranges`           | dict[str, (float, float)] or None | `DEFAULT_SOIL_RANGES` | Factor ranges on `SoilParameters` fields when randomizing (None or {}: keep `soil`) |
+    | `start_pose_noise`      | (float, float)            | (0.05, 5.0)                 | Start position half-range (m) and yaw half-range (deg) when randomizing |
+    | `goal_offset_range_m`   | float                     | 0.3                         | Half-range of the goal's lateral (y) offset when randomizing |
+    | `goal_distance_m`       | float                     | 3.0                         | Goal x (along the contour) |
+    | `goal_tolerance_m`      | float                     | 0.5                         | Accepted \|y - y_g\| when crossing the goal x |
+    | `corridor_half_width_m` | float                     | 1.0                         | Allowed \|y - y_g\| at any time |
+    | `max_tilt_deg`          | float                     | 45.0                        | Roll/pitch (relative to the surface) counted as tipped over |
+    | `bog_window_s`          | float                     | 3.0                         | Window of the bogged-down test |
+    | `bog_min_speed_m_s`     | float                     | 0.01                        | Minimum mean progress speed over the window |
+    | `bog_max_slip`          | float                     | 0.9                         | Maximum mean slip ratio over the window |
+    | `control_period_s`      | float                     | 0.1                         | Action hold time; an integer multiple of `physics_dt_s` |
+    | `physics_dt_s`          | float                     | 1/240                       | Physics time step |
+    | `max_steering_deg`      | float                     | 45.0                        | Steering angle at action +-1, (0, 90] deg |
+    | `max_wheel_speed_rad_s` | float                     | 2.5                         | Wheel speed at action +-1, (0, 3] rad/s |
+    | `reward_weights`        | dict[str, float] or None  | `DEFAULT_REWARD_WEIGHTS`    | Non-negative weights; given keys override the defaults |
+    | `render_mode`           | str or None               | None                        | None, "human" (PyBullet GUI) or "rgb_array" (chase camera) |
+    | `render_width`          | int                       | 320                         | Width of "rgb_array" frames (px) |
+    | `render_height`         | int                       | 240                         | Height of "rgb_array" frames (px) |
+
+    ## Version History
+
+    - v0: initial version.
+    """
+
+    metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 10}
+
+    def __init__(
+        self,
+        slope_deg: float = 10.0,
+        soil: str | SoilParameters = "ishigami_lunar_simulant",
+        randomize: bool = False,
+        slope_deg_range: tuple[float, float] | None = (5.0, 20.0),
+        soil_ranges: Mapping[str, tuple[float, float]] | None = None,
+        start_pose_noise: tuple[float, float] = (0.05, 5.0),
+        goal_offset_range_m: float = 0.3,
+        goal_distance_m: float = 3.0,
+        goal_tolerance_m: float = 0.5,
+        corridor_half_width_m: float = 1.0,
+        max_tilt_deg: float = 45.0,
+        bog_window_s: float = 3.0,
+        bog_min_speed_m_s: float = 0.01,
+        bog_max_slip: float = 0.9,
+        control_period_s: float = 0.1,
+        physics_dt_s: float = 1.0 / 240.0,
+        max_steering_deg: float = 45.0,
+        max_wheel_speed_rad_s: float = 2.5,
+        reward_weights: Mapping[str, float] | None = None,
+        render_mode: str | None = None,
+        render_width: int = 320,
+        render_height: int = 240,
+    ) -> None:
+        super().__init__()
+        # ---------------------------------------------------------------- validation
+        self.slope_deg = _slope_deg("slope_deg", slope_deg)
+        if isinstance(soil, str):
+            if soil not in SOIL_PRESETS:
+                raise ValueError(
+                    f"soil={soil!r} is invalid: must be SoilParameters or one of "
+                    f"{sorted(SOIL_PRESETS)}"
+                )
+            self.soil_name: str | None = soil
+            self.soil = SOIL_PRESETS[soil]
+        elif isinstance(soil, SoilParameters):
+            self.soil_name = None
+            self.soil = soil
+        else:
+            raise ValueError(f"soil={soil!r} is invalid: must be a preset name or SoilParameters")
+        if not isinstance(randomize, (bool, np.bool_)):
+            raise ValueError(f"randomize={randomize!r} is invalid: must be a bool")
+        self.randomize = bool(randomize)
+        if slope_deg_range is None:
+            self.slope_deg_range = None
+        else:
+            low, high = _pair("slope_deg_range", slope_deg_range)
+            for v in (low, high):
+                try:
+                    _slope_deg("slope_deg_range", v)
+                except ValueError:
+                    raise ValueError(
+                        f"slope_deg_range={slope_deg_range!r} is invalid: bounds must be in "
+                        f"[0, {math.degrees(MAX_SLOPE_RAD):g}) deg"
+                    ) from None
+            self.slope_deg_range = (low, high)
+        self.soil_ranges = self._validate_soil_ranges(
+            DEFAULT_SOIL_RANGES if soil_ranges is None else soil_ranges
+        )
+        # Each field is validated on its own, so the all-low and all-high soils bound them all.
+        for end in (0, 1):
+            try:
+                self._scaled_soil({k: r[end] for k, r in self.soil_ranges.items()})
+            except ValueError as e:
+                raise ValueError(f"soil_ranges={self.soil_ranges!r} is invalid: {e}") from None
+        try:
+            xy_noise, yaw_noise = start_pose_noise
+        except (TypeError, ValueError):
+            raise ValueError(
+                f"start_pose_noise={start_pose_noise!r} is invalid: must be a pair "
+                "(xy_m, yaw_deg)"
+            ) from None
+        self.start_xy_noise_m = _non_negative("start_pose_noise", xy_noise)
+        self.start_yaw_noise_deg = _non_negative("start_pose_noise", yaw_noise)
+        if self.start_yaw_noise_deg > 90.0:
+            raise ValueError(
+                f"start_pose_noise={start_pose_noise!r} is invalid: yaw half-range must be "
+                "<= 90 deg"
+            )
+        self.goal_offset_range_m = _non_negative("goal_offset_range_m", goal_offset_range_m)
+        self.goal_distance_m = _positive("goal_distance_m", goal_distance_m)
+        self.goal_tolerance_m = _positive("goal_tolerance_m", goal_tolerance_m)
+        self.corridor_half_width_m = _positive("corridor_half_width_m", corridor_half_width_m)
+        if self.goal_tolerance_m > self.corridor_half_width_m:
+            raise ValueError(
+                f"goal_tolerance_m={goal_tolerance_m!r} is invalid: must be <= "
+                f"corridor_half_width_m={corridor_half_width_m!r}"
+            )
+        if self.randomize and (
+            self.goal_offset_range_m + self.start_xy_noise_m >= self.corridor_half_width_m
+        ):
+            raise ValueError(
+                f"corridor_half_width_m={corridor_half_width_m!r} is invalid: must exceed "
+                "goal_offset_range_m + start_pose_noise[0] so the rover starts inside it"
+            )
+        if self.start_xy_noise_m >= self.goal_distance_m:
+            raise ValueError(
+                f"start_pose_noise={start_pose_noise!r} is invalid: position half-range must "
+                f"be < goal_distance_m={goal_distance_m!r}"
+            )
+        self.max_tilt_deg = _positive("max_tilt_deg", max_tilt_deg)
+        if self.max_tilt_deg >= 90.0:
+            raise ValueError(f"max_tilt_deg={max_tilt_deg!r} is invalid: must be in (0, 90)")
+        self.bog_window_s = _positive("bog_window_s", bog_window_s)
+        self.bog_min_speed_m_s = _non_negative("bog_min_speed_m_s", bog_min_speed_m_s)
+        self.bog_max_slip = _positive("bog_max_slip", bog_max_slip)
+        self.physics_dt_s = _positive("physics_dt_s", physics_dt_s)
+        self.control_period_s = _positive("control_period_s", control_period_s)
+        try:
+            self._sim_config = SimConfig(physics_dt_s=self.physics_dt_s)
+        except ValueError as e:
+            raise ValueError(f"physics_dt_s={physics_dt_s!r} is invalid: {e}") from None
+        n_sub = round(self.control_period_s / self.physics_dt_s)
+        if n_sub < 1 or abs(n_sub * self.physics_dt_s - self.control_period_s) > 1e-9 * max(
+            1.0, self.control_period_s
+        ):
+            raise ValueError(
+                f"control_period_s={control_period_s!r} is invalid: must be an integer multiple "
+                f"of physics_dt_s={physics_dt_s!r}"
+            )
+        #: Physics steps per control step.
+        self.physics_steps_per_control = int(n_sub)
+        self.bog_window_steps = max(1, round(self.bog_window_s / self.control_period_s))
+        self.max_steering_deg = _positive("max_steering_deg", max_steering_deg)
+        limit_deg = math.degrees(rover_mod.STEER_LIMIT_RAD)
+        if self.max_steering_deg > limit_deg:
+            raise ValueError(
+                f"max_steering_deg={max_steering_deg!r} is invalid: must be <= the steering "
+                f"joint limit {limit_deg:g} deg"
+            )
+        self.max_steering_rad = math.radians(self.max_steering_deg)
+        self.max_wheel_speed_rad_s = _positive("max_wheel_speed_rad_s", max_wheel_speed_rad_s)
+        if self.max_wheel_speed_rad_s > rover_mod.WHEEL_MAX_SPEED_RAD_S:
+            raise ValueError(
+                f"max_wheel_speed_rad_s={max_wheel_speed_rad_s!r} is invalid: must be <= the "
+                f"motor limit {rover_mod.WHEEL_MAX_SPEED_RAD_S:g} rad/s"
+            )
+        self.reward_weights = self._validate_reward_weights(reward_weights)
+        if render_mode not in _RENDER_MODES:
+            raise ValueError(
+                f"render_mode={render_mode!r} is invalid: must be one of {list(_RENDER_MODES)}"
+            )
+        self.render_mode = render_mode
+        for name, value in (("render_width", render_width), ("render_height", render_height)):
+            if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
+                raise ValueError(f"{name}={value!r} is invalid: must be a positive int")
+        self.render_width = int(render_width)
+        self.render_height = int(render_height)
+        self.metadata = dict(self.metadata, render_fps=round(1.0 / self.control_period_s))
+
+        # ---------------------------------------------------------------- spaces
+        self.action_space = spaces.Box(-1.0, 1.0, shape=(8,), dtype=np.float32)
+        inf = np.inf
+        low = np.full(_OBS_SIZE, -inf)
+        high = np.full(_OBS_SIZE, inf)
+        bounds = {
+            "gravity_body": (-1.0, 1.0),
+            "steering_angle_rad": (-math.pi, math.pi),
+            "goal_distance_m": (0.0, inf),
+            "slip_ratio": (-1.0, 1.0),
+            "slip_angle_rad": (-math.pi / 2, math.pi / 2),
+        }
+        for name, (lo, hi) in bounds.items():
+            a, b = OBSERVATION_LAYOUT[name]
+            low[a:b], high[a:b] = lo, hi
+        self.observation_space = spaces.Box(
+            low.astype(np.float32), high.astype(np.float32), dtype=np.float32
+        )
+
+        # ---------------------------------------------------------------- state
+        self.sim: RoverSim | None = None
+        self._sim_slope_deg: float | None = None
+        self._goal_marker_id: int | None = None
+        self.episode_slope_deg = self.slope_deg
+        self.episode_soil = self.soil
+        self.goal_x_m = self.goal_distance_m
+        self.goal_y_m = 0.0
+        self._x_prev_m = 0.0
+        self._energy_prev_j = 0.0
+        self._x_history: collections.deque[float] = collections.deque(
+            maxlen=self.bog_window_steps + 1
+        )
+        self._slip_history: collections.deque[float] = collections.deque(
+            maxlen=self.bog_window_steps
+        )
+        self._steps = 0
+        self._wall_time_s = 0.0
+
+    # ------------------------------------------------------------------ validation helpers
+    @staticmethod
+    def _validate_soil_ranges(ranges: Any) -> dict[str, tuple[float, float]]:
+        """Factor ranges keyed by SoilParameters field, each (low, high) with 0 < low <= high."""
+        if not isinstance(ranges, Mapping):
+            raise ValueError(f"soil_ranges={ranges!r} is invalid: must be a dict field -> (low, high)")
+        names = {f.name for f in dataclasses.fields(SoilParameters)}
+        out: dict[str, tuple[float, float]] = {}
+        for key, value in ranges.items():
+            if key not in names:
+                raise ValueError(
+                    f"soil_ranges={dict(ranges)!r} is invalid: {key!r} is not a SoilParameters "
+                    f"field ({sorted(names)})"
+                )
+            low, high = _pair(f"soil_ranges[{key!r}]", value)
+            if low <= 0.0:
+                raise ValueError(
+                    f"soil_ranges[{key!r}]={value!r} is invalid: factors must be > 0"
+                )
+            out[key] = (low, high)
+        return out
+
+    @staticmethod
+    def _validate_reward_weights(weights: Any) -> dict[str, float]:
+        out = dict(DEFAULT_REWARD_WEIGHTS)
+        if weights is None:
+            return out
+        if not isinstance(weights, Mapping):
+            raise ValueError(f"reward_weights={weights!r} is invalid: must be a dict")
+        for key, value in weights.items():
+            if key not in DEFAULT_REWARD_WEIGHTS:
+                raise ValueError(
+                    f"reward_weights={dict(weights)!r} is invalid: unknown key {key!r} (known: "
+                    f"{list(DEFAULT_REWARD_WEIGHTS)})"
+                )
+            out[key] = _non_negative(f"reward_weights[{key!r}]", value)
+        return out
+
+    def _scaled_soil(self, factors: Mapping[str, float]) -> SoilParameters:
+        """The nominal soil with each named field multiplied by its factor."""
+        base = self.soil
+        return dataclasses.replace(base, **{k: getattr(base, k) * f for k, f in factors.items()})
+
+    # ------------------------------------------------------------------ gymnasium API
+    def reset(
+        self, *, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[np.ndarray, dict[str, Any]]:
+        """Start an episode: draw the condition (if randomizing), place the rover, return the
+        first observation and info."""
+        super().reset(seed=seed)
+        rng = self.np_random
+        slope_deg, soil = self.slope_deg, self.soil
+        goal_y, x0, y0, yaw0 = 0.0, 0.0, 0.0, 0.0
+        if self.randomize:
+            # Fixed draw order so that a seed always maps to the same condition.
+            if self.slope_deg_range is not None:
+                slope_deg = float(rng.uniform(*self.slope_deg_range))
+            factors = {k: float(rng.uniform(lo, hi)) for k, (lo, hi) in self.soil_ranges.items()}
+            try:
+                soil = self._scaled_soil(factors)
+            except ValueError as e:
+                raise ValueError(f"soil_ranges={self.soil_ranges!r} gave an invalid soil: {e}") from e
+            goal_y = float(rng.uniform(-self.goal_offset_range_m, self.goal_offset_range_m))
+            x0, y0 = (float(v) for v in rng.uniform(-self.start_xy_noise_m, self.start_xy_noise_m, 2))
+            yaw0 = math.radians(float(rng.uniform(-self.start_yaw_noise_deg, self.start_yaw_noise_deg)))
+        self.episode_slope_deg = slope_deg
+        self.episode_soil = soil
+        self.goal_x_m = self.goal_distance_m
+        self.goal_y_m = goal_y
+
+        if self.sim is None or self._sim_slope_deg != slope_deg:
+            self._close_sim()
+            self.sim = RoverSim(
+                SlopeTerrain(math.radians(slope_deg)), soil, self._sim_config,
+                gui=self.render_mode == "human",
+            )
+            self._sim_slope_deg = slope_deg
+            if self.render_mode is not None:
+                self._add_goal_marker()
+        self.sim.soil = soil  # RoverSim reads .soil at every physics step (and in reset)
+        # The slope frame's y is measured along the surface; the sim places the rover at world
+        # (x, y) with y horizontal, hence the cosine.
+        self.sim.reset(x0, y0 * math.cos(math.radians(slope_deg)), yaw0)
+        if self._goal_marker_id is not None:
+            self._place_goal_marker()
+
+        frame = self.sim.slope_frame()
+        self._x_prev_m = frame["x_m"]
+        self._energy_prev_j = self.sim.energy_j
+        self._x_history.clear()
+        self._x_history.append(frame["x_m"])
+        self._slip_history.clear()
+        self._steps = 0
+        zero_terms = dict.fromkeys(self._reward_names(), 0.0)
+        obs = self._observation(frame)
+        info = self._info(frame, zero_terms, None)
+        if self.render_mode == "human":
+            self._wall_time_s = time.perf_counter()
+            self.render()
+        return obs, info
+
+    def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
+        """Hold the action for one control period, then observe, reward and check the end."""
+        if self.sim is None:
+            raise RuntimeError("call reset() before step()")
+        a = np.asarray(action, dtype=np.float64)
+        if a.shape != (8,):
+            raise ValueError(f"action must have shape (8,), got {a.shape}")
+        if not np.all(np.isfinite(a)):
+            raise ValueError(f"action must be finite, got {action!r}")
+        a = np.clip(a, -1.0, 1.0)
+        self.sim.set_commands(a[:4] * self.max_steering_rad, a[4:] * self.max_wheel_speed_rad_s)
+        self.sim.step(self.physics_steps_per_control)
+        self._steps += 1
+
+        frame = self.sim.slope_frame()
+        x, y = frame["x_m"], frame["y_m"]
+        energy = self.sim.energy_j
+        self._x_history.append(x)
+        self._slip_history.append(float(np.mean(self.sim.telemetry.slip_ratio)))
+        reason = self._termination_reason(frame)
+        terminated = reason is not None
+        w = self.reward_weights
+        terms = {
+            "reward_progress": w["progress"] * (x - self._x_prev_m),
+            "reward_cross_track": -w["cross_track"] * abs(y - self.goal_y_m) * self.control_period_s,
+            "reward_energy": -w["energy"] * (energy - self._energy_prev_j),
+            "reward_success": w["success"] if reason == "goal_reached" else 0.0,
+            "reward_failure": -w["failure"] if terminated and reason != "goal_reached" else 0.0,
+        }
+        reward = 0.0
+        for value in terms.values():
+            reward += value
+        self._x_prev_m = x
+        self._energy_prev_j = energy
+        obs = self._observation(frame)
+        info = self._info(frame, terms, reason)
+        if self.render_mode == "human":
+            self.render()
+        return obs, float(reward), terminated, False, info
+
+    def render(self) -> np.ndarray | None:
+        """"rgb_array": an (H, W, 3) uint8 chase-camera frame (TinyRenderer, works headless).
+        "human": move the GUI camera behind the rover and pace the loop to real time."""
+        if self.render_mode is None:
+            gym.logger.warn("render() called without a render_mode; pass render_mode to make()")
+            return None
+        if self.sim is None:
+            raise RuntimeError("call reset() before render()")
+        eye, target, up = self._camera()
+        cid = self.sim.client_id
+        if self.render_mode == "human":
+            back = np.asarray(eye) - np.asarray(target)
+            dist = float(np.linalg.norm(back))
+            yaw_deg = math.degrees(math.atan2(-back[1], -back[0])) - 90.0
+            pitch_deg = -math.degrees(math.asin(back[2] / dist))
+            p.resetDebugVisualizerCamera(dist, yaw_deg, pitch_deg, list(target), physicsClientId=cid)
+            now = time.perf_counter()
+            delay = self.control_period_s - (now - self._wall_time_s)
+            if delay > 0:
+                time.sleep(delay)
+            self._wall_time_s = time.perf_counter()
+            return None
+        width, height = self.render_width, self.render_height
+        view = p.computeViewMatrix(list(eye), list(target), list(up), physicsClientId=cid)
+        proj = p.computeProjectionMatrixFOV(
+            _CAMERA_FOV_DEG, width / height, 0.05, 50.0, physicsClientId=cid
+        )
+        _, _, rgba, _, _ = p.getCameraImage(
+            width, height, view, proj, renderer=p.ER_TINY_RENDERER, physicsClientId=cid
+        )
+        return np.asarray(rgba, dtype=np.uint8).reshape(height, width, 4)[:, :, :3].copy()
+
+    def close(self) -> None:
+        """Disconnect the PyBullet client."""
+        self._close_sim()
+        super().close()
+
+    # ------------------------------------------------------------------ internals
+    @staticmethod
+    def _reward_names() -> tuple[str, ...]:
+        return ("reward_progress", "reward_cross_track", "reward_energy", "reward_success",
+                "reward_failure")
+
+    def _close_sim(self) -> None:
+        if self.sim is not None:
+            self.sim.close()
+        self.sim = None
+        self._sim_slope_deg = None
+        self._goal_marker_id = None
+
+    def _termination_reason(self, frame: dict) -> str | None:
+        """The first end condition that holds (see "Episode End"), or None."""
+        max_tilt = math.radians(self.max_tilt_deg)
+        if abs(frame["roll_rad"]) > max_tilt or abs(frame["pitch_rad"]) > max_tilt:
+            return "tipped_over"
+        dy = frame["y_m"] - self.goal_y_m
+        if frame["x_m"] >= self.goal_x_m:
+            return "goal_reached" if abs(dy) <= self.goal_tolerance_m else "missed_goal"
+        if dy < -self.corridor_half_width_m:
+            return "slid_downhill"
+        if dy > self.corridor_half_width_m:
+            return "left_corridor_uphill"
+        if self._steps >= self.bog_window_steps:
+            window_s = self.bog_window_steps * self.control_period_s
+            speed = (self._x_history[-1] - self._x_history[0]) / window_s
+            if speed < self.bog_min_speed_m_s or np.mean(self._slip_history) > self.bog_max_slip:
+                return "bogged_down"
+        return None
+
+    def _observation(self, frame: dict) -> np.ndarray:
+        sim = self.sim
+        pose = sim.pose()
+        rot = quat_to_matrix(pose.orientation_xyzw)  # body -> world
+        gravity_body = np.clip(rot.T @ np.array([0.0, 0.0, -1.0]), -1.0, 1.0)
+        v_body = rot.T @ pose.linear_velocity_m_s
+        w_body = rot.T @ pose.angular_velocity_rad_s
+        dx = self.goal_x_m - frame["x_m"]
+        dy = self.goal_y_m - frame["y_m"]
+        c, s = math.cos(frame["yaw_rad"]), math.sin(frame["yaw_rad"])
+        tel = sim.telemetry
+        obs = np.concatenate([
+            gravity_body,
+            v_body,
+            w_body,
+            sim.rover.steering_angles_rad(),
+            tel.wheel_speed_rad_s,
+            [c * dx + s * dy, -s * dx + c * dy, math.hypot(dx, dy)],
+            np.clip(tel.slip_ratio, -1.0, 1.0),
+            tel.slip_angle_rad,
+        ]).astype(np.float32)
+        return obs
+
+    def _info(self, frame: dict, terms: dict[str, float], reason: str | None) -> dict[str, Any]:
+        tel = self.sim.telemetry
+        info: dict[str, Any] = {
+            "x_m": frame["x_m"],
+            "y_m": frame["y_m"],
+            "yaw_rad": frame["yaw_rad"],
+            "roll_rad": frame["roll_rad"],
+            "pitch_rad": frame["pitch_rad"],
+            "speed_m_s": frame["speed_m_s"],
+            "time_s": self.sim.time_s,
+            "slip_ratio": tel.slip_ratio.copy(),
+            "slip_angle_rad": tel.slip_angle_rad.copy(),
+            "sinkage_m": tel.sinkage_m.copy(),
+            "energy_j": self.sim.energy_j,
+            "goal_x_m": self.goal_x_m,
+            "goal_y_m": self.goal_y_m,
+            "cross_track_error_m": abs(frame["y_m"] - self.goal_y_m),
+            "is_success": reason == "goal_reached",
+            "termination_reason": reason,
+            "soil": self.episode_soil,
+            "slope_deg": self.episode_slope_deg,
+        }
+        info.update(terms)
+        return info
+
+    def _camera(self) -> tuple[Sequence[float], Sequence[float], Sequence[float]]:
+        """Chase camera eye, target and up vector (world frame) behind and above the rover."""
+        pose = self.sim.pose()
+        alpha = math.radians(self.episode_slope_deg)
+        normal = np.array([0.0, -math.sin(alpha), math.cos(alpha)])
+        heading = quat_to_matrix(pose.orientation_xyzw)[:, 0]
+        heading = heading - heading.dot(normal) * normal
+        heading /= max(np.linalg.norm(heading), 1e-9)
+        base = pose.position_m
+        eye = base - _CAMERA_BACK_M * heading + _CAMERA_UP_M * normal
+        target = base + _CAMERA_AHEAD_M * heading
+        return eye.tolist(), target.tolist(), normal.tolist()
+
+    def _add_goal_marker(self) -> None:
+        """A visual-only disc (no collision, no mass) of radius ``goal_tolerance_m`` at the goal,
+        created only when rendering so that the physics world is the same in every mode."""
+        cid = self.sim.client_id
+        vis = p.createVisualShape(
+            p.GEOM_CYLINDER, radius=self.goal_tolerance_m, length=0.01,
+            rgbaColor=list(_GOAL_MARKER_RGBA), physicsClientId=cid,
+        )
+        self._goal_marker_id = p.createMultiBody(
+            baseMass=0.0, baseVisualShapeIndex=vis, baseCollisionShapeIndex=-1,
+            physicsClientId=cid,
+        )
+
+    def _place_goal_marker(self) -> None:
+        alpha = math.radians(self.episode_slope_deg)
+        e_up = np.array([0.0, math.cos(alpha), math.sin(alpha)])
+        pos = np.array([self.goal_x_m, 0.0, 0.0]) + self.goal_y_m * e_up
+        orn = p.getQuaternionFromEuler([alpha, 0.0, 0.0])
+        p.resetBasePositionAndOrientation(
+            self._goal_marker_id, pos.tolist(), orn, physicsClientId=self.sim.client_id
+        )
