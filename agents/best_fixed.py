@@ -6,7 +6,8 @@ wheel speed ("better steering angles can be obtained using the proposed model", 
 Every candidate drives one episode of ``RoverSlopeTraverse-v0`` on the fixed condition (no
 randomization: the episode is deterministic). Candidates are ranked by success first, then by
 the mean cross-track error |y - y_goal| over the episode, then by time. The result is printed
-and written to ``DIR/best_fixed_<soil>_<slope>deg.json`` with the whole table in a CSV beside it.
+and written to ``DIR/best_fixed_<soil>_<slope>deg.json`` (the best overall and the best at each
+wheel speed, ``best_by_wheel_rpm``) with the whole table in a CSV beside it.
 """
 
 from __future__ import annotations
@@ -94,8 +95,11 @@ def main(argv=None) -> SearchResult:
         for r in results:
             writer.writerow(dataclasses.asdict(r))
     best = results[0]
+    by_rpm = {f"{rpm:g}": dataclasses.asdict(next(r for r in results if r.wheel_rpm == rpm))
+              for rpm in args.wheel_rpms}
     (args.out / f"{stem}.json").write_text(json.dumps(
-        {"slope_deg": args.slope_deg, "soil": args.soil, **dataclasses.asdict(best)}, indent=2))
+        {"slope_deg": args.slope_deg, "soil": args.soil, **dataclasses.asdict(best),
+         "best_by_wheel_rpm": by_rpm}, indent=2))
     print(f"best fixed angles on {args.soil}, {args.slope_deg:g} deg: front {best.front_deg:g} deg, "
           f"rear {best.rear_deg:g} deg, {best.wheel_rpm:.3g} rpm -> "
           f"{'success' if best.success else best.termination_reason}, mean cross-track error "

@@ -4,8 +4,10 @@
     python -m train.train --resume runs/<run>             # continue a run from its last save
 
 Hyperparameters come from ``train/hyperparams/<algo>.yml`` (RL-Zoo style: one entry per env
-id, with ``n_timesteps``, ``policy``, ``n_envs``, ``normalize``, ``env_kwargs`` and the
-algorithm's keyword arguments); command-line flags override them. Each run gets its own folder
+id, with ``n_timesteps``, ``policy``, ``n_envs``, ``normalize``, ``env_kwargs``, an optional
+``env_wrapper`` and the algorithm's keyword arguments); ``--hyperparams FILE`` picks another
+file (``train/hyperparams/ppo_residual.yml``: a residual policy on the classical controller,
+:mod:`agents.residual`); command-line flags override them. Each run gets its own folder
 ``<out>/<algo>_<env>_s<seed>_<time>/`` holding:
 
 * ``config.yml``   the resolved configuration (flags, hyperparameters, versions);
@@ -43,7 +45,8 @@ log = logging.getLogger(__name__)
 
 HYPERPARAMS_DIR = Path(__file__).resolve().parent / "hyperparams"
 DEFAULT_ENV_ID = "RoverSlopeTraverse-v0"
-_SPECIAL_KEYS = ("n_timesteps", "policy", "n_envs", "normalize", "env_kwargs", "eval_env_kwargs")
+_SPECIAL_KEYS = ("n_timesteps", "policy", "n_envs", "normalize", "env_kwargs", "eval_env_kwargs",
+                 "env_wrapper")
 
 
 @dataclasses.dataclass
@@ -120,16 +123,32 @@ def load_hyperparams(algo: str, env_id: str, path: str | None = None) -> dict[st
     return dict(table[env_id])
 
 
+def resolve_wrapper(spec: dict[str, dict] | None):
+    """``{"module.Class": {kwargs}}`` (RL-Zoo's env_wrapper) -> (class, kwargs), or (None, None)."""
+    if not spec:
+        return None, None
+    if len(spec) != 1:
+        raise ValueError(f"env_wrapper={spec!r} is invalid: must name exactly one wrapper class")
+    import importlib
+
+    (path, kwargs), = spec.items()
+    module, _, name = path.rpartition(".")
+    return getattr(importlib.import_module(module), name), dict(kwargs or {})
+
+
 def make_vec_env(env_id: str, n_envs: int, seed: int, env_kwargs: dict[str, Any],
-                 monitor_dir: Path | None = None):
-    """n_envs Monitor-wrapped copies of ``rover_env:<env_id>``, SubprocVecEnv if n_envs > 1."""
+                 monitor_dir: Path | None = None, env_wrapper: dict | None = None):
+    """n_envs Monitor-wrapped copies of ``rover_env:<env_id>`` (then the optional
+    ``env_wrapper``), SubprocVecEnv if n_envs > 1."""
     from stable_baselines3.common.env_util import make_vec_env as sb3_make_vec_env
     from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
 
+    wrapper_class, wrapper_kwargs = resolve_wrapper(env_wrapper)
     return sb3_make_vec_env(
         f"rover_env:{env_id}", n_envs=n_envs, seed=seed, env_kwargs=env_kwargs,
         monitor_dir=str(monitor_dir) if monitor_dir else None,
         monitor_kwargs={"info_keywords": ("is_success",)},
+        wrapper_class=wrapper_class, wrapper_kwargs=wrapper_kwargs,
         vec_env_cls=SubprocVecEnv if n_envs > 1 else DummyVecEnv,
         vec_env_kwargs={"start_method": "forkserver"} if n_envs > 1 else None,
     )
@@ -202,8 +221,9 @@ def train(cfg: TrainConfig) -> Path:
         (run_dir / "config.yml").write_text(yaml.safe_dump(resolved, sort_keys=False))
 
     set_random_seed(cfg.seed)
-    venv = make_vec_env(cfg.env_id, n_envs, cfg.seed, env_kwargs, run_dir / "monitor")
-    eval_venv = make_vec_env(cfg.env_id, 1, cfg.seed + 10_000, eval_kwargs)
+    wrapper = hp.get("env_wrapper")
+    venv = make_vec_env(cfg.env_id, n_envs, cfg.seed, env_kwargs, run_dir / "monitor", wrapper)
+    eval_venv = make_vec_env(cfg.env_id, 1, cfg.seed + 10_000, eval_kwargs, env_wrapper=wrapper)
     algo_cls = _algo_class(cfg.algo)
     if cfg.resume:
         model_path, vn_path = _latest_checkpoint(run_dir)
