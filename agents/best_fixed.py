@@ -23,6 +23,7 @@ from collections.abc import Sequence
 from pathlib import Path
 
 import gymnasium as gym
+
 from .fixed import ENV_MAX_WHEEL_SPEED_RAD_S, PAPER_WHEEL_RPM, FixedSteeringAgent
 from .rollout import run_episode
 

@@ -8,11 +8,10 @@ import gymnasium as gym
 import numpy as np
 import pytest
 from stable_baselines3.common.evaluation import evaluate_policy
+from stable_baselines3.common.monitor import Monitor
 
 import rover_env  # noqa: F401  (registers the env)
 from agents import FixedSteeringAgent, SlipCompensatingController, paper_cases
-from stable_baselines3.common.monitor import Monitor
-
 from agents.best_fixed import main as best_fixed_main
 from agents.best_fixed import search_best_fixed
 from agents.rollout import run_episode
