@@ -34,7 +34,11 @@ import math
 
 import numpy as np
 
-from rover_env.envs.slope_traverse import OBSERVATION_LAYOUT
+from rover_env.envs.slope_traverse import (
+    DEFAULT_MAX_STEERING_DEG,
+    DEFAULT_MAX_WHEEL_SPEED_RAD_S,
+    OBSERVATION_LAYOUT,
+)
 
 __all__ = ["SlipCompensatingController"]
 
@@ -51,10 +55,11 @@ class SlipCompensatingController:
     resets it where ``episode_start`` is True (SB3's convention), or on the first call.
     """
 
-    def __init__(self, wheel_speed_rad_s: float = 2.5, k_p: float = 1.0, k_i_per_s: float = 0.5,
+    def __init__(self, wheel_speed_rad_s: float = DEFAULT_MAX_WHEEL_SPEED_RAD_S, k_p: float = 1.0, k_i_per_s: float = 0.5,
                  k_psi: float = 3.0, k_psi_i_per_s: float = 1.0, control_period_s: float = 0.1,
                  integrator_limit_deg: float = 30.0, steering_limit_deg: float = 40.0,
-                 max_steering_deg: float = 45.0, max_wheel_speed_rad_s: float = 2.5,
+                 max_steering_deg: float = DEFAULT_MAX_STEERING_DEG,
+                 max_wheel_speed_rad_s: float = DEFAULT_MAX_WHEEL_SPEED_RAD_S,
                  name: str = "closed_loop") -> None:
         values = dict(wheel_speed_rad_s=wheel_speed_rad_s, k_p=k_p, k_i_per_s=k_i_per_s,
                       k_psi=k_psi, k_psi_i_per_s=k_psi_i_per_s, control_period_s=control_period_s,

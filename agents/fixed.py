@@ -11,13 +11,15 @@ import math
 
 import numpy as np
 
+from rover_env.envs.slope_traverse import DEFAULT_MAX_STEERING_DEG, DEFAULT_MAX_WHEEL_SPEED_RAD_S
+
 __all__ = ["FixedSteeringAgent", "paper_cases", "PAPER_WHEEL_RPM", "ENV_MAX_STEERING_DEG",
            "ENV_MAX_WHEEL_SPEED_RAD_S"]
 
 PAPER_WHEEL_RPM = 12.0
 #: The env's default action scaling (``max_steering_deg``, ``max_wheel_speed_rad_s``).
-ENV_MAX_STEERING_DEG = 45.0
-ENV_MAX_WHEEL_SPEED_RAD_S = 2.5
+ENV_MAX_STEERING_DEG = DEFAULT_MAX_STEERING_DEG
+ENV_MAX_WHEEL_SPEED_RAD_S = DEFAULT_MAX_WHEEL_SPEED_RAD_S
 
 
 def _rpm_to_rad_s(rpm: float) -> float:

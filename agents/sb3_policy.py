@@ -42,8 +42,11 @@ class SB3Policy:
 
 
 def load_policy(model_path: str | Path, vecnormalize_path: str | Path | None = None,
-                name: str | None = None, device: str = "cpu") -> SB3Policy:
+                name: str | None = None, device: str = "cpu", algo: str | None = None):
     """Load ``model_path`` (a PPO or SAC ``.zip``) and, if present, its VecNormalize pickle.
+
+    The algorithm is ``algo`` or, by default, the one recorded in the run's ``config.yml``
+    beside the model (written by ``train.train``).
 
     Without ``vecnormalize_path`` it looks beside the model for ``<stem>_vecnormalize.pkl``,
     ``best_vecnormalize.pkl`` (for ``best_model.zip``) or ``vecnormalize.pkl``.
@@ -53,15 +56,17 @@ def load_policy(model_path: str | Path, vecnormalize_path: str | Path | None = N
     model_path = Path(model_path)
     if not model_path.is_file():
         raise FileNotFoundError(f"model_path={str(model_path)!r} does not exist")
-    model = None
-    for cls in (PPO, SAC):
-        try:
-            model = cls.load(str(model_path), device=device)
-            break
-        except (KeyError, ValueError, TypeError, AttributeError):
-            continue
-    if model is None:
-        raise ValueError(f"model_path={str(model_path)!r} is neither a PPO nor a SAC model")
+    import yaml
+
+    config_path = model_path.parent / "config.yml"
+    config = yaml.safe_load(config_path.read_text()) if config_path.is_file() else {}
+    algo = algo or (config.get("flags") or {}).get("algo")
+    if algo is None:
+        raise ValueError(f"model_path={str(model_path)!r}: no config.yml beside it; pass algo")
+    classes = {"ppo": PPO, "sac": SAC}
+    if algo not in classes:
+        raise ValueError(f"{config_path}: algo={algo!r} is not supported")
+    model = classes[algo].load(str(model_path), device=device)
     if vecnormalize_path is None:
         stem = model_path.stem.replace("_model", "")
         for candidate in (f"{model_path.stem}_vecnormalize.pkl", f"{stem}_vecnormalize.pkl",
@@ -76,16 +81,11 @@ def load_policy(model_path: str | Path, vecnormalize_path: str | Path | None = N
         if vn.norm_obs:
             obs_rms, clip_obs, eps = vn.obs_rms, vn.clip_obs, vn.epsilon
     policy = SB3Policy(model, obs_rms, clip_obs, eps, name=name or model_path.stem)
-    config_path = model_path.parent / "config.yml"
-    if config_path.is_file():
-        import yaml
+    wrapper = (config.get("hyperparams") or {}).get("env_wrapper") or {}
+    for cls_path, kwargs in wrapper.items():
+        if cls_path != "agents.residual.ResidualActionWrapper":
+            raise ValueError(f"{config_path}: env_wrapper {cls_path!r} is not supported")
+        from .residual import ResidualAgent
 
-        wrapper = (yaml.safe_load(config_path.read_text()).get("hyperparams") or {}).get(
-            "env_wrapper") or {}
-        for cls_path, kwargs in wrapper.items():
-            if cls_path != "agents.residual.ResidualActionWrapper":
-                raise ValueError(f"{config_path}: env_wrapper {cls_path!r} is not supported")
-            from .residual import ResidualAgent
-
-            return ResidualAgent(policy, name=policy.name, **(kwargs or {}))
+        return ResidualAgent(policy, name=policy.name, **(kwargs or {}))
     return policy

@@ -46,7 +46,7 @@ import pybullet as p
 
 from . import rover as rover_mod
 from .rover import WHEEL_RADIUS_M, WHEEL_WIDTH_M, Rover
-from .terrain import Terrain
+from .terrain import SlopeTerrain, Terrain
 from .terramechanics import SoilParameters, WheelGeometry, static_sinkage
 from .terramechanics.forces import QUADRATURE_TABLE, _soil_args
 from .wheel_contact import wheel_contact
@@ -158,10 +158,15 @@ class RoverSim:
                                      cfg.rest_speed_m_s])
         self.client_id = p.connect(p.GUI if gui else p.DIRECT)
         cid = self.client_id
-        p.setTimeStep(self.config.physics_dt_s, physicsClientId=cid)
-        p.setGravity(0.0, 0.0, -self.config.gravity_m_s2, physicsClientId=cid)
-        self.terrain_id = terrain.add_to_pybullet(cid)
-        self.rover = Rover(cid, wheel_torque_limit_nm=self.config.wheel_torque_limit_nm)
+        try:
+            p.setTimeStep(self.config.physics_dt_s, physicsClientId=cid)
+            p.setGravity(0.0, 0.0, -self.config.gravity_m_s2, physicsClientId=cid)
+            self.terrain_id = terrain.add_to_pybullet(cid)
+            self.rover = Rover(cid, wheel_torque_limit_nm=self.config.wheel_torque_limit_nm)
+        except Exception:
+            p.disconnect(cid)
+            self.client_id = None
+            raise
         self._body = self.rover.body_id
         self._wheel_links = [int(i) for i in self.rover.wheel_link_ids]
         self._wheel_joints = [int(i) for i in self.rover.wheel_joint_ids]
@@ -225,6 +230,13 @@ class RoverSim:
         self.rover.set_steering_rad(steer)
         self.rover.set_wheel_speeds_rad_s(np.zeros(4))
         self._reset_state()
+
+    def set_terrain(self, terrain: Terrain) -> None:
+        """Replace the ground (e.g. a new slope on an env reset) in the same PyBullet client;
+        call :meth:`reset` afterwards to place the rover on it."""
+        p.removeBody(self.terrain_id, physicsClientId=self.client_id)
+        self.terrain = terrain
+        self.terrain_id = terrain.add_to_pybullet(self.client_id)
 
     def set_commands(self, steering_rad, wheel_speed_rad_s) -> None:
         """Steering angle targets [rad] and wheel spin-rate targets [rad/s], order WHEEL_NAMES.
@@ -298,12 +310,14 @@ class RoverSim:
 
     def slope_frame(self, pose: RoverPose | None = None) -> dict:
         """Position and heading in the slope frame: x along the contour, y uphill along the
-        surface (for flat ground, the world x, y), yaw of the body x axis in the tangent plane
+        surface (for flat ground and for terrains other than a uniform slope, the world x, y),
+        yaw of the body x axis in the tangent plane
         (0 = along +x, positive = turned uphill/left), roll and pitch relative to the surface."""
         pose = pose or self.pose()
-        alpha = self.terrain.slope_rad
-        e_up = np.array([0.0, math.cos(alpha), math.sin(alpha)])
-        n = np.array([0.0, -math.sin(alpha), math.cos(alpha)])
+        if isinstance(self.terrain, SlopeTerrain):
+            e_up, n = self.terrain.uphill, self.terrain.surface_normal
+        else:  # no global slope frame: world x, y, z
+            e_up, n = np.array([0.0, 1.0, 0.0]), np.array([0.0, 0.0, 1.0])
         rot = quat_to_matrix(pose.orientation_xyzw)
         bx, by = rot[:, 0], rot[:, 1]
         yaw = math.atan2(bx.dot(e_up), bx[0])

@@ -115,6 +115,16 @@ class SlopeTerrain(Terrain):
         """Inclination of the slope."""
         return self._slope_rad
 
+    @property
+    def uphill(self) -> np.ndarray:
+        """Unit vector up the slope along the surface, (0, cos a, sin a): the slope frame's y."""
+        return np.array([0.0, math.cos(self._slope_rad), math.sin(self._slope_rad)])
+
+    @property
+    def surface_normal(self) -> np.ndarray:
+        """The slope's unit normal (0, -sin a, cos a): the slope frame's z."""
+        return self._n.copy()
+
     def height_m(self, x_m, y_m) -> np.ndarray:
         _, y = _xy(x_m, y_m)
         return y * self._tan

@@ -79,11 +79,17 @@ def test_save_load_round_trip_gives_the_same_actions(tiny_run):
 
 
 def test_resume_continues_the_run(tiny_run):
-    _run("-m", "train.train", "--resume", str(tiny_run), "--total-timesteps", "128",
+    _run("-m", "train.train", "--resume", str(tiny_run), "--total-timesteps", "768",
          "--no-progress-bar")
     from stable_baselines3 import PPO
 
-    assert PPO.load(str(tiny_run / "model.zip")).num_timesteps > 256
+    # PPO collects whole rollouts (n_steps 512 x 2 envs): from 1024 done, up to >= 768 is none
+    # left; so resume to a larger budget
+    steps = PPO.load(str(tiny_run / "model.zip")).num_timesteps
+    _run("-m", "train.train", "--resume", str(tiny_run), "--total-timesteps", str(steps + 1),
+         "--no-progress-bar")
+    assert PPO.load(str(tiny_run / "model.zip")).num_timesteps > steps
+    assert (tiny_run / "monitor_resume2").is_dir()
 
 
 def test_residual_and_sac_runs(tmp_path):

@@ -16,8 +16,10 @@ Conditions (every policy sees the same seeds 0..N-1 of each):
   +-5 deg) drawn per seed;
 * ``randomized``: the training distribution (slopes 5-20 deg, soil parameters scaled as in
   ``DEFAULT_SOIL_RANGES``, goal offset, start pose);
-* ``held-out``: a soil not trained on, the ``lunar_nominal`` preset (cohesion 170 Pa, a fifth of
-  Table 1's; friction angle 35 deg), unscaled, on slopes 5-20 deg, goal and start as above.
+* ``held-out``: outside the training distribution, alternating by seed: even seeds a soil not
+  trained on, the ``lunar_nominal`` preset (cohesion 170 Pa, a fifth of Table 1's and below the
+  trained range; friction angle 35 deg), unscaled, on slopes 5-20 deg; odd seeds steeper slopes
+  than trained, 20-25 deg, on the training soils; goal and start as above.
 
 Writes ``DIR/episodes.csv`` (``policy,condition,seed,success,time_s,cross_track_error_m,
 energy_j,mean_slip_ratio,max_sinkage_m``; the error is the mean |y - y_goal| over the
@@ -33,11 +35,14 @@ import json
 import logging
 import math
 import multiprocessing as mp
+import sys
 import time
 from collections import Counter, defaultdict
 from pathlib import Path
 
 import numpy as np
+
+from agents.best_fixed import ENV_MAX_WHEEL_RPM
 
 log = logging.getLogger(__name__)
 
@@ -46,14 +51,18 @@ POLICY_DIR = REPO / "assets" / "policies"
 SHIPPED_MODEL = POLICY_DIR / "ppo_rover_slope_traverse.zip"
 BEST_FIXED_JSON = POLICY_DIR / "best_fixed_ishigami_lunar_simulant_10deg.json"
 ENV_ID = "rover_env:RoverSlopeTraverse-v0"
-MAX_RPM = 2.5 * 60.0 / (2.0 * math.pi)
 
-CONDITIONS: dict[str, dict] = {
-    "nominal": {"slope_deg": 10.0, "soil": "ishigami_lunar_simulant", "randomize": True,
-                "slope_deg_range": None, "soil_ranges": {}},
-    "randomized": {"randomize": True},
-    "held-out": {"soil": "lunar_nominal", "randomize": True, "slope_deg_range": (5.0, 20.0),
-                 "soil_ranges": {}},
+#: Env kwargs of each condition; a list alternates between its entries by seed (even seeds
+#: the first, odd seeds the second).
+CONDITIONS: dict[str, list[dict]] = {
+    "nominal": [{"slope_deg": 10.0, "soil": "ishigami_lunar_simulant", "randomize": True,
+                 "slope_deg_range": None, "soil_ranges": {}}],
+    "randomized": [{"randomize": True}],
+    "held-out": [
+        {"soil": "lunar_nominal", "randomize": True, "slope_deg_range": (5.0, 20.0),
+         "soil_ranges": {}},
+        {"randomize": True, "slope_deg_range": (20.0, 25.0)},
+    ],
 }
 COLUMNS = ("policy", "condition", "seed", "success", "time_s", "cross_track_error_m", "energy_j",
            "mean_slip_ratio", "max_sinkage_m")
@@ -80,7 +89,7 @@ def make_agent(spec: str):
         return FixedSteeringAgent(best["front_deg"], best["rear_deg"], best["wheel_rpm"], name=spec)
     if spec.startswith("paper_"):
         _, case, speed = spec.split("_")
-        rpm = 12.0 if speed == "12rpm" else MAX_RPM
+        rpm = 12.0 if speed == "12rpm" else ENV_MAX_WHEEL_RPM
         return paper_cases(rpm)[case]
     path = Path(spec)
     if path.suffix == ".zip":
@@ -105,11 +114,12 @@ def _evaluate_one(job: tuple[str, str, list[int]]) -> list[dict]:
     torch.set_num_threads(1)
     spec, condition, seeds = job
     agent = make_agent(spec)
-    env = gym.make(ENV_ID, **CONDITIONS[condition])
+    envs = [gym.make(ENV_ID, **kwargs) for kwargs in CONDITIONS[condition]]
     rows = []
     try:
         for k, seed in enumerate(seeds):
             record = condition == "nominal" and k < TRAJECTORIES_PER_POLICY
+            env = envs[seed % len(envs)]
             out = run_episode(agent, env, seed=seed, record_trajectory=record)
             row = {"policy": policy_label(spec), "condition": condition, "seed": seed,
                    "success": int(out["success"]), "time_s": out["time_s"],
@@ -119,9 +129,11 @@ def _evaluate_one(job: tuple[str, str, list[int]]) -> list[dict]:
                    "termination_reason": out["termination_reason"]}
             if record:
                 row["trajectory"] = (out["x_m"].tolist(), out["y_m"].tolist())
+                row["goal_x_m"] = env.unwrapped.goal_x_m
             rows.append(row)
     finally:
-        env.close()
+        for env in envs:
+            env.close()
     return rows
 
 
@@ -170,15 +182,16 @@ def _fmt(ci, scale: float = 1.0, digits: int = 2) -> str:
     return f"{m:.{digits}f} [{lo:.{digits}f}, {hi:.{digits}f}]"
 
 
-def write_report(summary, policies: list[str], episodes: int, path: Path, wall_s: float) -> None:
+def write_report(summary, policies: list[str], conditions: list[str], episodes: int, path: Path,
+                 wall_s: float, command: str) -> None:
     lines = [
         "# Evaluation report", "",
         f"{episodes} episodes per policy and condition, the same seeds (0..{episodes - 1}) for "
         "every policy; means with percentile-bootstrap 95% intervals (2000 resamples). "
-        "Cross-track error: mean |y - y_goal| over an episode. Command: "
-        f"`python -m train.evaluate --episodes {episodes}`; wall time {wall_s:.0f} s.", "",
+        "Cross-track error: mean |y - y_goal| over an episode. Conditions: see "
+        f"`train/evaluate.py`. Command: `{command}`; wall time {wall_s:.0f} s.", "",
     ]
-    for condition in CONDITIONS:
+    for condition in conditions:
         lines += [f"## {condition}", "",
                   "| policy | success rate | cross-track error [m] | time [s] | energy [J] | "
                   "mean slip | max sinkage [mm] | end reasons |",
@@ -199,7 +212,7 @@ def write_report(summary, policies: list[str], episodes: int, path: Path, wall_s
     path.write_text("\n".join(lines))
 
 
-def plot(rows, summary, policies: list[str], out: Path) -> None:
+def plot(rows, summary, policies: list[str], conditions: list[str], out: Path) -> None:
     import matplotlib
 
     matplotlib.use("Agg")
@@ -214,8 +227,8 @@ def plot(rows, summary, policies: list[str], out: Path) -> None:
             if r["policy"] == p and "trajectory" in r:
                 x, y = r["trajectory"]
                 ax.plot(x, y, color="tab:green" if r["success"] else "tab:red", lw=1)
+                ax.axvline(r["goal_x_m"], color="k", lw=0.5, ls="--")
         ax.axhline(0.0, color="k", lw=0.5)
-        ax.axvline(3.0, color="k", lw=0.5, ls="--")
         ax.set_title(p, fontsize=9)
         ax.grid(True, alpha=0.3)
     for ax in axes.ravel()[len(policies):]:
@@ -225,20 +238,20 @@ def plot(rows, summary, policies: list[str], out: Path) -> None:
     for ax in axes[:, 0]:
         ax.set_ylabel("y uphill [m]")
     fig.suptitle(f"Nominal condition (10 deg, Table-1 soil): first {TRAJECTORIES_PER_POLICY} "
-                 "seeds; green = success, red = failure; goal line x = 3 m", fontsize=10)
+                 "seeds; green = success, red = failure; dashed: goal line", fontsize=10)
     fig.tight_layout()
     fig.savefig(out / "trajectories_nominal.png", dpi=100)
     plt.close(fig)
 
     fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(13, 0.45 * len(policies) + 2.0))
-    width = 0.8 / len(CONDITIONS)
+    width = 0.8 / len(conditions)
     ypos = np.arange(len(policies))
-    for k, condition in enumerate(CONDITIONS):
+    for k, condition in enumerate(conditions):
         for ax, key in ((ax1, "success"), (ax2, "cross_track_error_m")):
             m = np.array([summary[(p, condition)][key][0] for p in policies])
             lo = np.array([summary[(p, condition)][key][1] for p in policies])
             hi = np.array([summary[(p, condition)][key][2] for p in policies])
-            ax.barh(ypos + (k - 1) * width, m, height=width, xerr=[m - lo, hi - m],
+            ax.barh(ypos + (k - (len(conditions) - 1) / 2) * width, m, height=width, xerr=[m - lo, hi - m],
                     label=condition, capsize=2)
     for ax, label in ((ax1, "success rate (95% CI)"), (ax2, "mean cross-track error [m] (95% CI)")):
         ax.set_yticks(ypos)
@@ -271,6 +284,8 @@ def main(argv=None) -> dict:
                                                          and Path(spec).is_file()):
             raise ValueError(f"policy={spec!r} is neither an existing model .zip nor one of "
                              f"{['shipped', *BASELINES]}")
+        if spec == "shipped" and not SHIPPED_MODEL.is_file():
+            raise FileNotFoundError(f"policy='shipped': {SHIPPED_MODEL} is missing")
     args.out.mkdir(parents=True, exist_ok=True)
     seeds = list(range(args.episodes))
     jobs = [(spec, c, seeds) for spec in specs for c in args.conditions]
@@ -285,8 +300,11 @@ def main(argv=None) -> dict:
     policies = [policy_label(s) for s in specs]
     summary = summarize(rows)
     write_csv(rows, args.out / "episodes.csv")
-    write_report(summary, policies, args.episodes, args.out / "report.md", wall_s)
-    plot(rows, summary, policies, args.out)
+    command = "python -m train.evaluate " + " ".join(
+        str(a) for a in (argv if argv is not None else sys.argv[1:]))
+    write_report(summary, policies, args.conditions, args.episodes, args.out / "report.md",
+                 wall_s, command)
+    plot(rows, summary, policies, args.conditions, args.out)
     print(f"evaluated {len(policies)} policies x {len(args.conditions)} conditions x "
           f"{args.episodes} episodes in {wall_s:.0f} s; report: {args.out / 'report.md'}")
     return summary

@@ -1,7 +1,7 @@
 """Train a Stable-Baselines3 PPO or SAC policy on RoverSlopeTraverse-v0.
 
     python -m train.train --algo ppo --seed 1 [--total-timesteps N] [--n-envs 4] [--out runs]
-    python -m train.train --resume runs/<run>             # continue a run from its last save
+    python -m train.train --resume runs/<run> [--total-timesteps N]   # continue up to N steps
 
 Hyperparameters come from ``train/hyperparams/<algo>.yml`` (RL-Zoo style: one entry per env
 id, with ``n_timesteps``, ``policy``, ``n_envs``, ``normalize``, ``env_kwargs``, an optional
@@ -222,7 +222,12 @@ def train(cfg: TrainConfig) -> Path:
 
     set_random_seed(cfg.seed)
     wrapper = hp.get("env_wrapper")
-    venv = make_vec_env(cfg.env_id, n_envs, cfg.seed, env_kwargs, run_dir / "monitor", wrapper)
+    # a resumed run logs its episodes beside the first part's, never over them
+    monitor_dir = run_dir / "monitor"
+    if cfg.resume:
+        parts = sorted(run_dir.glob("monitor_resume*"))
+        monitor_dir = run_dir / f"monitor_resume{len(parts) + 1}"
+    venv = make_vec_env(cfg.env_id, n_envs, cfg.seed, env_kwargs, monitor_dir, wrapper)
     eval_venv = make_vec_env(cfg.env_id, 1, cfg.seed + 10_000, eval_kwargs, env_wrapper=wrapper)
     algo_cls = _algo_class(cfg.algo)
     if cfg.resume:
@@ -256,20 +261,29 @@ def train(cfg: TrainConfig) -> Path:
         save_freq=max(cfg.checkpoint_freq // n_envs, 1), save_path=str(run_dir / "checkpoints"),
         name_prefix="model", save_vecnormalize=bool(normalize),
     )
+    if cfg.resume and (run_dir / "evaluations.npz").is_file():
+        # keep best_model.zip the best of the whole run, not of the resumed part
+        previous = np.load(run_dir / "evaluations.npz")["results"]
+        eval_cb.best_mean_reward = float(previous.mean(axis=1).max())
+    # a resumed run trains up to the budget, not the budget again
+    remaining = total - int(model.num_timesteps) if cfg.resume else total
     t0 = time.perf_counter()
-    model.learn(total_timesteps=total, callback=CallbackList([eval_cb, ckpt_cb]),
-                progress_bar=cfg.progress_bar, reset_num_timesteps=not cfg.resume,
-                tb_log_name=cfg.algo)
-    wall_s = time.perf_counter() - t0
-    model.save(str(run_dir / "model.zip"))
-    if normalize:
-        model.get_vec_normalize_env().save(str(run_dir / "vecnormalize.pkl"))
+    try:
+        if remaining > 0:
+            model.learn(total_timesteps=remaining, callback=CallbackList([eval_cb, ckpt_cb]),
+                        progress_bar=cfg.progress_bar, reset_num_timesteps=not cfg.resume,
+                        tb_log_name=cfg.algo)
+        wall_s = time.perf_counter() - t0
+        model.save(str(run_dir / "model.zip"))
+        if normalize:
+            model.get_vec_normalize_env().save(str(run_dir / "vecnormalize.pkl"))
+    finally:
+        venv.close()
+        eval_venv.close()
     summary = {"num_timesteps": int(model.num_timesteps), "wall_time_s": wall_s,
-               "steps_per_s": (total / wall_s) if wall_s > 0 else None,
+               "steps_per_s": (remaining / wall_s) if wall_s > 0 else None,
                "best_mean_reward": float(eval_cb.best_mean_reward)}
     (run_dir / "train_summary.json").write_text(json.dumps(summary, indent=2))
-    venv.close()
-    eval_venv.close()
     print(f"run written to {run_dir} ({summary['num_timesteps']} steps in {wall_s:.0f} s)")
     return run_dir
 

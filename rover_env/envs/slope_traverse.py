@@ -24,7 +24,7 @@ from gymnasium import spaces
 from .. import rover as rover_mod
 from ..sim import RoverSim, SimConfig, quat_to_matrix
 from ..terrain import MAX_SLOPE_RAD, SlopeTerrain
-from ..terramechanics import SOIL_PRESETS, SoilParameters
+from ..terramechanics import SOIL_PRESETS, SoilParameters, WheelGeometry, static_sinkage
 
 log = logging.getLogger(__name__)
 
@@ -38,6 +38,9 @@ __all__ = [
 
 #: The paper's travel command: 12 rpm in rad/s.
 PAPER_WHEEL_SPEED_RAD_S = 12.0 * 2.0 * math.pi / 60.0
+#: Default action scaling: steering angle and wheel speed at action +-1.
+DEFAULT_MAX_STEERING_DEG = 45.0
+DEFAULT_MAX_WHEEL_SPEED_RAD_S = 2.5
 
 #: Reward weights (see the class docstring, "Rewards"): progress per metre along x,
 #: cross-track per metre-second, energy per joule, success bonus and failure penalty.
@@ -140,6 +143,21 @@ def _slope_deg(name: str, value: Any) -> float:
     if not 0.0 <= number < max_deg:
         raise ValueError(f"{name}={value!r} is invalid: must be in [0, {max_deg:g}) deg")
     return number
+
+
+#: Wheel load the soil must carry: 1.5 x a quarter of the rover's 35 kg (the downhill wheels on
+#: a slope carry up to about 1.4 x their share).
+_BEARING_LOAD_N = 1.5 * 35.0 * 9.81 / 4
+
+
+def _check_bearing(name: str, value: Any, soil: SoilParameters) -> None:
+    """ValueError naming the argument if ``soil`` cannot carry the rover's wheels."""
+    wheel = WheelGeometry(rover_mod.WHEEL_RADIUS_M, rover_mod.WHEEL_WIDTH_M)
+    try:
+        static_sinkage(soil, wheel, _BEARING_LOAD_N)
+    except ValueError as e:
+        raise ValueError(f"{name}={value!r} is invalid: the soil cannot carry the rover "
+                         f"({e})") from None
 
 
 class RoverSlopeTraverseEnv(gym.Env):
@@ -302,8 +320,8 @@ class RoverSlopeTraverseEnv(gym.Env):
         bog_max_slip: float = 0.9,
         control_period_s: float = 0.1,
         physics_dt_s: float = 1.0 / 240.0,
-        max_steering_deg: float = 45.0,
-        max_wheel_speed_rad_s: float = 2.5,
+        max_steering_deg: float = DEFAULT_MAX_STEERING_DEG,
+        max_wheel_speed_rad_s: float = DEFAULT_MAX_WHEEL_SPEED_RAD_S,
         reward_weights: Mapping[str, float] | None = None,
         render_mode: str | None = None,
         render_width: int = 320,
@@ -344,12 +362,15 @@ class RoverSlopeTraverseEnv(gym.Env):
         self.soil_ranges = self._validate_soil_ranges(
             DEFAULT_SOIL_RANGES if soil_ranges is None else soil_ranges
         )
+        _check_bearing("soil", soil, self.soil)
         # Each field is validated on its own, so the all-low and all-high soils bound them all.
         for end in (0, 1):
             try:
-                self._scaled_soil({k: r[end] for k, r in self.soil_ranges.items()})
+                scaled = self._scaled_soil({k: r[end] for k, r in self.soil_ranges.items()})
             except ValueError as e:
                 raise ValueError(f"soil_ranges={self.soil_ranges!r} is invalid: {e}") from None
+            if self.randomize:
+                _check_bearing("soil_ranges", self.soil_ranges, scaled)
         try:
             xy_noise, yaw_noise = start_pose_noise
         except (TypeError, ValueError):
@@ -543,8 +564,7 @@ class RoverSlopeTraverseEnv(gym.Env):
         self.goal_x_m = self.goal_distance_m
         self.goal_y_m = goal_y
 
-        if self.sim is None or self._sim_slope_deg != slope_deg:
-            self._close_sim()
+        if self.sim is None:
             self.sim = RoverSim(
                 SlopeTerrain(math.radians(slope_deg)), soil, self._sim_config,
                 gui=self.render_mode == "human",
@@ -552,6 +572,10 @@ class RoverSlopeTraverseEnv(gym.Env):
             self._sim_slope_deg = slope_deg
             if self.render_mode is not None:
                 self._add_goal_marker()
+        elif self._sim_slope_deg != slope_deg:
+            # same PyBullet client (and GUI window): only the ground body is swapped
+            self.sim.set_terrain(SlopeTerrain(math.radians(slope_deg)))
+            self._sim_slope_deg = slope_deg
         self.sim.soil = soil  # RoverSim reads .soil at every physics step (and in reset)
         # The slope frame's y is measured along the surface; the sim places the rover at world
         # (x, y) with y horizontal, hence the cosine.
@@ -734,8 +758,7 @@ class RoverSlopeTraverseEnv(gym.Env):
     def _camera(self) -> tuple[Sequence[float], Sequence[float], Sequence[float]]:
         """Chase camera eye, target and up vector (world frame) behind and above the rover."""
         pose = self.sim.pose()
-        alpha = math.radians(self.episode_slope_deg)
-        normal = np.array([0.0, -math.sin(alpha), math.cos(alpha)])
+        normal = self.sim.terrain.surface_normal
         heading = quat_to_matrix(pose.orientation_xyzw)[:, 0]
         heading = heading - heading.dot(normal) * normal
         heading /= max(np.linalg.norm(heading), 1e-9)
@@ -758,10 +781,9 @@ class RoverSlopeTraverseEnv(gym.Env):
         )
 
     def _place_goal_marker(self) -> None:
-        alpha = math.radians(self.episode_slope_deg)
-        e_up = np.array([0.0, math.cos(alpha), math.sin(alpha)])
-        pos = np.array([self.goal_x_m, 0.0, 0.0]) + self.goal_y_m * e_up
-        orn = p.getQuaternionFromEuler([alpha, 0.0, 0.0])
+        terrain = self.sim.terrain
+        pos = np.array([self.goal_x_m, 0.0, 0.0]) + self.goal_y_m * terrain.uphill
+        orn = p.getQuaternionFromEuler([terrain.slope_rad, 0.0, 0.0])
         p.resetBasePositionAndOrientation(
             self._goal_marker_id, pos.tolist(), orn, physicsClientId=self.sim.client_id
         )

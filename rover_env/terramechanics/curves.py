@@ -118,7 +118,10 @@ def main(argv=None) -> list[Path]:
     args = parser.parse_args(argv)
     args.out.mkdir(parents=True, exist_ok=True)
     wheel = WheelGeometry(args.radius_m, args.width_m)
-    rows = compute_curves(args.soil, args.load_n, wheel)
+    try:
+        rows = compute_curves(args.soil, args.load_n, wheel)
+    except ValueError as e:  # e.g. a soil that cannot carry the load
+        parser.error(f"--soil {args.soil} --load-n {args.load_n:g}: {e}")
     csv_path = args.out / f"{args.soil}_curves.csv"
     write_csv(rows, csv_path)
     paths = [csv_path, *plot_curves(rows, args.soil, args.load_n, args.out)]

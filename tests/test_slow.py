@@ -1,0 +1,36 @@
+"""Longer checks, run by `make test-slow` (not by `make test`)."""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import rover_env  # noqa: F401
+from agents import FixedSteeringAgent, SlipCompensatingController
+from agents.best_fixed import search_best_fixed
+from agents.rollout import run_episode
+
+pytestmark = pytest.mark.slow
+
+
+def test_full_grid_best_fixed_on_the_nominal_condition():
+    """The default 5-deg grid at both wheel speeds (242 episodes, about 90 s)."""
+    results = search_best_fixed(10.0)
+    best = results[0]
+    assert (best.front_deg, best.rear_deg, best.wheel_rpm) == (5.0, 0.0, 12.0)
+    assert best.mean_cross_track_error_m == pytest.approx(0.042, abs=0.002)
+    assert sum(r.success for r in results) == 37
+
+
+def test_closed_loop_beats_best_fixed_on_randomized_conditions():
+    env = gym.make("rover_env:RoverSlopeTraverse-v0", randomize=True)
+    try:
+        closed = [run_episode(SlipCompensatingController(), env, seed) for seed in range(30)]
+        fixed = [run_episode(FixedSteeringAgent(5.0, 0.0, 12.0), env, seed) for seed in range(30)]
+    finally:
+        env.close()
+    closed_rate = np.mean([o["success"] for o in closed])
+    fixed_rate = np.mean([o["success"] for o in fixed])
+    assert closed_rate == pytest.approx(0.67, abs=0.01)
+    assert fixed_rate == pytest.approx(0.30, abs=0.01)
