@@ -7,9 +7,7 @@ the figure we measure and the README explains the difference.
 from __future__ import annotations
 
 import csv
-import math
 
-import numpy as np
 import pytest
 
 from train import reproduce_paper as rp
@@ -62,14 +60,11 @@ def test_slope_c_crabs_uphill(summary):
     assert -12.0 < c["yaw_change_deg"] < 0.0
 
 
-def test_time_step_convergence(runs):
+def test_time_step_convergence():
     """1/480 s reproduces the 1/240 s trajectories to within 1 mm and 0.05 deg."""
-    for name, case in rp.PAPER_CASES.items():
-        fine = rp.run_case(case, physics_dt_s=1 / 480)
-        coarse = runs[name]
-        gap = np.hypot(fine["x_m"] - coarse["x_m"], fine["y_m"] - coarse["y_m"]).max()
-        assert gap < 1e-3, name
-        assert math.degrees(np.abs(fine["yaw_rad"] - coarse["yaw_rad"]).max()) < 0.05, name
+    for name, gap in rp.convergence_gaps().items():
+        assert gap["position_gap_mm"] < 1.0, name
+        assert gap["yaw_gap_deg"] < 0.05, name
 
 
 def test_cli_writes_csv_and_figures(tmp_path):

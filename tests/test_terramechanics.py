@@ -7,23 +7,21 @@ import math
 
 import numpy as np
 import pytest
-from scipy import integrate
 
 from rover_env.terramechanics import (
-    BULLDOZING_FADE_RAD,
     SOIL_PRESETS,
     SoilParameters,
     WheelGeometry,
     contact_forces,
     contact_forces_numpy,
     free_rolling_slip,
+    reference,
     relax_slip,
     rolling_direction,
     slip_angle,
     slip_ratio,
     static_sinkage,
 )
-from rover_env.terramechanics.forces import STANDARD_GRAVITY_M_S2, hegedus_coefficients
 
 TABLE1 = SOIL_PRESETS["ishigami_lunar_simulant"]
 WHEEL = WheelGeometry(radius_m=0.09, width_m=0.11)
@@ -172,68 +170,9 @@ def test_numba_and_numpy_paths_agree():
 
 
 # ---------------------------------------------------------------- quadrature against adaptive quad
-def _reference_forces(soil, wheel, z, s, beta, g=STANDARD_GRAVITY_M_S2):
-    """The paper's integrals, evaluated literally (eqs. 3-18) with scipy's adaptive quad."""
-    r, b = wheel.radius_m, wheel.width_m
-    theta_f = math.acos(1 - z / r)
-    theta_r = -math.acos(1 - soil.sinkage_ratio * z / r)
-    theta_m = min(max((soil.a0 + soil.a1 * s) * theta_f, theta_r), theta_f)
-    sigma_m = r**soil.n * (soil.k_c / b + soil.k_phi) * (math.cos(theta_m) - math.cos(theta_f)) ** soil.n
-    denom = math.cos(theta_m) - math.cos(theta_f)
-    tan_phi = math.tan(soil.friction_angle_rad)
-    d1, d2 = hegedus_coefficients(soil.friction_angle_rad)
-
-    def sigma(t):
-        if t >= theta_m:
-            num = math.cos(t) - math.cos(theta_f)
-        else:
-            num = math.cos(theta_f - (t - theta_r) / (theta_m - theta_r) * (theta_f - theta_m)) - math.cos(theta_f)
-        return sigma_m * (max(num, 0.0) / denom) ** soil.n
-
-    def shear(j, k):
-        return math.copysign(1 - math.exp(-abs(j) / k), j)
-
-    def tau_x(t):
-        j = r * (theta_f - t - (1 - s) * (math.sin(theta_f) - math.sin(t)))
-        return (soil.cohesion_pa + sigma(t) * tan_phi) * shear(j, soil.k_x_m)
-
-    def tau_y(t):
-        j = r * (1 - s) * (theta_f - t) * math.tan(beta)
-        return (soil.cohesion_pa + sigma(t) * tan_phi) * shear(j, soil.k_y_m)
-
-    def bulldozing(t):
-        h = r * (math.cos(t) - math.cos(theta_f))
-        return d1 * (soil.cohesion_pa * h + d2 * soil.density_kg_m3 * g * h * h / 2) * (r - h * math.cos(t))
-
-    def q(fun):
-        return integrate.quad(fun, theta_r, theta_f, points=[theta_m], epsabs=1e-12, epsrel=1e-10, limit=200)[0]
-
-    f_x = r * b * q(lambda t: tau_x(t) * math.cos(t) - sigma(t) * math.sin(t))
-    f_z = r * b * q(lambda t: tau_x(t) * math.sin(t) + sigma(t) * math.cos(t))
-    f_u = r * b * q(tau_y)
-    f_s = q(bulldozing)
-    torque = r * r * b * q(tau_x)
-    f_y = -(f_u + math.tanh(beta / BULLDOZING_FADE_RAD) * f_s)
-    return f_x, f_y, f_z, torque
-
-
-QUAD_SOILS = dict(SOIL_PRESETS, table1_with_rebound=dataclasses.replace(TABLE1, sinkage_ratio=0.4))
-
-
-@pytest.mark.parametrize("name", sorted(QUAD_SOILS))
+@pytest.mark.parametrize("name", sorted(reference.QUADRATURE_SOILS))
 def test_quadrature_error_against_adaptive_quad(name):
-    soil = QUAD_SOILS[name]
-    zs = np.array([0.001, 0.005, 0.012, 0.025, 0.04])
-    ss = np.array([-0.9, -0.4, 0.0, 0.3, 0.9])
-    bs = np.radians([-40.0, -8.0, 0.0, 3.0, 40.0])
-    Z, S, B = (a.ravel() for a in np.meshgrid(zs, ss, bs, indexing="ij"))
-    fast = contact_forces(soil, WHEEL, Z, S, B)
-    worst = 0.0
-    for i in range(Z.size):
-        ref = _reference_forces(soil, WHEEL, Z[i], S[i], B[i])
-        got = (fast.drawbar_pull_n[i], fast.side_force_n[i], fast.vertical_force_n[i], fast.resisting_torque_nm[i])
-        for g_, r_ in zip(got, ref):
-            worst = max(worst, abs(g_ - r_) / max(abs(r_), 1.0))
+    worst = reference.worst_quadrature_error(reference.QUADRATURE_SOILS[name], WHEEL)
     assert worst <= 0.005, f"{name}: worst relative quadrature error {worst:.2e}"
 
 

@@ -119,6 +119,21 @@ def summarize(data: dict[str, np.ndarray]) -> dict[str, float]:
     }
 
 
+def convergence_gaps(fine_dt_s: float = 1.0 / 480.0,
+                     coarse_dt_s: float = 1.0 / 240.0) -> dict[str, dict[str, float]]:
+    """Per case, the largest gap between the trajectories at two time steps: position [mm]
+    and yaw [deg] over the 15 s (sampled every 0.05 s)."""
+    gaps = {}
+    for name, case in PAPER_CASES.items():
+        fine, coarse = run_case(case, fine_dt_s), run_case(case, coarse_dt_s)
+        gaps[name] = {
+            "position_gap_mm": 1000 * float(np.hypot(fine["x_m"] - coarse["x_m"],
+                                                     fine["y_m"] - coarse["y_m"]).max()),
+            "yaw_gap_deg": math.degrees(float(np.abs(fine["yaw_rad"] - coarse["yaw_rad"]).max())),
+        }
+    return gaps
+
+
 def write_csv(data: dict[str, np.ndarray], path: Path) -> None:
     with path.open("w", newline="") as fh:
         w = csv.writer(fh)
