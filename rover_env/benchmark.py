@@ -8,7 +8,8 @@ steps (no soil forces: the rover starts to fall) never reach a different contact
 Prints JSON with the median cost per step [us] of the coupled step (read wheel states, contact
 frames, terramechanics, apply forces, step, read motor torques), of the bare step, their ratio
 ``coupled_to_bare_ratio``, of the wheel-contact part alone, and the real-time factor of the
-coupled simulation (wall-clock seconds per simulated second, < 1 = faster than real time).
+coupled simulation (wall-clock seconds per simulated second, < 1 = faster than real time); and
+the median cost of one env step of ``RoverSlopeTraverse-v0`` (``env_step_ms``).
 """
 
 from __future__ import annotations
@@ -28,11 +29,12 @@ from .terramechanics import SOIL_PRESETS
 BLOCK = 20
 
 
-def _median_us(fn, client_id: int, state_id: int, steps: int) -> float:
+def _median_us(fn, sim: RoverSim, state_id: int, slip_states, steps: int) -> float:
     times = np.empty(steps)
     for i in range(steps):
         if i % BLOCK == 0:
-            p.restoreState(state_id, physicsClientId=client_id)
+            p.restoreState(state_id, physicsClientId=sim.client_id)
+            sim._slip, sim._tan_beta = (s.copy() for s in slip_states)
         t0 = time.perf_counter()
         fn()
         times[i] = time.perf_counter() - t0
@@ -47,12 +49,15 @@ def run(steps: int = 4000) -> dict:
         sim.step(240)
         cid = sim.client_id
         state_id = p.saveState(physicsClientId=cid)
+        slips = (sim._slip.copy(), sim._tan_beta.copy())
         coupled, bare, contact = [], [], []
+        n = steps // 5
         for _ in range(5):  # interleave so that machine noise hits all alike
-            coupled.append(_median_us(lambda: sim.step(1), cid, state_id, steps // 5))
-            bare.append(_median_us(lambda: p.stepSimulation(physicsClientId=cid), cid, state_id,
-                                   steps // 5))
-            contact.append(_median_us(sim.wheel_forces, cid, state_id, steps // 5))
+            coupled.append(_median_us(lambda: sim.step(1), sim, state_id, slips, n))
+            bare.append(_median_us(lambda: p.stepSimulation(physicsClientId=cid), sim, state_id,
+                                   slips, n))
+            contact.append(_median_us(sim.wheel_forces, sim, state_id, slips, n))
+        p.removeState(state_id, physicsClientId=cid)
         coupled_us = float(np.median(coupled))
         bare_us = float(np.median(bare))
         return {
@@ -70,11 +75,33 @@ def run(steps: int = 4000) -> dict:
         sim.close()
 
 
+def env_step_ms(steps: int = 1000) -> float:
+    """Median wall time of one ``RoverSlopeTraverse-v0`` step (default 24 physics steps) [ms],
+    driving the paper's case C on the nominal condition, resetting at episode ends."""
+    from .envs.slope_traverse import RoverSlopeTraverseEnv
+
+    env = RoverSlopeTraverseEnv()
+    try:
+        env.reset(seed=0)
+        action = np.array([1 / 3, 1 / 3, 1 / 3, 1 / 3, 0.503, 0.503, 0.503, 0.503], np.float32)
+        times = np.empty(steps)
+        for i in range(steps):
+            t0 = time.perf_counter()
+            _, _, terminated, truncated, _ = env.step(action)
+            times[i] = time.perf_counter() - t0
+            if terminated or truncated:
+                env.reset()
+        return float(np.median(times) * 1e3)
+    finally:
+        env.close()
+
+
 def main(argv=None) -> dict:
     parser = argparse.ArgumentParser(description="coupled vs bare physics step cost")
     parser.add_argument("--steps", type=int, default=4000)
     args = parser.parse_args(argv)
     result = run(args.steps)
+    result["env_step_ms"] = env_step_ms()
     print(json.dumps(result, indent=2))
     return result
 
