@@ -129,7 +129,7 @@ def _evaluate_one(job: tuple[str, str, list[int]]) -> list[dict]:
                    "termination_reason": out["termination_reason"]}
             if record:
                 row["trajectory"] = (out["x_m"].tolist(), out["y_m"].tolist())
-                row["goal_x_m"] = env.unwrapped.goal_x_m
+                row["goal_m"] = (env.unwrapped.goal_x_m, env.unwrapped.goal_y_m)
             rows.append(row)
     finally:
         for env in envs:
@@ -182,11 +182,13 @@ def _fmt(ci, scale: float = 1.0, digits: int = 2) -> str:
     return f"{m:.{digits}f} [{lo:.{digits}f}, {hi:.{digits}f}]"
 
 
-def write_report(summary, policies: list[str], conditions: list[str], episodes: int, path: Path,
-                 wall_s: float, command: str) -> None:
+def write_report(summary, policies: list[str], conditions: list[str], seeds: list[int],
+                 path: Path, wall_s: float, command: str) -> None:
+    episodes = len(seeds)
     lines = [
         "# Evaluation report", "",
-        f"{episodes} episodes per policy and condition, the same seeds (0..{episodes - 1}) for "
+        f"{episodes} episodes per policy and condition, the same seeds ({seeds[0]}..{seeds[-1]}) "
+        "for "
         "every policy; means with percentile-bootstrap 95% intervals (2000 resamples). "
         "Cross-track error: mean |y - y_goal| over an episode. Conditions: see "
         f"`train/evaluate.py`. Command: `{command}`; wall time {wall_s:.0f} s.", "",
@@ -226,8 +228,10 @@ def plot(rows, summary, policies: list[str], conditions: list[str], out: Path) -
         for r in rows:
             if r["policy"] == p and "trajectory" in r:
                 x, y = r["trajectory"]
-                ax.plot(x, y, color="tab:green" if r["success"] else "tab:red", lw=1)
-                ax.axvline(r["goal_x_m"], color="k", lw=0.5, ls="--")
+                color = "tab:green" if r["success"] else "tab:red"
+                ax.plot(x, y, color=color, lw=1)
+                ax.plot(*r["goal_m"], marker="x", color=color, ms=5)
+                ax.axvline(r["goal_m"][0], color="k", lw=0.5, ls="--")
         ax.axhline(0.0, color="k", lw=0.5)
         ax.set_title(p, fontsize=9)
         ax.grid(True, alpha=0.3)
@@ -238,7 +242,7 @@ def plot(rows, summary, policies: list[str], conditions: list[str], out: Path) -
     for ax in axes[:, 0]:
         ax.set_ylabel("y uphill [m]")
     fig.suptitle(f"Nominal condition (10 deg, Table-1 soil): first {TRAJECTORIES_PER_POLICY} "
-                 "seeds; green = success, red = failure; dashed: goal line", fontsize=10)
+                 "seeds; green = success, red = failure; x: each episode's goal", fontsize=10)
     fig.tight_layout()
     fig.savefig(out / "trajectories_nominal.png", dpi=100)
     plt.close(fig)
@@ -274,6 +278,9 @@ def main(argv=None) -> dict:
     parser.add_argument("--conditions", nargs="*", default=list(CONDITIONS),
                         choices=list(CONDITIONS))
     parser.add_argument("--workers", type=int, default=2, help="parallel processes")
+    parser.add_argument("--first-seed", type=int, default=0,
+                        help="seeds are first_seed .. first_seed + episodes - 1 (use another range "
+                             "than the report's to select among trained models)")
     parser.add_argument("--out", type=Path, required=True)
     args = parser.parse_args(argv)
     if args.episodes < 1:
@@ -287,7 +294,7 @@ def main(argv=None) -> dict:
         if spec == "shipped" and not SHIPPED_MODEL.is_file():
             raise FileNotFoundError(f"policy='shipped': {SHIPPED_MODEL} is missing")
     args.out.mkdir(parents=True, exist_ok=True)
-    seeds = list(range(args.episodes))
+    seeds = list(range(args.first_seed, args.first_seed + args.episodes))
     jobs = [(spec, c, seeds) for spec in specs for c in args.conditions]
     t0 = time.perf_counter()
     if args.workers > 1:
@@ -302,8 +309,8 @@ def main(argv=None) -> dict:
     write_csv(rows, args.out / "episodes.csv")
     command = "python -m train.evaluate " + " ".join(
         str(a) for a in (argv if argv is not None else sys.argv[1:]))
-    write_report(summary, policies, args.conditions, args.episodes, args.out / "report.md",
-                 wall_s, command)
+    write_report(summary, policies, args.conditions, seeds, args.out / "report.md", wall_s,
+                 command)
     plot(rows, summary, policies, args.conditions, args.out)
     print(f"evaluated {len(policies)} policies x {len(args.conditions)} conditions x "
           f"{args.episodes} episodes in {wall_s:.0f} s; report: {args.out / 'report.md'}")
