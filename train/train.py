@@ -217,7 +217,8 @@ def train(cfg: TrainConfig) -> Path:
     if not cfg.resume:
         resolved = {"flags": dataclasses.asdict(cfg), "hyperparams": hp,
                     "resolved": {"total_timesteps": total, "n_envs": n_envs},
-                    "command": " ".join(sys.argv), "versions": _versions()}
+                    "command": "python -m train.train " + " ".join(sys.argv[1:]),
+                    "versions": _versions()}
         (run_dir / "config.yml").write_text(yaml.safe_dump(resolved, sort_keys=False))
 
     set_random_seed(cfg.seed)

@@ -1,0 +1,55 @@
+flags:
+  algo: ppo
+  env_id: RoverSlopeTraverse-v0
+  seed: 1
+  total_timesteps: 1000000
+  n_envs: null
+  out: /work/runs
+  run_name: ppo_residual_s1
+  hyperparams: train/hyperparams/ppo_residual.yml
+  eval_freq: 50000
+  eval_episodes: 20
+  checkpoint_freq: 100000
+  resume: null
+  progress_bar: false
+  device: cpu
+hyperparams:
+  n_timesteps: 1000000
+  policy: MlpPolicy
+  n_envs: 4
+  normalize:
+    norm_obs: true
+    norm_reward: true
+    gamma: 0.99
+  env_kwargs:
+    randomize: true
+  env_wrapper:
+    agents.residual.ResidualActionWrapper:
+      base: closed_loop
+      scale: 0.3
+  n_steps: 512
+  batch_size: 256
+  n_epochs: 10
+  gamma: 0.99
+  gae_lambda: 0.95
+  learning_rate: 0.0003
+  ent_coef: 0.0
+  clip_range: 0.2
+  max_grad_norm: 0.5
+  policy_kwargs:
+    net_arch:
+    - 128
+    - 128
+    log_std_init: -1.0
+resolved:
+  total_timesteps: 1000000
+  n_envs: 4
+command: /work/main/train/train.py --algo ppo --hyperparams train/hyperparams/ppo_residual.yml
+  --seed 1 --total-timesteps 1000000 --eval-freq 50000 --eval-episodes 20 --out /work/runs
+  --run-name ppo_residual_s1 --no-progress-bar
+versions:
+  python: 3.11.7
+  stable_baselines3: 2.9.2
+  torch: 2.13.0+cpu
+  gymnasium: 1.4.0
+  numpy: 2.4.6
