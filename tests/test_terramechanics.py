@@ -247,3 +247,18 @@ def test_free_rolling_operating_point():
         s, _ = free_rolling_slip(dataclasses.replace(TABLE1, k_x_m=k_x), WHEEL, LOAD_N)
         speeds.append(WHEEL.radius_m * 12 * 2 * math.pi / 60 * (1 - s))
     assert speeds[0] == pytest.approx(0.102, abs=0.001) and speeds[1] == pytest.approx(0.078, abs=0.001)
+
+
+def test_terramechanics_imports_neither_pybullet_nor_gymnasium():
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    package = Path(__file__).resolve().parent.parent / "rover_env" / "terramechanics"
+    for source in package.glob("*.py"):
+        text = source.read_text()
+        assert "import pybullet" not in text and "import gymnasium" not in text, source.name
+    # importing it (which runs rover_env/__init__.py, a gymnasium registration) loads no pybullet
+    code = ("import sys, rover_env.terramechanics as t; t.contact_forces; "
+            "assert 'pybullet' not in sys.modules")
+    subprocess.run([sys.executable, "-c", code], check=True)
