@@ -13,6 +13,9 @@ Each physics step (default 1/240 s):
 5. apply ``F_x e_x + F_y e_y + F_z n`` at the wheel centre (the paper applies the wheel forces at
    each wheel's centre of gravity) and the resisting torque ``-T a`` on the wheel, then step.
 
+Steps 2-4 and the force assembly run in one numba-compiled function,
+:func:`rover_env.wheel_contact.wheel_contact` (its numpy twin is the tested reference).
+
 How the wheels are supported: the wheels have no rigid contact with the ground (no collision
 shapes). Their sinkage comes from their position, the vertical force from the soil model, plus a
 vertical damping ``-c_z v_n`` for the soil's plasticity (the pressure-sinkage law alone is an
@@ -48,7 +51,7 @@ from . import rover as rover_mod
 from .rover import WHEEL_RADIUS_M, WHEEL_WIDTH_M, Rover
 from .terrain import SlopeTerrain, Terrain
 from .terramechanics import SoilParameters, WheelGeometry, static_sinkage
-from .terramechanics.forces import QUADRATURE_TABLE, _soil_args
+from .terramechanics.forces import QUADRATURE_TABLE, kernel_parameters
 from .wheel_contact import wheel_contact
 
 log = logging.getLogger(__name__)
@@ -192,7 +195,7 @@ class RoverSim:
         if not isinstance(soil, SoilParameters):
             raise ValueError(f"soil must be SoilParameters, got {soil!r}")
         self._soil = soil
-        self._soil_params = _soil_args(soil, self.wheel, float(self.config.gravity_m_s2))
+        self._soil_params = kernel_parameters(soil, self.wheel, float(self.config.gravity_m_s2))
 
     def static_sinkage_m(self, load_n: float | None = None) -> float:
         """Sinkage at which one wheel carries ``load_n`` (default: a quarter of the weight)."""

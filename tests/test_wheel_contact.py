@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from rover_env.terramechanics import SOIL_PRESETS, WheelGeometry, contact_forces, relax_slip
-from rover_env.terramechanics.forces import QUADRATURE_TABLE, _soil_args
+from rover_env.terramechanics.forces import QUADRATURE_TABLE, kernel_parameters
 from rover_env.wheel_contact import TELEMETRY_ROWS, wheel_contact, wheel_contact_numpy
 
 WHEEL = WheelGeometry(0.09, 0.11)
@@ -29,7 +29,7 @@ def _random_inputs(rng):
 def test_numba_and_numpy_wheel_contact_agree():
     rng = np.random.default_rng(3)
     for name, soil in SOIL_PRESETS.items():
-        params = _soil_args(soil, WHEEL, 9.81)
+        params = kernel_parameters(soil, WHEEL, 9.81)
         for _ in range(20):
             args = _random_inputs(rng)
             fast = wheel_contact(*args, SIM, params, QUADRATURE_TABLE)
@@ -42,7 +42,7 @@ def test_wheel_contact_matches_public_api():
     """Same slip states and forces as composing relax_slip and contact_forces by hand."""
     rng = np.random.default_rng(4)
     soil = SOIL_PRESETS["ishigami_lunar_simulant"]
-    params = _soil_args(soil, WHEEL, 9.81)
+    params = kernel_parameters(soil, WHEEL, 9.81)
     r = WHEEL.radius_m
     for _ in range(20):
         state, normal, ground, s0, tb0 = _random_inputs(rng)

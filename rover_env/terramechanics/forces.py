@@ -91,7 +91,7 @@ def hegedus_coefficients(friction_angle_rad: float) -> tuple[float, float]:
 def _kernel(z, s, beta, params, nodes):
     """Forces for flat float arrays z, s, beta of equal length M. Works in numpy and numba.
 
-    ``params`` is the float array made by :func:`_soil_args`, ``nodes`` the (4, N) array of
+    ``params`` is the float array made by :func:`kernel_parameters`, ``nodes`` the (4, N) array of
     quadrature fractions and weights (rear p, rear w, front p, front w). Returns
     (F_x, F_y, F_z, T, theta_f, theta_r), each of length M.
     """
@@ -240,7 +240,7 @@ QUADRATURE_TABLE = np.stack([_P_REAR, _W_REAR, _P_FRONT, _W_FRONT])
 
 
 @functools.lru_cache(maxsize=64)
-def _soil_args(soil: SoilParameters, wheel: WheelGeometry, gravity_m_s2: float) -> np.ndarray:
+def kernel_parameters(soil: SoilParameters, wheel: WheelGeometry, gravity_m_s2: float) -> np.ndarray:
     """The kernel's parameter array, derived from the parameters (cached: they are frozen).
 
     Order: r, b, c, tan(phi), r^n (k_c/b + k_phi), n, a0, a1, k_x, k_y, lambda, D1, D2, rho g,
@@ -281,7 +281,7 @@ def _evaluate(kernel, soil, wheel, sinkage_m, slip_ratio, slip_angle_rad, gravit
     if not math.isfinite(z.sum() + s.sum() + beta.sum()):  # one cheap test on the hot path
         for name, value in (("sinkage_m", z), ("slip_ratio", s), ("slip_angle_rad", beta)):
             _check_finite(name, value)
-    out = kernel(z, s, beta, _soil_args(soil, wheel, float(gravity_m_s2)), QUADRATURE_TABLE)
+    out = kernel(z, s, beta, kernel_parameters(soil, wheel, float(gravity_m_s2)), QUADRATURE_TABLE)
     return ContactForces(*(a.reshape(shape) for a in out))
 
 
