@@ -16,7 +16,7 @@ import numpy as np
 
 from .closed_loop import SlipCompensatingController
 
-__all__ = ["ResidualActionWrapper", "ResidualAgent", "make_base"]
+__all__ = ["ResidualActionWrapper", "ResidualAgent", "combine", "make_base"]
 
 BASES = {"closed_loop": SlipCompensatingController}
 
@@ -25,6 +25,12 @@ def make_base(name: str):
     if name not in BASES:
         raise ValueError(f"base={name!r} is invalid: must be one of {sorted(BASES)}")
     return BASES[name]()
+
+
+def combine(base_action, residual, scale: float) -> np.ndarray:
+    """The env action: ``clip(base + scale * clip(residual, -1, 1), -1, 1)``."""
+    residual = np.clip(np.asarray(residual, dtype=np.float64), -1.0, 1.0)
+    return np.clip(base_action + scale * residual, -1.0, 1.0).astype(np.float32)
 
 
 def _check_scale(scale: float) -> float:
@@ -51,8 +57,7 @@ class ResidualActionWrapper(gym.Wrapper):
 
     def step(self, action):
         base_action, _ = self.base.predict(self._obs)
-        residual = np.clip(np.asarray(action, dtype=np.float64), -1.0, 1.0)
-        combined = np.clip(base_action + self.scale * residual, -1.0, 1.0)
+        combined = combine(base_action, action, self.scale)
         obs, reward, terminated, truncated, info = self.env.step(combined)
         self._obs = obs
         return obs, reward, terminated, truncated, info
@@ -73,5 +78,4 @@ class ResidualAgent:
         residual, _ = self.residual_policy.predict(observation, state=state,
                                                    episode_start=episode_start,
                                                    deterministic=deterministic)
-        residual = np.clip(residual, -1.0, 1.0)
-        return np.clip(base_action + self.scale * residual, -1.0, 1.0).astype(np.float32), state
+        return combine(base_action, residual, self.scale), state

@@ -93,7 +93,7 @@ def make_agent(spec: str):
         return paper_cases(rpm)[case]
     path = Path(spec)
     if path.suffix == ".zip":
-        return load_policy(path, name=path.parent.name + "/" + path.stem)
+        return load_policy(path, name=policy_label(spec))
     raise ValueError(f"policy={spec!r} is neither a model .zip nor one of "
                      f"{['shipped', *BASELINES]}")
 

@@ -583,7 +583,7 @@ class RoverSlopeTraverseEnv(gym.Env):
         if self._goal_marker_id is not None:
             self._place_goal_marker()
 
-        frame = self.sim.slope_frame()
+        pose, frame, tel = self._read_state()
         self._x_prev_m = frame["x_m"]
         self._energy_prev_j = self.sim.energy_j
         self._x_history.clear()
@@ -591,8 +591,8 @@ class RoverSlopeTraverseEnv(gym.Env):
         self._slip_history.clear()
         self._steps = 0
         zero_terms = dict.fromkeys(self._reward_names(), 0.0)
-        obs = self._observation(frame)
-        info = self._info(frame, zero_terms, None)
+        obs = self._observation(frame, pose, tel)
+        info = self._info(frame, tel, zero_terms, None)
         if self.render_mode == "human":
             self._wall_time_s = time.perf_counter()
             self.render()
@@ -612,11 +612,11 @@ class RoverSlopeTraverseEnv(gym.Env):
         self.sim.step(self.physics_steps_per_control)
         self._steps += 1
 
-        frame = self.sim.slope_frame()
+        pose, frame, tel = self._read_state()
         x, y = frame["x_m"], frame["y_m"]
         energy = self.sim.energy_j
         self._x_history.append(x)
-        self._slip_history.append(float(np.mean(self.sim.telemetry.slip_ratio)))
+        self._slip_history.append(float(np.mean(tel.slip_ratio)))
         reason = self._termination_reason(frame)
         terminated = reason is not None
         w = self.reward_weights
@@ -632,8 +632,8 @@ class RoverSlopeTraverseEnv(gym.Env):
             reward += value
         self._x_prev_m = x
         self._energy_prev_j = energy
-        obs = self._observation(frame)
-        info = self._info(frame, terms, reason)
+        obs = self._observation(frame, pose, tel)
+        info = self._info(frame, tel, terms, reason)
         if self.render_mode == "human":
             self.render()
         return obs, float(reward), terminated, False, info
@@ -707,9 +707,13 @@ class RoverSlopeTraverseEnv(gym.Env):
                 return "bogged_down"
         return None
 
-    def _observation(self, frame: dict) -> np.ndarray:
+    def _read_state(self):
+        """Pose, slope frame and wheel telemetry of the sim, each read once per control step."""
+        pose = self.sim.pose()
+        return pose, self.sim.slope_frame(pose), self.sim.telemetry
+
+    def _observation(self, frame: dict, pose, tel) -> np.ndarray:
         sim = self.sim
-        pose = sim.pose()
         rot = quat_to_matrix(pose.orientation_xyzw)  # body -> world
         gravity_body = np.clip(rot.T @ np.array([0.0, 0.0, -1.0]), -1.0, 1.0)
         v_body = rot.T @ pose.linear_velocity_m_s
@@ -717,7 +721,6 @@ class RoverSlopeTraverseEnv(gym.Env):
         dx = self.goal_x_m - frame["x_m"]
         dy = self.goal_y_m - frame["y_m"]
         c, s = math.cos(frame["yaw_rad"]), math.sin(frame["yaw_rad"])
-        tel = sim.telemetry
         obs = np.concatenate([
             gravity_body,
             v_body,
@@ -730,8 +733,7 @@ class RoverSlopeTraverseEnv(gym.Env):
         ]).astype(np.float32)
         return obs
 
-    def _info(self, frame: dict, terms: dict[str, float], reason: str | None) -> dict[str, Any]:
-        tel = self.sim.telemetry
+    def _info(self, frame: dict, tel, terms: dict[str, float], reason: str | None) -> dict[str, Any]:
         info: dict[str, Any] = {
             "x_m": frame["x_m"],
             "y_m": frame["y_m"],
