@@ -19,6 +19,7 @@ import itertools
 import json
 import logging
 import math
+import time
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -87,7 +88,9 @@ def main(argv=None) -> SearchResult:
     parser.add_argument("--wheel-rpms", type=float, nargs="+", default=list(DEFAULT_WHEEL_RPMS))
     parser.add_argument("--out", type=Path, default=Path("results"))
     args = parser.parse_args(argv)
+    t0 = time.perf_counter()
     results = search_best_fixed(args.slope_deg, args.soil, args.angles_deg, args.wheel_rpms)
+    wall_s = time.perf_counter() - t0
     args.out.mkdir(parents=True, exist_ok=True)
     stem = f"best_fixed_{args.soil}_{args.slope_deg:g}deg"
     with (args.out / f"{stem}.csv").open("w", newline="") as fh:
@@ -105,7 +108,8 @@ def main(argv=None) -> SearchResult:
           f"rear {best.rear_deg:g} deg, {best.wheel_rpm:.3g} rpm -> "
           f"{'success' if best.success else best.termination_reason}, mean cross-track error "
           f"{best.mean_cross_track_error_m:.3f} m, {best.time_s:.1f} s "
-          f"({sum(r.success for r in results)}/{len(results)} candidates succeed)")
+          f"({sum(r.success for r in results)}/{len(results)} candidates succeed; search took "
+          f"{wall_s:.0f} s)")
     print(f"written to {args.out / stem}.json and .csv")
     return best
 
