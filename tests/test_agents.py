@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 from stable_baselines3.common.evaluation import evaluate_policy
 from stable_baselines3.common.monitor import Monitor
+from stable_baselines3.common.vec_env import DummyVecEnv
 
 import rover_env  # noqa: F401  (registers the env)
 from agents import FixedSteeringAgent, SlipCompensatingController, paper_cases
@@ -73,10 +74,22 @@ def test_closed_loop_succeeds_on_the_nominal_condition(env):
     assert out["mean_cross_track_error_m"] < 0.03
 
 
-def test_closed_loop_through_sb3_evaluate_policy():
-    env = Monitor(gym.make(ENV_ID, randomize=True))
+def _evaluate_closed_loop(seed: int) -> list[float]:
+    """Episode rewards of the controller on randomized conditions through SB3's
+    ``evaluate_policy``. DummyVecEnv passes ``seed`` to the first reset only; the automatic
+    resets that follow draw from the env's generator, which that reset has seeded."""
+    venv = DummyVecEnv([lambda: Monitor(gym.make(ENV_ID, randomize=True))])
+    venv.seed(seed)
     try:
-        mean_reward, _ = evaluate_policy(SlipCompensatingController(), env, n_eval_episodes=2)
-        assert np.isfinite(mean_reward) and mean_reward > 0
+        rewards, _ = evaluate_policy(SlipCompensatingController(), venv, n_eval_episodes=2,
+                                     return_episode_rewards=True)
     finally:
-        env.close()
+        venv.close()
+    return rewards
+
+
+def test_closed_loop_through_sb3_evaluate_policy():
+    rewards = _evaluate_closed_loop(seed=1)
+    assert np.all(np.isfinite(rewards)) and np.mean(rewards) > 0
+    # the conditions are seeded: the same seed gives the same episodes
+    assert _evaluate_closed_loop(seed=1) == rewards

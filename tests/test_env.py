@@ -70,6 +70,7 @@ def test_gymnasium_check_env(randomize):
     from gymnasium.utils.env_checker import check_env
 
     e = gym.make(ENV_ID, randomize=randomize, render_mode="rgb_array")
+    e.action_space.seed(0)  # the checker samples an action before it seeds the action space
     try:
         check_env(e.unwrapped, skip_render_check=True)  # the render check would open "human"
     finally:
@@ -80,6 +81,7 @@ def test_sb3_check_env():
     from stable_baselines3.common.env_checker import check_env
 
     e = RoverSlopeTraverseEnv(randomize=True)
+    e.action_space.seed(0)  # the checker seeds reset() but samples actions unseeded
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("error")  # SB3 warnings flag spaces its algorithms mishandle
@@ -137,6 +139,7 @@ def test_observations_finite_in_space_and_not_constant():
 def test_info_has_required_keys(env):
     _, info = env.reset(seed=0)
     assert set(INFO_KEYS) <= set(info)
+    env.action_space.seed(0)
     _, _, _, _, info = env.step(env.action_space.sample())
     assert set(INFO_KEYS) <= set(info)
     for key in ("slip_ratio", "slip_angle_rad", "sinkage_m"):
@@ -355,6 +358,7 @@ def test_rgb_array_frame():
     e = RoverSlopeTraverseEnv(render_mode="rgb_array", render_width=160, render_height=120)
     try:
         e.reset(seed=0)
+        e.action_space.seed(0)
         e.step(e.action_space.sample())
         frame = e.render()
         assert frame.shape == (120, 160, 3) and frame.dtype == np.uint8
