@@ -34,7 +34,7 @@ def _median_us(fn, sim: RoverSim, state_id: int, slip_states, steps: int) -> flo
     for i in range(steps):
         if i % BLOCK == 0:
             p.restoreState(state_id, physicsClientId=sim.client_id)
-            sim._slip, sim._tan_beta = (s.copy() for s in slip_states)
+            sim.contact.set_state(slip_states)
         t0 = time.perf_counter()
         fn()
         times[i] = time.perf_counter() - t0
@@ -49,7 +49,7 @@ def run(steps: int = 4000) -> dict:
         sim.step(240)
         cid = sim.client_id
         state_id = p.saveState(physicsClientId=cid)
-        slips = (sim._slip.copy(), sim._tan_beta.copy())
+        slips = sim.contact.get_state()
         coupled, bare, contact = [], [], []
         n = steps // 5
         for _ in range(5):  # interleave so that machine noise hits all alike

@@ -11,10 +11,13 @@ Each physics step (default 1/240 s):
 4. ``v_x, v_y`` of the wheel centre in that frame and the spin ``omega = w.a`` -> relaxed slip
    ratio and slip angle (:func:`~rover_env.terramechanics.relax_slip`) -> ``contact_forces``;
 5. apply ``F_x e_x + F_y e_y + F_z n`` at the wheel centre (the paper applies the wheel forces at
-   each wheel's centre of gravity) and the resisting torque ``-T a`` on the wheel, then step.
+   each wheel's centre of gravity) and the torque ``-T e_y + M_align n + M_over e_x`` on the
+   wheel: the resisting torque about the ground-plane lateral axis and the moments of the
+   lateral stresses, whose centre of pressure lies ahead of and below the axle (the complete
+   wrench of the stresses, so applying it at the centre is exact), then step.
 
-Steps 2-4 and the force assembly run in one numba-compiled function,
-:func:`rover_env.wheel_contact.wheel_contact` (its numpy twin is the tested reference).
+Steps 2-5 run in :class:`rover_env.wheel_contact.WheelSoilContact`, which owns the slip states
+and one numba-compiled contact step for the four wheels.
 
 How the wheels are supported: the wheels have no rigid contact with the ground (no collision
 shapes). Their sinkage comes from their position, the vertical force from the soil model, plus a
@@ -51,8 +54,7 @@ from . import rover as rover_mod
 from .rover import WHEEL_RADIUS_M, WHEEL_WIDTH_M, Rover
 from .terrain import SlopeTerrain, Terrain
 from .terramechanics import SoilParameters, WheelGeometry, static_sinkage
-from .terramechanics.forces import QUADRATURE_TABLE, kernel_parameters
-from .wheel_contact import wheel_contact
+from .wheel_contact import WheelSoilContact
 
 log = logging.getLogger(__name__)
 
@@ -113,6 +115,8 @@ class WheelTelemetry(NamedTuple):
     side_force_n: np.ndarray
     vertical_force_n: np.ndarray
     resisting_torque_nm: np.ndarray
+    aligning_moment_nm: np.ndarray
+    overturning_moment_nm: np.ndarray
     motor_torque_nm: np.ndarray
     wheel_speed_rad_s: np.ndarray
     v_x_m_s: np.ndarray
@@ -147,18 +151,26 @@ class RoverSim:
         soil: soil parameters.
         config: numerical settings.
         gui: open the PyBullet GUI instead of a headless (DIRECT) client.
+        wheel: wheel geometry for the soil model (default: the rover's rim, no grousers); its
+            radius and width must be the rover's (the URDF's).
     """
 
     def __init__(self, terrain: Terrain, soil: SoilParameters, config: SimConfig | None = None,
-                 gui: bool = False) -> None:
+                 gui: bool = False, wheel: WheelGeometry | None = None) -> None:
         self.terrain = terrain
         self.config = config or SimConfig()
-        self.wheel = WheelGeometry(WHEEL_RADIUS_M, WHEEL_WIDTH_M)
-        self.soil = soil
+        wheel = wheel or WheelGeometry(WHEEL_RADIUS_M, WHEEL_WIDTH_M)
+        if not isinstance(wheel, WheelGeometry) or (wheel.radius_m, wheel.width_m) != (
+                WHEEL_RADIUS_M, WHEEL_WIDTH_M):
+            raise ValueError(f"wheel={wheel!r} is invalid: must be WheelGeometry with the "
+                             f"rover's radius_m={WHEEL_RADIUS_M} and width_m={WHEEL_WIDTH_M}")
         cfg = self.config
-        self._sim_params = np.array([cfg.physics_dt_s, cfg.relaxation_length_m,
-                                     cfg.slip_damping_time_s, cfg.soil_damping_n_s_m,
-                                     cfg.rest_speed_m_s])
+        #: The soil contact of the four wheels (slip states, soil and wheel parameters).
+        self.contact = WheelSoilContact(
+            soil, wheel, dt_s=cfg.physics_dt_s, relaxation_length_m=cfg.relaxation_length_m,
+            slip_damping_time_s=cfg.slip_damping_time_s,
+            soil_damping_n_s_m=cfg.soil_damping_n_s_m, rest_speed_m_s=cfg.rest_speed_m_s,
+            gravity_m_s2=cfg.gravity_m_s2, n_wheels=4)
         self.client_id = p.connect(p.GUI if gui else p.DIRECT)
         cid = self.client_id
         try:
@@ -180,22 +192,22 @@ class RoverSim:
     def _reset_state(self) -> None:
         self.time_s = 0.0
         self.energy_j = 0.0
-        self._slip = np.zeros(4)
-        self._tan_beta = np.zeros(4)
-        self._last_tel = None
+        self.contact.reset()
         self._last_joints = None
+
+    @property
+    def wheel(self) -> WheelGeometry:
+        """The wheel geometry of the soil model."""
+        return self.contact.wheel
 
     @property
     def soil(self) -> SoilParameters:
         """The soil under the rover; may be replaced between steps (e.g. on env reset)."""
-        return self._soil
+        return self.contact.soil
 
     @soil.setter
     def soil(self, soil: SoilParameters) -> None:
-        if not isinstance(soil, SoilParameters):
-            raise ValueError(f"soil must be SoilParameters, got {soil!r}")
-        self._soil = soil
-        self._soil_params = kernel_parameters(soil, self.wheel, float(self.config.gravity_m_s2))
+        self.contact.soil = soil
 
     def static_sinkage_m(self, load_n: float | None = None) -> float:
         """Sinkage at which one wheel carries ``load_n`` (default: a quarter of the weight)."""
@@ -249,21 +261,18 @@ class RoverSim:
 
     # ------------------------------------------------------------------ the loop
     def wheel_forces(self):
-        """Compute (without applying) the soil forces from the current state and advance the
-        slip states by one physics step.
+        """Compute (without applying) the soil's wrench on the wheels from the current state and
+        advance the slip states by one physics step (the contact state is then in
+        ``self.contact.telemetry``).
 
-        Returns ``(force_world_n (4, 3), torque_world_nm (4, 3), positions_m (4, 3),
-        telemetry (11, 4))``, telemetry rows as in ``wheel_contact.TELEMETRY_ROWS``.
+        Returns ``(force_world_n (4, 3), torque_world_nm (4, 3), positions_m (4, 3))``.
         """
         states = p.getLinkStates(self._body, self._wheel_links, computeLinkVelocity=1,
                                  computeForwardKinematics=1, physicsClientId=self.client_id)
         state = np.array([s[0] + s[1] + s[6] + s[7] for s in states])
         ground, normal = self.terrain.height_and_normal(state[:, 0], state[:, 1])
-        force, torque, tel = wheel_contact(
-            state, normal, ground, self._slip,
-            self._tan_beta, self._sim_params, self._soil_params, QUADRATURE_TABLE)
-        self._slip, self._tan_beta = tel[9], tel[10]
-        return force, torque, state[:, 0:3], tel
+        force, torque = self.contact.step(state, normal, ground)
+        return force, torque, state[:, 0:3]
 
     def step(self, n_steps: int = 1) -> None:
         """Advance ``n_steps`` physics steps, applying the soil forces before each."""
@@ -274,7 +283,7 @@ class RoverSim:
         wheel_joints = self._wheel_joints
         apply_force, apply_torque, world = p.applyExternalForce, p.applyExternalTorque, p.WORLD_FRAME
         for _ in range(n_steps):
-            force, torque, pos, tel = self.wheel_forces()
+            force, torque, pos = self.wheel_forces()
             fl, tl, pl = force.tolist(), torque.tolist(), pos.tolist()
             for i in range(4):
                 apply_force(body, links[i], fl[i], pl[i], world, physicsClientId=cid)
@@ -283,23 +292,20 @@ class RoverSim:
             js = p.getJointStates(body, wheel_joints, physicsClientId=cid)
             self.energy_j += sum(abs(s[1] * s[3]) for s in js) * dt
             self.time_s += dt
-            self._last_tel = tel
             self._last_joints = js
 
     @property
     def telemetry(self) -> WheelTelemetry:
         """Per-wheel state of the last physics step (see :class:`WheelTelemetry`)."""
-        tel, js = self._last_tel, self._last_joints
+        js = self._last_joints
         if js is None:
             zero = np.zeros(4)
             return WheelTelemetry(*([zero.copy() for _ in WheelTelemetry._fields]))
+        tel = self.contact.telemetry._asdict()
         return WheelTelemetry(
-            slip_ratio=tel[0].copy(), slip_angle_rad=tel[1].copy(), sinkage_m=tel[2].copy(),
-            drawbar_pull_n=tel[3].copy(), side_force_n=tel[4].copy(),
-            vertical_force_n=tel[5].copy(), resisting_torque_nm=tel[6].copy(),
+            **{k: v.copy() for k, v in tel.items()},
             motor_torque_nm=np.array([s[3] for s in js]),
             wheel_speed_rad_s=np.array([s[1] for s in js]),
-            v_x_m_s=tel[7].copy(), v_y_m_s=tel[8].copy(),
         )
 
     # ------------------------------------------------------------------ readings

@@ -1,44 +1,84 @@
-"""Per-wheel soil contact from rigid-body wheel states: the inner loop of :mod:`rover_env.sim`.
+"""The soil contact of the rover's wheels: the inner loop of :mod:`rover_env.sim`.
+
+:class:`WheelSoilContact` is to this simulation what a tire object is to a vehicle simulator:
+it owns the soil and wheel parameters, the relaxed slip states of its wheels and the compiled
+contact step, and turns rigid-body wheel states into the soil's wrench on each wheel.
 
 For each wheel, from its centre position, orientation, velocity and angular velocity (world
-frame) and the terrain height and normal under it, this computes in one pass:
+frame) and the terrain height and normal under it, one step computes:
 
 1. the contact frame: axle ``a`` (wheel link +y), heading ``e_x = normalize(a x n)`` (the wheel
    heading projected on the tangent plane), lateral ``e_y = n x e_x``, normal ``n``;
 2. the sinkage along the normal, ``z = r sqrt(1 - (a.n)^2) - d`` (the lowest point of the
    tilted wheel disc; ``d`` is the height of the centre above the surface along ``n``);
-3. ``v_x, v_y, v_n`` of the centre and the spin ``omega = w.a``; the relaxed slip states
-   (one implicit step of :func:`rover_env.terramechanics.relax_slip`) and the damped slip the
-   forces see;
-4. the terramechanics forces (one kernel call for 8 wheel states: the 4 wheels at their slip
-   and at zero slip, for the rest correction, see :class:`rover_env.sim.SimConfig`), the vertical
-   soil damping, the mirroring for reversing wheels;
-5. the world force ``F_x e_x + F_y e_y + F_n n`` and torque ``-T a`` to apply at the centre.
+3. ``v_x, v_y, v_n`` of the centre and the spin ``omega = w.a``; the relaxed slip states (one
+   implicit step of :func:`~rover_env.terramechanics.kinematics.relax_slip_kernel`, the same
+   function :func:`~rover_env.terramechanics.relax_slip` runs) and the damped slip the forces
+   see;
+4. the terramechanics forces and moments (one kernel call for 8 wheel states: the wheels at
+   their slip and at zero slip, for the rest correction, see :class:`rover_env.sim.SimConfig`),
+   the vertical soil damping, the mirroring for reversing wheels;
+5. the complete wrench at the wheel centre: force ``F_x e_x + F_y e_y + F_n n`` and torque
+   ``-T e_y + M_align n + M_over e_x`` (the resisting torque about the ground-plane lateral axis,
+   the moments of the lateral stresses about the normal and the heading; see
+   :mod:`rover_env.terramechanics.forces`).
 
-It is written once in array style so that the same source runs as plain numpy
-(:func:`wheel_contact_numpy`, the reference the tests compare with the public terramechanics
-functions) and compiled by numba (:func:`wheel_contact`), which makes the coupled physics step a
-small multiple of a bare PyBullet step instead of ten times it.
+The step is written once, in array style; with numba installed it is compiled
+(:func:`wheel_contact`), and the same source interpreted (:func:`wheel_contact_numpy`) is the
+reference the tests compare it with. The compiled step makes the coupled physics step a small
+multiple of a bare PyBullet step instead of ten times it.
 """
 
 from __future__ import annotations
 
-import types
+from typing import NamedTuple
 
 import numpy as np
 
-from .terramechanics import forces as _forces
+from .terramechanics.forces import QUADRATURE_TABLE, kernel_parameters
+from .terramechanics.forces import _kernel_fast as _forces_kernel
+from .terramechanics.kinematics import relax_slip_kernel
+from .terramechanics.soil import SoilParameters, WheelGeometry
 
-__all__ = ["wheel_contact", "wheel_contact_numpy", "TELEMETRY_ROWS", "HAVE_NUMBA"]
+__all__ = ["WheelSoilContact", "ContactTelemetry", "wheel_contact", "wheel_contact_numpy",
+           "HAVE_NUMBA"]
 
-#: Rows of the telemetry array returned by the kernels, each of length 4 (one per wheel).
-TELEMETRY_ROWS = (
-    "slip_ratio", "slip_angle_rad", "sinkage_m", "drawbar_pull_n", "side_force_n",
-    "vertical_force_n", "resisting_torque_nm", "v_x_m_s", "v_y_m_s", "slip_state",
-    "tan_slip_angle_state",
-)
+try:
+    import numba as _numba
+
+    HAVE_NUMBA = True
+
+    def _jit(fn):
+        return _numba.njit(cache=True)(fn)
+except ImportError:  # pragma: no cover - only without the "fast" extra
+    HAVE_NUMBA = False
+
+    def _jit(fn):
+        return fn
 
 
+class ContactTelemetry(NamedTuple):
+    """Per-wheel contact state of the last step, each of shape (n_wheels,) (forces and moments
+    in the wheel contact frame, as applied)."""
+
+    slip_ratio: np.ndarray
+    slip_angle_rad: np.ndarray
+    sinkage_m: np.ndarray
+    drawbar_pull_n: np.ndarray
+    side_force_n: np.ndarray
+    vertical_force_n: np.ndarray
+    resisting_torque_nm: np.ndarray
+    aligning_moment_nm: np.ndarray
+    overturning_moment_nm: np.ndarray
+    v_x_m_s: np.ndarray
+    v_y_m_s: np.ndarray
+
+
+#: Rows of the step's telemetry array: the ContactTelemetry fields, then the two slip states.
+_N_TELEMETRY = len(ContactTelemetry._fields)
+
+
+@_jit
 def _cross(a, b):
     """Row-wise cross product of (N, 3) arrays (numba has no np.cross for 2-D arrays)."""
     out = np.empty_like(a)
@@ -48,24 +88,29 @@ def _cross(a, b):
     return out
 
 
+@_jit
 def _rowdot(a, b):
     return a[:, 0] * b[:, 0] + a[:, 1] * b[:, 1] + a[:, 2] * b[:, 2]
 
 
-def _contact_source(state, normal, ground_m, slip_state, tan_beta_state, sim_params, soil_params,
-                    nodes):
-    """state: (4, 13) rows [position(3), quaternion xyzw(4), velocity(3), angular velocity(3)];
-    normal: (4, 3) unit terrain normals; ground_m: (4,) terrain heights under the centres;
+_relax = _jit(relax_slip_kernel)
+
+
+def _contact_step(state, normal, ground_m, slip_state, tan_beta_state, sim_params, soil_params,
+                  nodes):
+    """state: (N, 13) rows [position(3), quaternion xyzw(4), velocity(3), angular velocity(3)];
+    normal: (N, 3) unit terrain normals; ground_m: (N,) terrain heights under the centres;
+    slip_state, tan_beta_state: (N,) relaxed slip states before the step;
     sim_params: [dt_s, relaxation_length_m, slip_damping_time_s, soil_damping_n_s_m,
     rest_speed_m_s]; soil_params, nodes: the terramechanics kernel's parameter and node arrays.
 
-    Returns (force_world (4, 3), torque_world (4, 3), telemetry (11, 4), rows TELEMETRY_ROWS).
-    The names ``contact_kernel``, ``cross`` and ``rowdot`` are bound when the function is built
-    (numpy or numba versions, see the bottom of this module).
+    Returns (force_world (N, 3), torque_world (N, 3), telemetry (13, N)): the telemetry rows are
+    the :class:`ContactTelemetry` fields, then the new slip ratio and tan(slip angle) states.
     """
     dt_s, relaxation_m, damping_time_s = sim_params[0], sim_params[1], sim_params[2]
     soil_damping_n_s_m, rest_speed_m_s = sim_params[3], sim_params[4]
     r = soil_params[0]
+    m = state.shape[0]
     pos = state[:, 0:3]
     qx, qy, qz, qw = state[:, 3], state[:, 4], state[:, 5], state[:, 6]
     vel = state[:, 7:10]
@@ -75,46 +120,46 @@ def _contact_source(state, normal, ground_m, slip_state, tan_beta_state, sim_par
     axle[:, 1] = 1.0 - 2.0 * (qx * qx + qz * qz)
     axle[:, 2] = 2.0 * (qy * qz + qw * qx)
 
-    a_dot_n = rowdot(axle, normal)
-    e_x = cross(axle, normal)
-    e_x_norm = np.sqrt(rowdot(e_x, e_x))
+    a_dot_n = _rowdot(axle, normal)
+    e_x = _cross(axle, normal)
+    e_x_norm = np.sqrt(_rowdot(e_x, e_x))
     e_x = e_x / np.maximum(e_x_norm, 1e-12).reshape(-1, 1)
-    e_y = cross(normal, e_x)
+    e_y = _cross(normal, e_x)
     height = (pos[:, 2] - ground_m) * normal[:, 2]
     sinkage = r * np.sqrt(np.maximum(1.0 - a_dot_n * a_dot_n, 0.0)) - height
 
-    v_x = rowdot(vel, e_x)
-    v_y = rowdot(vel, e_y)
-    v_n = rowdot(vel, normal)
-    w_r = rowdot(ang, axle) * r
+    v_x = _rowdot(vel, e_x)
+    v_y = _rowdot(vel, e_y)
+    v_n = _rowdot(vel, normal)
+    w_r = _rowdot(ang, axle) * r
 
-    # Relaxed slip (same formulas as terramechanics.relax_slip, tested against it).
-    direction = np.where(np.where(np.abs(w_r) >= np.abs(v_x), w_r, v_x) < 0.0, -1.0, 1.0)
-    speed = np.maximum(np.abs(w_r), np.abs(v_x))
-    rate = dt_s / relaxation_m
-    s_new = (slip_state + rate * direction * (w_r - v_x)) / (1.0 + rate * speed)
-    s_new = np.minimum(np.maximum(s_new, -1.0), 1.0)
-    tb_new = (tan_beta_state + rate * v_y) / (1.0 + rate * np.abs(v_x))
-    tb_new = np.minimum(np.maximum(tb_new, -1e3), 1e3)
+    s_new, tb_new, direction, speed = _relax(slip_state, tan_beta_state, w_r, v_x, v_y,
+                                             dt_s / relaxation_m)
+    # The forces see the slip state plus a damping term proportional to its rate (sigma ds/dt,
+    # evaluated at the new state): it vanishes in steady rolling.
     damp = damping_time_s / relaxation_m
     slip = s_new + damp * (direction * (w_r - v_x) - speed * s_new)
     slip = np.minimum(np.maximum(slip, -1.0), 1.0)
     beta = np.arctan(tb_new + damp * (v_y - np.abs(v_x) * tb_new))
 
-    z8 = np.concatenate((sinkage, sinkage))
-    s8 = np.concatenate((slip, np.zeros(4)))
-    b8 = np.concatenate((beta, beta))
-    f_x8, f_y8, f_z8, t8, _, _ = contact_kernel(z8, s8, b8, soil_params, nodes)
+    z2 = np.concatenate((sinkage, sinkage))
+    s2 = np.concatenate((slip, np.zeros(m)))
+    b2 = np.concatenate((beta, beta))
+    f_x2, f_y2, f_z2, t2, _, _, m_al2, m_ov2 = _forces_kernel(z2, s2, b2, soil_params, nodes)
     rest = 1.0 - np.tanh(speed / rest_speed_m_s)
-    f_x = direction * (f_x8[:4] - rest * f_x8[4:])
-    torque = direction * (t8[:4] - rest * t8[4:])
-    f_y = f_y8[:4]
-    f_n = np.where(sinkage > 0.0, np.maximum(f_z8[:4] - soil_damping_n_s_m * v_n, 0.0), 0.0)
+    f_x = direction * (f_x2[:m] - rest * f_x2[m:])
+    torque = direction * (t2[:m] - rest * t2[m:])
+    f_y = f_y2[:m]
+    # a reversing wheel's contact patch lies behind the axle: the aligning moment flips with it
+    m_align = direction * m_al2[:m]
+    m_over = m_ov2[:m]
+    f_n = np.where(sinkage > 0.0, np.maximum(f_z2[:m] - soil_damping_n_s_m * v_n, 0.0), 0.0)
 
     force = (f_x.reshape(-1, 1) * e_x + f_y.reshape(-1, 1) * e_y
              + f_n.reshape(-1, 1) * normal)
-    torque_world = -torque.reshape(-1, 1) * axle
-    telemetry = np.empty((11, 4))
+    torque_world = (-torque.reshape(-1, 1) * e_y + m_align.reshape(-1, 1) * normal
+                    + m_over.reshape(-1, 1) * e_x)
+    telemetry = np.empty((13, m))
     telemetry[0] = slip
     telemetry[1] = beta
     telemetry[2] = np.maximum(sinkage, 0.0)
@@ -122,32 +167,95 @@ def _contact_source(state, normal, ground_m, slip_state, tan_beta_state, sim_par
     telemetry[4] = f_y
     telemetry[5] = f_n
     telemetry[6] = torque
-    telemetry[7] = v_x
-    telemetry[8] = v_y
-    telemetry[9] = s_new
-    telemetry[10] = tb_new
+    telemetry[7] = m_align
+    telemetry[8] = m_over
+    telemetry[9] = v_x
+    telemetry[10] = v_y
+    telemetry[11] = s_new
+    telemetry[12] = tb_new
     return force, torque_world, telemetry
 
 
-def _bind(name: str, **names):
-    """The contact function with its helper names bound (a new function object per binding)."""
-    fn = types.FunctionType(_contact_source.__code__, {**globals(), **names}, name)
-    fn.__doc__ = _contact_source.__doc__
-    return fn
+#: The contact step, compiled by numba when it is installed (compiled on first call, cached).
+wheel_contact = _jit(_contact_step)
+#: The same source, interpreted: the reference the tests compare the compiled step with.
+wheel_contact_numpy = _contact_step
 
 
-#: Pure-numpy reference path.
-wheel_contact_numpy = _bind("wheel_contact_numpy", contact_kernel=_forces._kernel, cross=_cross,
-                            rowdot=_rowdot)
+class WheelSoilContact:
+    """Soil contact of ``n_wheels`` rigid wheels on one soil, with their relaxed slip states.
 
-try:
-    import numba as _numba
+    Args:
+        soil, wheel: terramechanics parameters (the soil may be replaced between steps).
+        dt_s: time step of :meth:`step` [s] (the physics step).
+        relaxation_length_m, slip_damping_time_s: slip state dynamics (see
+            :class:`rover_env.sim.SimConfig`).
+        soil_damping_n_s_m: vertical soil damping per wheel [N s/m].
+        rest_speed_m_s: speed scale of the rest correction of F_x and T [m/s].
+        gravity_m_s2: gravity for the soil weight in the bulldozing term.
+        n_wheels: number of wheels (4 for the rover).
+    """
 
-    #: numba-compiled path (compiled on first call, cached on disk).
-    wheel_contact = _numba.njit(cache=True)(_bind(
-        "wheel_contact", contact_kernel=_forces._kernel_fast,
-        cross=_numba.njit(cache=True)(_cross), rowdot=_numba.njit(cache=True)(_rowdot)))
-    HAVE_NUMBA = True
-except ImportError:  # pragma: no cover - only without the "fast" extra
-    wheel_contact = wheel_contact_numpy
-    HAVE_NUMBA = False
+    def __init__(self, soil: SoilParameters, wheel: WheelGeometry, *, dt_s: float,
+                 relaxation_length_m: float, slip_damping_time_s: float,
+                 soil_damping_n_s_m: float, rest_speed_m_s: float, gravity_m_s2: float,
+                 n_wheels: int = 4) -> None:
+        if not isinstance(wheel, WheelGeometry):
+            raise ValueError(f"wheel must be WheelGeometry, got {wheel!r}")
+        self._wheel = wheel
+        self.gravity_m_s2 = float(gravity_m_s2)
+        self.n_wheels = int(n_wheels)
+        self._sim_params = np.array([dt_s, relaxation_length_m, slip_damping_time_s,
+                                     soil_damping_n_s_m, rest_speed_m_s], dtype=float)
+        self.soil = soil
+        self.reset()
+
+    @property
+    def wheel(self) -> WheelGeometry:
+        return self._wheel
+
+    @property
+    def soil(self) -> SoilParameters:
+        """The soil under the wheels; may be replaced between steps (e.g. on an env reset)."""
+        return self._soil
+
+    @soil.setter
+    def soil(self, soil: SoilParameters) -> None:
+        if not isinstance(soil, SoilParameters):
+            raise ValueError(f"soil must be SoilParameters, got {soil!r}")
+        self._soil = soil
+        self._soil_params = kernel_parameters(soil, self._wheel, self.gravity_m_s2)
+
+    def reset(self) -> None:
+        """Zero the slip states (wheels at rest, soil undeformed sideways) and the telemetry."""
+        self._slip = np.zeros(self.n_wheels)
+        self._tan_beta = np.zeros(self.n_wheels)
+        zero = np.zeros(self.n_wheels)
+        self.telemetry = ContactTelemetry(*(zero.copy() for _ in ContactTelemetry._fields))
+
+    def get_state(self) -> tuple[np.ndarray, np.ndarray]:
+        """Copies of the slip states ``(slip_ratio, tan_slip_angle)`` (for snapshots)."""
+        return self._slip.copy(), self._tan_beta.copy()
+
+    def set_state(self, state: tuple[np.ndarray, np.ndarray]) -> None:
+        """Restore slip states saved by :meth:`get_state`."""
+        slip, tan_beta = (np.array(a, dtype=float) for a in state)
+        if slip.shape != (self.n_wheels,) or tan_beta.shape != (self.n_wheels,):
+            raise ValueError(f"state must be two arrays of shape ({self.n_wheels},), got "
+                             f"{slip.shape} and {tan_beta.shape}")
+        self._slip, self._tan_beta = slip, tan_beta
+
+    def step(self, link_states: np.ndarray, normal: np.ndarray, ground_m: np.ndarray):
+        """Advance the slip states by one time step and return the soil's wrench on each wheel,
+        ``(force_world_n (N, 3), torque_world_nm (N, 3))``, to apply at the wheel centres.
+
+        ``link_states`` (N, 13): position, quaternion (x, y, z, w), linear and angular velocity
+        of each wheel in the world frame; ``normal`` (N, 3) and ``ground_m`` (N,): the terrain
+        under each wheel centre. The contact state is in :attr:`telemetry` afterwards.
+        """
+        force, torque, tel = wheel_contact(link_states, normal, ground_m, self._slip,
+                                           self._tan_beta, self._sim_params, self._soil_params,
+                                           QUADRATURE_TABLE)
+        self._slip, self._tan_beta = tel[_N_TELEMETRY], tel[_N_TELEMETRY + 1]
+        self.telemetry = ContactTelemetry(*tel[:_N_TELEMETRY])
+        return force, torque

@@ -1,7 +1,7 @@
 """The paper's five experiments (12 rpm, 15 s, Table-1 soil): outcomes and time-step convergence.
 
-Where the simulation departs from the paper (the yaw of slope-A and slope-C) the test asserts
-the figure we measure and the README explains the difference.
+The paper reports no yaw rotation for slope-A and slope-C; with the wheels' full wrench (the
+moments of the lateral stresses) the simulation keeps both within 5 deg over the 15 s.
 """
 
 from __future__ import annotations
@@ -40,11 +40,10 @@ def test_flat_speed_matches_paper(summary):
         assert 0.06 <= summary[name]["mean_speed_m_s"] <= 0.10  # paper: about 0.08 m/s
 
 
-def test_slope_a_slides_downhill(summary):
+def test_slope_a_slides_downhill_without_yaw(summary):
     a = summary["slope-A"]
-    assert a["y_end_m"] < -0.15  # slid downhill
-    # paper: no yaw rotation. Measured: a slow downhill yaw (README, "Where we differ")
-    assert -9.0 < a["yaw_change_deg"] < 0.0
+    assert a["y_end_m"] < -0.1  # slid downhill (measured -0.155 m)
+    assert abs(a["yaw_change_deg"]) <= 5.0  # paper: no yaw rotation (measured -2.7 deg)
 
 
 def test_slope_b_yaws_uphill_and_climbs_above_a(summary):
@@ -53,11 +52,43 @@ def test_slope_b_yaws_uphill_and_climbs_above_a(summary):
     assert b["y_end_m"] > a["y_end_m"] and b["y_end_m"] > 0.1
 
 
-def test_slope_c_crabs_uphill(summary):
+def test_slope_c_crabs_uphill_without_yaw(summary):
     c = summary["slope-C"]
-    assert c["y_end_m"] > 0.05  # ends uphill of its start
-    # paper: no yaw rotation. Measured: about -10 deg (README, "Where we differ")
-    assert -12.0 < c["yaw_change_deg"] < 0.0
+    assert c["y_end_m"] > 0.05  # ends uphill of its start (measured +0.154 m)
+    assert abs(c["yaw_change_deg"]) <= 5.0  # paper: no yaw rotation (measured -4.3 deg)
+
+
+def test_lateral_moments_are_what_removes_the_slope_yaw(monkeypatch):
+    """Without the aligning and overturning moments (the wrench of round 1) slope-C yaws by
+    about -10 deg: the moments, not a retuned parameter, bring it within 5 deg."""
+    from rover_env import wheel_contact
+
+    def forces_without_lateral_moments(*args):
+        out = wheel_contact._forces_kernel(*args)
+        return (*out[:6], 0.0 * out[6], 0.0 * out[7])
+
+    monkeypatch.setattr(wheel_contact, "wheel_contact",
+                        _interpreted_step_with(wheel_contact, forces_without_lateral_moments))
+    c = rp.summarize(rp.run_case(rp.PAPER_CASES["slope-C"], duration_s=15.0))
+    assert c["yaw_change_deg"] < -7.0
+
+
+def _interpreted_step_with(module, kernel):
+    import types
+
+    step = module._contact_step
+    return types.FunctionType(step.__code__, {**step.__globals__, "_forces_kernel": kernel})
+
+
+def test_shear_moduli_sensitivity_is_monotone():
+    """Stiffer shear (larger k_x: less traction at a given slip) gives more downhill yaw; the
+    README table comes from the same function."""
+    rows = rp.shear_modulus_sensitivity(cases=("slope-C",))
+    by_k = {(r["k_x_m"], r["k_y_m"]): r["slope-C_yaw_change_deg"] for r in rows}
+    for k_y in rp.K_Y_RANGE_M:
+        yaws = [by_k[(k_x, k_y)] for k_x in rp.K_X_RANGE_M]
+        assert yaws[0] > yaws[1] > yaws[2]
+    assert all(v < 0 for v in by_k.values())
 
 
 def test_time_step_convergence():

@@ -1,15 +1,24 @@
-"""The compiled wheel-contact step against its numpy twin and the public terramechanics API."""
+"""The compiled wheel-contact step against the interpreted one and the public terramechanics API."""
 
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
 from rover_env.terramechanics import SOIL_PRESETS, WheelGeometry, contact_forces, relax_slip
 from rover_env.terramechanics.forces import QUADRATURE_TABLE, kernel_parameters
-from rover_env.wheel_contact import TELEMETRY_ROWS, wheel_contact, wheel_contact_numpy
+from rover_env.wheel_contact import (
+    ContactTelemetry,
+    WheelSoilContact,
+    wheel_contact,
+    wheel_contact_numpy,
+)
 
 WHEEL = WheelGeometry(0.09, 0.11)
+PADDLES = WheelGeometry(0.09, 0.11, grouser_height_m=0.01, grouser_count=16)
 SIM = np.array([1 / 240, 0.01, 0.02, 300.0, 0.01])
+SIM_KW = dict(dt_s=SIM[0], relaxation_length_m=SIM[1], slip_damping_time_s=SIM[2],
+              soil_damping_n_s_m=SIM[3], rest_speed_m_s=SIM[4], gravity_m_s2=9.81)
 
 
 def _random_inputs(rng):
@@ -26,10 +35,11 @@ def _random_inputs(rng):
     return state, normal, ground, rng.uniform(-0.5, 0.5, 4), rng.uniform(-0.5, 0.5, 4)
 
 
-def test_numba_and_numpy_wheel_contact_agree():
+@pytest.mark.parametrize("wheel", [WHEEL, PADDLES], ids=["rim", "paddles"])
+def test_compiled_and_interpreted_wheel_contact_agree(wheel):
     rng = np.random.default_rng(3)
     for name, soil in SOIL_PRESETS.items():
-        params = kernel_parameters(soil, WHEEL, 9.81)
+        params = kernel_parameters(soil, wheel, 9.81)
         for _ in range(20):
             args = _random_inputs(rng)
             fast = wheel_contact(*args, SIM, params, QUADRATURE_TABLE)
@@ -38,34 +48,64 @@ def test_numba_and_numpy_wheel_contact_agree():
                 np.testing.assert_allclose(a, b, rtol=1e-9, atol=1e-9, err_msg=name)
 
 
+def _frame(state, normal):
+    x, y, z, w = state[:, 3:7].T
+    axle = np.stack([2 * (x * y - w * z), 1 - 2 * (x * x + z * z), 2 * (y * z + w * x)], 1)
+    e_x = np.cross(axle, normal)
+    e_x /= np.linalg.norm(e_x, axis=1, keepdims=True)
+    return axle, e_x, np.cross(normal, e_x)
+
+
 def test_wheel_contact_matches_public_api():
-    """Same slip states and forces as composing relax_slip and contact_forces by hand."""
+    """Same slip states, forces and moments as composing relax_slip and contact_forces by hand;
+    the applied torque is -T e_y + M_align n + M_over e_x."""
     rng = np.random.default_rng(4)
     soil = SOIL_PRESETS["ishigami_lunar_simulant"]
-    params = kernel_parameters(soil, WHEEL, 9.81)
+    contact = WheelSoilContact(soil, WHEEL, **SIM_KW)
     r = WHEEL.radius_m
     for _ in range(20):
         state, normal, ground, s0, tb0 = _random_inputs(rng)
-        force, torque, tel = wheel_contact(state, normal, ground, s0, tb0, SIM, params,
-                                           QUADRATURE_TABLE)
-        t = dict(zip(TELEMETRY_ROWS, tel))
-        q = state[:, 3:7]
-        x, y, z, w = q.T
-        axle = np.stack([2 * (x * y - w * z), 1 - 2 * (x * x + z * z), 2 * (y * z + w * x)], 1)
-        e_x = np.cross(axle, normal)
-        e_x /= np.linalg.norm(e_x, axis=1, keepdims=True)
-        e_y = np.cross(normal, e_x)
+        contact.set_state((s0, tb0))
+        force, torque = contact.step(state, normal, ground)
+        t = contact.telemetry
+        s_new, tb_new = contact.get_state()
+        axle, e_x, e_y = _frame(state, normal)
         omega = np.einsum("ij,ij->i", state[:, 10:13], axle)
         v_x = np.einsum("ij,ij->i", state[:, 7:10], e_x)
         v_y = np.einsum("ij,ij->i", state[:, 7:10], e_y)
-        s_new, tb_new = relax_slip(s0, tb0, omega, v_x, v_y, r, SIM[0], SIM[1])
-        np.testing.assert_allclose(t["slip_state"], s_new, atol=1e-12)
-        np.testing.assert_allclose(t["tan_slip_angle_state"], tb_new, atol=1e-12)
-        # side force: a plain contact_forces call at the reported sinkage, slip and slip angle
-        f = contact_forces(soil, WHEEL, t["sinkage_m"], t["slip_ratio"], t["slip_angle_rad"], 9.81)
-        np.testing.assert_allclose(t["side_force_n"], f.side_force_n, atol=1e-9)
-        # and the world force is the sum of the three components in the contact frame
-        rebuilt = (t["drawbar_pull_n"][:, None] * e_x + t["side_force_n"][:, None] * e_y
-                   + t["vertical_force_n"][:, None] * normal)
+        s_ref, tb_ref = relax_slip(s0, tb0, omega, v_x, v_y, r, SIM[0], SIM[1])
+        np.testing.assert_allclose(s_new, s_ref, atol=1e-12)
+        np.testing.assert_allclose(tb_new, tb_ref, atol=1e-12)
+        # side force and overturning moment: a plain contact_forces call at the reported state
+        f = contact_forces(soil, WHEEL, t.sinkage_m, t.slip_ratio, t.slip_angle_rad, 9.81)
+        np.testing.assert_allclose(t.side_force_n, f.side_force_n, atol=1e-9)
+        np.testing.assert_allclose(t.overturning_moment_nm, f.overturning_moment_nm, atol=1e-9)
+        direction = np.where(np.where(np.abs(omega * r) >= np.abs(v_x), omega * r, v_x) < 0,
+                             -1.0, 1.0)
+        np.testing.assert_allclose(t.aligning_moment_nm, direction * f.aligning_moment_nm,
+                                   atol=1e-9)
+        rebuilt = (t.drawbar_pull_n[:, None] * e_x + t.side_force_n[:, None] * e_y
+                   + t.vertical_force_n[:, None] * normal)
         np.testing.assert_allclose(force, rebuilt, atol=1e-9)
-        np.testing.assert_allclose(torque, -t["resisting_torque_nm"][:, None] * axle, atol=1e-12)
+        wrench = (-t.resisting_torque_nm[:, None] * e_y + t.aligning_moment_nm[:, None] * normal
+                  + t.overturning_moment_nm[:, None] * e_x)
+        np.testing.assert_allclose(torque, wrench, atol=1e-12)
+
+
+def test_contact_object_state_and_errors():
+    soil = SOIL_PRESETS["ishigami_lunar_simulant"]
+    contact = WheelSoilContact(soil, WHEEL, **SIM_KW)
+    assert isinstance(contact.telemetry, ContactTelemetry)
+    assert all(np.all(v == 0.0) for v in contact.telemetry)
+    contact.set_state((np.full(4, 0.2), np.full(4, -0.1)))
+    s, tb = contact.get_state()
+    s[:] = 9.0  # a copy: the contact's state is unchanged
+    assert np.all(contact.get_state()[0] == 0.2) and np.all(tb == -0.1)
+    contact.reset()
+    assert np.all(contact.get_state()[0] == 0.0)
+    with pytest.raises(ValueError, match="shape"):
+        contact.set_state((np.zeros(3), np.zeros(4)))
+    with pytest.raises(ValueError, match="soil must be SoilParameters"):
+        contact.soil = "sand"
+    contact.soil = SOIL_PRESETS["dry_sand_lll"]
+    assert contact.soil is SOIL_PRESETS["dry_sand_lll"]

@@ -35,8 +35,13 @@ import numpy as np
 from rover_env.rover import WHEEL_NAMES
 from rover_env.sim import RoverSim, SimConfig
 from rover_env.terrain import FlatTerrain, SlopeTerrain
-from rover_env.terramechanics import SOIL_PRESETS
+from rover_env.terramechanics import SOIL_PRESETS, SoilParameters
 
+#: The paper's soil: Table 1 with k_x = 0.018 m, k_y = 0.019 m (mid-range, see soil.py).
+TABLE1 = SOIL_PRESETS["ishigami_lunar_simulant"]
+#: Table 1's ranges of the shear deformation moduli [m]: ends and the preset's mid-range value.
+K_X_RANGE_M = (0.014, 0.018, 0.023)
+K_Y_RANGE_M = (0.016, 0.019, 0.022)
 WHEEL_RPM = 12.0
 DURATION_S = 15.0
 SAMPLE_PERIOD_S = 0.05
@@ -71,17 +76,17 @@ COLUMNS = BASE_COLUMNS + WHEEL_COLUMNS
 
 
 def run_case(case: PaperCase, physics_dt_s: float = 1.0 / 240.0, duration_s: float = DURATION_S,
-             sample_period_s: float = SAMPLE_PERIOD_S) -> dict[str, np.ndarray]:
-    """Simulate one case from rest; returns the CSV columns as arrays (sampled every
-    ``sample_period_s``, which must be a multiple of the physics step)."""
+             sample_period_s: float = SAMPLE_PERIOD_S,
+             soil: SoilParameters = TABLE1) -> dict[str, np.ndarray]:
+    """Simulate one case from rest on ``soil`` (default: the Table-1 preset); returns the CSV
+    columns as arrays (sampled every ``sample_period_s``, a multiple of the physics step)."""
     steps_per_sample = round(sample_period_s / physics_dt_s)
     if steps_per_sample < 1 or not math.isclose(steps_per_sample * physics_dt_s, sample_period_s,
                                                 rel_tol=1e-9):
         raise ValueError(f"sample_period_s={sample_period_s!r} is not a multiple of "
                          f"physics_dt_s={physics_dt_s!r}")
     terrain = SlopeTerrain(math.radians(case.slope_deg)) if case.slope_deg else FlatTerrain()
-    sim = RoverSim(terrain, SOIL_PRESETS["ishigami_lunar_simulant"],
-                   SimConfig(physics_dt_s=physics_dt_s))
+    sim = RoverSim(terrain, soil, SimConfig(physics_dt_s=physics_dt_s))
     try:
         steer = np.radians([case.front_deg, case.front_deg, case.rear_deg, case.rear_deg])
         sim.reset(steering_rad=steer)
@@ -117,6 +122,22 @@ def summarize(data: dict[str, np.ndarray]) -> dict[str, float]:
         "mean_speed_m_s": path_m / duration,
         "turn_radius_m": path_m / abs(yaw_change) if abs(yaw_change) > 1e-6 else math.inf,
     }
+
+
+def shear_modulus_sensitivity(cases=("slope-A", "slope-C")) -> list[dict[str, float]]:
+    """Yaw change and end point of the slope cases over Table 1's k_x x k_y ranges (3 x 3):
+    how much of the slope yaw the soil's two free parameters decide."""
+    rows = []
+    for k_x in K_X_RANGE_M:
+        for k_y in K_Y_RANGE_M:
+            soil = dataclasses.replace(TABLE1, k_x_m=k_x, k_y_m=k_y)
+            row = {"k_x_m": k_x, "k_y_m": k_y}
+            for name in cases:
+                s = summarize(run_case(PAPER_CASES[name], soil=soil))
+                row[f"{name}_yaw_change_deg"] = s["yaw_change_deg"]
+                row[f"{name}_y_end_m"] = s["y_end_m"]
+            rows.append(row)
+    return rows
 
 
 def convergence_gaps(fine_dt_s: float = 1.0 / 480.0,
@@ -193,7 +214,10 @@ def main(argv=None) -> dict[str, dict[str, float]]:
     parser = argparse.ArgumentParser(description="reproduce the paper's five experiments")
     parser.add_argument("--out", type=Path, required=True)
     parser.add_argument("--physics-dt-s", type=float, default=1.0 / 240.0)
-    parser.add_argument("--cases", nargs="*", default=list(PAPER_CASES), choices=list(PAPER_CASES))
+    parser.add_argument("--cases", nargs="+", default=list(PAPER_CASES), choices=list(PAPER_CASES))
+    parser.add_argument("--sensitivity", action="store_true",
+                        help="also run slope-A and slope-C over Table 1's k_x x k_y ranges "
+                             "(writes sensitivity.json)")
     args = parser.parse_args(argv)
     args.out.mkdir(parents=True, exist_ok=True)
     results = {name: run_case(PAPER_CASES[name], args.physics_dt_s) for name in args.cases}
@@ -206,6 +230,13 @@ def main(argv=None) -> dict[str, dict[str, float]]:
     for name, s in summary.items():
         print(f"{name:8s} end x {s['x_end_m']:+.3f} m  y {s['y_end_m']:+.3f} m  "
               f"yaw change {s['yaw_change_deg']:+6.1f} deg  mean speed {s['mean_speed_m_s']:.4f} m/s")
+    if args.sensitivity:
+        rows = shear_modulus_sensitivity()
+        (args.out / "sensitivity.json").write_text(json.dumps(rows, indent=2))
+        print("k_x [m]  k_y [m]  slope-A yaw [deg]  slope-C yaw [deg]")
+        for r in rows:
+            print(f"{r['k_x_m']:.3f}    {r['k_y_m']:.3f}    {r['slope-A_yaw_change_deg']:+6.1f}"
+                  f"             {r['slope-C_yaw_change_deg']:+6.1f}")
     print(f"written to {args.out}")
     return summary
 

@@ -69,7 +69,13 @@ _W_FRONT = 2.0 * (1.0 - _U) * _WU
 
 
 class ContactForces(NamedTuple):
-    """Forces and torque on one wheel (or an array of wheels) in the wheel frame [N, N m, rad]."""
+    """Forces and moments on one wheel (or an array of wheels) in the wheel frame [N, N m, rad].
+
+    ``aligning_moment_nm`` is about the surface normal through the wheel centre,
+    ``overturning_moment_nm`` about the wheel's heading axis e_x, both right-handed (normal up,
+    heading forward): the moments of the lateral stresses, whose centre of pressure lies ahead of
+    and below the axle, so both carry the sign of ``side_force_n``.
+    """
 
     drawbar_pull_n: np.ndarray
     side_force_n: np.ndarray
@@ -77,6 +83,8 @@ class ContactForces(NamedTuple):
     resisting_torque_nm: np.ndarray
     entry_angle_rad: np.ndarray
     exit_angle_rad: np.ndarray
+    aligning_moment_nm: np.ndarray
+    overturning_moment_nm: np.ndarray
 
 
 def hegedus_coefficients(friction_angle_rad: float) -> tuple[float, float]:
@@ -93,11 +101,12 @@ def _kernel(z, s, beta, params, nodes):
 
     ``params`` is the float array made by :func:`kernel_parameters`, ``nodes`` the (4, N) array of
     quadrature fractions and weights (rear p, rear w, front p, front w). Returns
-    (F_x, F_y, F_z, T, theta_f, theta_r), each of length M.
+    (F_x, F_y, F_z, T, theta_f, theta_r, M_align, M_over), each of length M.
     """
-    r, b, c, tan_phi, k_sigma, n = params[0], params[1], params[2], params[3], params[4], params[5]
+    r, b, c, tan_phi, k_mod, n = params[0], params[1], params[2], params[3], params[4], params[5]
     a0, a1, kx, ky, lam = params[6], params[7], params[8], params[9], params[10]
     d1, d2, rho_g, fade_rad = params[11], params[12], params[13], params[14]
+    n1, grouser_h, grouser_count = params[15], params[16], params[17]
     p_rear, w_rear, p_front, w_front = nodes[0], nodes[1], nodes[2], nodes[3]
     z = np.minimum(np.maximum(z, 0.0), r)
     s = np.minimum(np.maximum(s, -1.0), 1.0)
@@ -107,6 +116,11 @@ def _kernel(z, s, beta, params, nodes):
     theta_f = np.arccos(cos_f)
     theta_r = -np.arccos(1.0 - lam * z / r)
     theta_m = np.minimum(np.maximum((a0 + a1 * s) * theta_f, theta_r), theta_f)
+    n_eff = n + n1 * np.abs(s)  # slip-sinkage (Ding et al. 2011)
+    k_sigma = (r**n_eff * k_mod).reshape(-1, 1)
+    # shearing radius of a wheel with grousers (Ding et al. 2011), see the module docstring
+    engaged = np.minimum(grouser_count * (theta_f - theta_r) / (2.0 * np.pi), 1.0)
+    r_s = (r + grouser_h * engaged).reshape(-1, 1)
 
     span_f = theta_f - theta_m
     span_r = theta_m - theta_r
@@ -130,14 +144,14 @@ def _kernel(z, s, beta, params, nodes):
     cos_t = np.cos(theta)
     sin_t = np.sin(theta)
     base = np.maximum(np.cos(theta_eq) - cf, 0.0)
-    if n == 1.0:
+    if n == 1.0 and n1 == 0.0:
         sigma = k_sigma * base
     else:
-        sigma = k_sigma * base**n
+        sigma = k_sigma * base ** n_eff.reshape(-1, 1)
     tau_max = c + sigma * tan_phi
 
     one_minus_s = (1.0 - s).reshape(-1, 1)
-    j_x = r * (theta_f.reshape(-1, 1) - theta - one_minus_s * (sf - sin_t))
+    j_x = r_s * (theta_f.reshape(-1, 1) - theta) - r * one_minus_s * (sf - sin_t)
     tan_b = np.tan(beta).reshape(-1, 1)
     j_y = r * one_minus_s * (theta_f.reshape(-1, 1) - theta) * tan_b
     tau_x = tau_max * np.sign(j_x) * (1.0 - np.exp(-np.abs(j_x) / kx))
@@ -145,25 +159,41 @@ def _kernel(z, s, beta, params, nodes):
 
     h = r * np.maximum(cos_t - cf, 0.0)
     r_b = d1 * (c * h + 0.5 * d2 * rho_g * h * h)
+    blade = r_b * (r - h * cos_t)  # eq. 12's bulldozing integrand
+    # depth of the resultant of Hegedus's pressure on the slice below the soil surface
+    den = c * h + 0.5 * d2 * rho_g * h * h
+    depth = np.where(den > 0.0, (0.5 * c * h * h + d2 * rho_g * h * h * h / 3.0)
+                     / np.maximum(den, 1e-300), 0.0)
 
-    f_x = r * b * np.sum(weight * (tau_x * cos_t - sigma * sin_t), axis=1)
-    f_z = r * b * np.sum(weight * (tau_x * sin_t + sigma * cos_t), axis=1)
+    r_s = r_s.ravel()
+    f_x = b * (r_s * np.sum(weight * tau_x * cos_t, axis=1)
+               - r * np.sum(weight * sigma * sin_t, axis=1))
+    f_z = b * (r_s * np.sum(weight * tau_x * sin_t, axis=1)
+               + r * np.sum(weight * sigma * cos_t, axis=1))
+    torque = r_s * r_s * b * np.sum(weight * tau_x, axis=1)
     f_u = r * b * np.sum(weight * tau_y, axis=1)
-    f_s = np.sum(weight * r_b * (r - h * cos_t), axis=1)
-    torque = r * r * b * np.sum(weight * tau_x, axis=1)
-    f_y = -(f_u + np.tanh(beta / fade_rad) * f_s)
-    return f_x, f_y, f_z, torque, theta_f, theta_r
+    f_s = np.sum(weight * blade, axis=1)
+    m_u_z = r * r * b * np.sum(weight * tau_y * sin_t, axis=1)
+    m_u_x = r * r * b * np.sum(weight * tau_y * cos_t, axis=1)
+    m_s_z = r * np.sum(weight * blade * sin_t, axis=1)
+    m_s_x = np.sum(weight * blade * (r * cf + depth), axis=1)
+    fade = np.tanh(beta / fade_rad)
+    f_y = -(f_u + fade * f_s)
+    m_align = -(m_u_z + fade * m_s_z)
+    m_over = -(m_u_x + fade * m_s_x)
+    return f_x, f_y, f_z, torque, theta_f, theta_r, m_align, m_over
 
 
 def _forces_one(z, s, beta, params, nodes):
     """Scalar twin of :func:`_kernel` for one wheel (the numba path loops over wheels with it).
 
     Same equations, same clipping, same quadrature; the tests compare it with the numpy kernel.
-    Returns (F_x, F_y, F_z, T, theta_f, theta_r).
+    Returns (F_x, F_y, F_z, T, theta_f, theta_r, M_align, M_over).
     """
-    r, b, c, tan_phi, k_sigma, n = params[0], params[1], params[2], params[3], params[4], params[5]
+    r, b, c, tan_phi, k_mod, n = params[0], params[1], params[2], params[3], params[4], params[5]
     a0, a1, kx, ky, lam = params[6], params[7], params[8], params[9], params[10]
     d1, d2, rho_g, fade_rad = params[11], params[12], params[13], params[14]
+    n1, grouser_h, grouser_count = params[15], params[16], params[17]
     z = min(max(z, 0.0), r)
     s = min(max(s, -1.0), 1.0)
     beta = min(max(beta, -1.5692), 1.5692)
@@ -171,12 +201,16 @@ def _forces_one(z, s, beta, params, nodes):
     theta_f = math.acos(cos_f)
     theta_r = -math.acos(1.0 - lam * z / r)
     theta_m = min(max((a0 + a1 * s) * theta_f, theta_r), theta_f)
+    n_eff = n + n1 * abs(s)
+    k_sigma = r**n_eff * k_mod
+    r_s = r + grouser_h * min(grouser_count * (theta_f - theta_r) / (2.0 * math.pi), 1.0)
+    linear = n == 1.0 and n1 == 0.0
     span_f = theta_f - theta_m
     span_r = theta_m - theta_r
     sin_f = math.sin(theta_f)
     tan_b = math.tan(beta)
     one_minus_s = 1.0 - s
-    sx = sz = su = ss = st = 0.0
+    sxt = sxs = szt = szs = st = su = ss = muz = mux = msz = msx = 0.0
     for seg in range(2):
         for k in range(nodes.shape[1]):
             if seg == 0:  # rear segment, eq. 4
@@ -192,36 +226,44 @@ def _forces_one(z, s, beta, params, nodes):
             cos_t = math.cos(theta)
             sin_t = math.sin(theta)
             base = max(math.cos(theta_eq) - cos_f, 0.0)
-            sigma = k_sigma * base if n == 1.0 else k_sigma * base**n
+            sigma = k_sigma * base if linear else k_sigma * base**n_eff
             tau_max = c + sigma * tan_phi
-            j_x = r * (theta_f - theta - one_minus_s * (sin_f - sin_t))
+            j_x = r_s * (theta_f - theta) - r * one_minus_s * (sin_f - sin_t)
             j_y = r * one_minus_s * (theta_f - theta) * tan_b
             tau_x = tau_max * math.copysign(1.0 - math.exp(-abs(j_x) / kx), j_x)
             tau_y = tau_max * math.copysign(1.0 - math.exp(-abs(j_y) / ky), j_y)
             h = r * max(cos_t - cos_f, 0.0)
-            r_b = d1 * (c * h + 0.5 * d2 * rho_g * h * h)
-            sx += w * (tau_x * cos_t - sigma * sin_t)
-            sz += w * (tau_x * sin_t + sigma * cos_t)
-            su += w * tau_y
-            ss += w * r_b * (r - h * cos_t)
+            den = c * h + 0.5 * d2 * rho_g * h * h
+            depth = (0.5 * c * h * h + d2 * rho_g * h * h * h / 3.0) / den if den > 0.0 else 0.0
+            blade = d1 * den * (r - h * cos_t)
+            sxt += w * tau_x * cos_t
+            sxs += w * sigma * sin_t
+            szt += w * tau_x * sin_t
+            szs += w * sigma * cos_t
             st += w * tau_x
-    f_y = -(r * b * su + math.tanh(beta / fade_rad) * ss)
-    return r * b * sx, f_y, r * b * sz, r * r * b * st, theta_f, theta_r
+            su += w * tau_y
+            ss += w * blade
+            muz += w * tau_y * sin_t
+            mux += w * tau_y * cos_t
+            msz += w * blade * sin_t
+            msx += w * blade * (r * cos_f + depth)
+    fade = math.tanh(beta / fade_rad)
+    f_x = b * (r_s * sxt - r * sxs)
+    f_z = b * (r_s * szt + r * szs)
+    f_y = -(r * b * su + fade * ss)
+    m_align = -(r * r * b * muz + fade * r * msz)
+    m_over = -(r * r * b * mux + fade * msx)
+    return f_x, f_y, f_z, r_s * r_s * b * st, theta_f, theta_r, m_align, m_over
 
 
 def _kernel_loops(z, s, beta, params, nodes):
     """:func:`_kernel` as a loop over wheels of :func:`_forces_one` (fast under numba)."""
     m = z.shape[0]
-    f_x = np.empty(m)
-    f_y = np.empty(m)
-    f_z = np.empty(m)
-    torque = np.empty(m)
-    theta_f = np.empty(m)
-    theta_r = np.empty(m)
+    out = np.empty((8, m))
     for i in range(m):
-        f_x[i], f_y[i], f_z[i], torque[i], theta_f[i], theta_r[i] = _forces_one(
-            z[i], s[i], beta[i], params, nodes)
-    return f_x, f_y, f_z, torque, theta_f, theta_r
+        (out[0, i], out[1, i], out[2, i], out[3, i], out[4, i], out[5, i], out[6, i],
+         out[7, i]) = _forces_one(z[i], s[i], beta[i], params, nodes)
+    return out[0], out[1], out[2], out[3], out[4], out[5], out[6], out[7]
 
 
 try:  # numba is optional (extra "fast"); the numpy path is the reference the tests compare with.
@@ -243,16 +285,16 @@ QUADRATURE_TABLE = np.stack([_P_REAR, _W_REAR, _P_FRONT, _W_FRONT])
 def kernel_parameters(soil: SoilParameters, wheel: WheelGeometry, gravity_m_s2: float) -> np.ndarray:
     """The kernel's parameter array, derived from the parameters (cached: they are frozen).
 
-    Order: r, b, c, tan(phi), r^n (k_c/b + k_phi), n, a0, a1, k_x, k_y, lambda, D1, D2, rho g,
-    bulldozing fade angle. Callers must not modify it.
+    Order: r, b, c, tan(phi), k_c/b + k_phi, n, a0, a1, k_x, k_y, lambda, D1, D2, rho g,
+    bulldozing fade angle, n1, grouser height, grouser count. Callers must not modify it.
     """
     d1, d2 = hegedus_coefficients(soil.friction_angle_rad)
     r, b = float(wheel.radius_m), float(wheel.width_m)
-    k_sigma = r**soil.n * (soil.k_c / b + soil.k_phi)
     params = np.array([
-        r, b, soil.cohesion_pa, math.tan(soil.friction_angle_rad), k_sigma, soil.n, soil.a0,
-        soil.a1, soil.k_x_m, soil.k_y_m, soil.sinkage_ratio, d1, d2,
-        soil.density_kg_m3 * gravity_m_s2, BULLDOZING_FADE_RAD,
+        r, b, soil.cohesion_pa, math.tan(soil.friction_angle_rad), soil.k_c / b + soil.k_phi,
+        soil.n, soil.a0, soil.a1, soil.k_x_m, soil.k_y_m, soil.sinkage_ratio, d1, d2,
+        soil.density_kg_m3 * gravity_m_s2, BULLDOZING_FADE_RAD, soil.n1, wheel.grouser_height_m,
+        wheel.grouser_count,
     ], dtype=float)
     params.flags.writeable = False
     return params

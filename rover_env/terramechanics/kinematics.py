@@ -28,6 +28,7 @@ __all__ = [
     "slip_angle",
     "rolling_direction",
     "relax_slip",
+    "relax_slip_kernel",
 ]
 
 V_EPS_M_S = 1e-3
@@ -67,6 +68,24 @@ def slip_angle(v_x_m_s, v_y_m_s, v_eps_m_s: float = V_EPS_M_S):
     return np.arctan2(v_y, np.maximum(np.abs(v_x), v_eps_m_s))
 
 
+def relax_slip_kernel(slip_ratio_prev, tan_slip_angle_prev, w_r_m_s, v_x_m_s, v_y_m_s, rate):
+    """The slip update of :func:`relax_slip` on 1-D float arrays (runs in numpy and numba).
+
+    ``w_r_m_s`` is the circumferential speed r*omega, ``rate`` = dt / relaxation length.
+    Returns ``(slip_ratio, tan_slip_angle, direction, speed)``: the new states (clipped) and the
+    rolling direction d and speed V of the dynamics below, which the simulation's slip damping
+    also needs. This is the one implementation: the compiled wheel contact calls it too.
+    """
+    dominant = np.where(np.abs(w_r_m_s) >= np.abs(v_x_m_s), w_r_m_s, v_x_m_s)
+    direction = np.where(dominant < 0.0, -1.0, 1.0)
+    speed = np.maximum(np.abs(w_r_m_s), np.abs(v_x_m_s))
+    s = (slip_ratio_prev + rate * direction * (w_r_m_s - v_x_m_s)) / (1.0 + rate * speed)
+    tan_b = (tan_slip_angle_prev + rate * v_y_m_s) / (1.0 + rate * np.abs(v_x_m_s))
+    s = np.minimum(np.maximum(s, -1.0), 1.0)
+    tan_b = np.minimum(np.maximum(tan_b, -1e3), 1e3)
+    return s, tan_b, direction, speed
+
+
 def relax_slip(
     slip_ratio_prev,
     tan_slip_angle_prev,
@@ -88,15 +107,19 @@ def relax_slip(
     (sigma the relaxation length, d the rolling direction). This is the standard
     relaxation-length treatment of tyre slip (Pacejka): the soil under a stopped wheel deflects
     like a spring, so the wheel holds on a slope, and the update, being implicit, is stable for
-    any speed and time step. Returns ``(slip_ratio, tan_slip_angle)``, the slip ratio clipped to
-    [-1, 1] and tan(beta) to [-1e3, 1e3].
+    any speed and time step. Inputs broadcast. Returns ``(slip_ratio, tan_slip_angle)``, the
+    slip ratio clipped to [-1, 1] and tan(beta) to [-1e3, 1e3].
+
+    Raises ValueError for a time step or relaxation length that is not finite and > 0.
     """
-    w = np.asarray(omega_rad_s, dtype=float) * radius_m
-    v_x = np.asarray(v_x_m_s, dtype=float)
-    v_y = np.asarray(v_y_m_s, dtype=float)
-    direction = rolling_direction(omega_rad_s, v_x_m_s, radius_m)
-    speed = np.maximum(np.abs(w), np.abs(v_x))
-    rate = dt_s / relaxation_length_m
-    s = (slip_ratio_prev + rate * direction * (w - v_x)) / (1.0 + rate * speed)
-    tan_b = (tan_slip_angle_prev + rate * v_y) / (1.0 + rate * np.abs(v_x))
-    return np.clip(s, -1.0, 1.0), np.clip(tan_b, -1e3, 1e3)
+    for name, value in (("dt_s", dt_s), ("relaxation_length_m", relaxation_length_m),
+                        ("radius_m", radius_m)):
+        if not (np.isfinite(value) and value > 0.0):
+            raise ValueError(f"{name}={value!r} is invalid: must be finite and > 0")
+    arrays = np.broadcast_arrays(*(np.asarray(a, dtype=float) for a in (
+        slip_ratio_prev, tan_slip_angle_prev, omega_rad_s, v_x_m_s, v_y_m_s)))
+    shape = arrays[0].shape
+    s_prev, tb_prev, omega, v_x, v_y = (a.ravel() for a in arrays)
+    s, tan_b, _, _ = relax_slip_kernel(s_prev, tb_prev, omega * radius_m, v_x, v_y,
+                                       dt_s / relaxation_length_m)
+    return s.reshape(shape), tan_b.reshape(shape)

@@ -7,9 +7,22 @@ Every parameter set is a frozen dataclass validated in ``__post_init__``: a bad 
 from __future__ import annotations
 
 import math
+import numbers
 from dataclasses import dataclass, fields
 
+import numpy as np
+
 __all__ = ["SoilParameters", "WheelGeometry", "SOIL_PRESETS"]
+
+
+def _as_float(obj, name: str) -> float:
+    """The field ``name`` of a frozen dataclass as a Python float (numpy scalars accepted)."""
+    value = getattr(obj, name)
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
+        raise ValueError(f"{name}={value!r} is invalid: must be a real number")
+    value = float(value)
+    object.__setattr__(obj, name, value)
+    return value
 
 
 def _require(condition: bool, name: str, value: float, rule: str) -> None:
@@ -34,6 +47,9 @@ class SoilParameters:
         density_kg_m3: bulk density rho [kg/m^3], > 0; enters the bulldozing term as rho*g.
         sinkage_ratio: lambda in [0, 1] of the exit angle theta_r = -acos(1 - lambda z / r);
             0 means no rebound behind the wheel (theta_r = 0).
+        n1: slip-sinkage coefficient [-], in [0, 2] with n + n1 <= 3 (default 0: off). The
+            sinkage exponent becomes n + n1 |s| (Ding et al. 2011), so a slipping wheel digs in:
+            single-wheel tests on loose sand show several times the static sinkage at s = 0.6.
     """
 
     cohesion_pa: float
@@ -47,12 +63,11 @@ class SoilParameters:
     k_y_m: float
     density_kg_m3: float
     sinkage_ratio: float = 0.0
+    n1: float = 0.0
 
     def __post_init__(self) -> None:
         for f in fields(self):
-            value = getattr(self, f.name)
-            if isinstance(value, bool) or not isinstance(value, (int, float)):
-                raise ValueError(f"{f.name}={value!r} is invalid: must be a real number")
+            value = _as_float(self, f.name)
             _require(math.isfinite(value), f.name, value, "must be finite")
         _require(self.cohesion_pa >= 0.0, "cohesion_pa", self.cohesion_pa, "must be >= 0")
         _require(
@@ -73,21 +88,46 @@ class SoilParameters:
         _require(
             0.0 <= self.sinkage_ratio <= 1.0, "sinkage_ratio", self.sinkage_ratio, "must be in [0, 1]"
         )
+        _require(0.0 <= self.n1 <= 2.0, "n1", self.n1, "must be in [0, 2]")
+        _require(self.n + self.n1 <= 3.0, "n1", self.n1, f"n + n1 must be <= 3 (n = {self.n!r})")
 
 
 @dataclass(frozen=True)
 class WheelGeometry:
-    """Rigid wheel: radius and width [m], both > 0."""
+    """Rigid wheel: radius and width [m], both > 0, and optional grousers (paddles).
+
+    Attributes:
+        radius_m: rim radius r [m] (the sinkage and the normal stress refer to the rim).
+        width_m: width b [m].
+        grouser_height_m: grouser (paddle) height h_g [m], in [0, radius_m / 2] (default 0).
+        grouser_count: number of grousers around the rim, an int >= 0 (default 0); must be
+            >= 1 when ``grouser_height_m > 0``.
+
+    Grousers shear the soil at their tips: the shearing radius is
+    ``r_s = r + lambda_s h_g`` (Ding et al. 2011), with ``lambda_s`` the fraction of time a
+    grouser is engaged in the contact arc, ``min(1, N (theta_f - theta_r) / 2 pi)``.
+    """
 
     radius_m: float
     width_m: float
+    grouser_height_m: float = 0.0
+    grouser_count: int = 0
 
     def __post_init__(self) -> None:
+        for name in ("radius_m", "width_m", "grouser_height_m"):
+            value = _as_float(self, name)
+            _require(math.isfinite(value), name, value, "must be finite")
         for name in ("radius_m", "width_m"):
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, (int, float)):
-                raise ValueError(f"{name}={value!r} is invalid: must be a real number")
-            _require(math.isfinite(value) and value > 0.0, name, value, "must be finite and > 0")
+            _require(getattr(self, name) > 0.0, name, getattr(self, name), "must be finite and > 0")
+        h, count = self.grouser_height_m, self.grouser_count
+        _require(0.0 <= h <= 0.5 * self.radius_m, "grouser_height_m", h,
+                 f"must be in [0, radius_m / 2 = {0.5 * self.radius_m!r}]")
+        if isinstance(count, (bool, np.bool_)) or not isinstance(count, numbers.Integral) or count < 0:
+            raise ValueError(f"grouser_count={count!r} is invalid: must be an int >= 0")
+        object.__setattr__(self, "grouser_count", int(count))
+        if h > 0.0 and count == 0:
+            raise ValueError(f"grouser_count={count!r} is invalid: must be >= 1 when "
+                             f"grouser_height_m={h!r} > 0")
 
 
 _DEG = math.pi / 180.0
@@ -104,6 +144,17 @@ SOIL_PRESETS: dict[str, SoilParameters] = {
     "ishigami_lunar_simulant": SoilParameters(
         cohesion_pa=800.0, friction_angle_rad=37.2 * _DEG, k_c=1.37e3, k_phi=8.14e5, n=1.0,
         a0=0.40, a1=0.15, k_x_m=0.018, k_y_m=0.019, density_kg_m3=1600.0, sinkage_ratio=0.0,
+    ),
+    # Table 1 with slip-sinkage (Ding et al. 2011, J. Terramechanics 48(1):27-45, n = n0 + n1 s).
+    # Their smooth wheel on lunar simulant sank from about 5 to 17.5 mm between s = 0 and 0.6
+    # under 80 N (Fig. 9, as digitised in roverdevkit's validation data): 3.5x. Our 0.09 m
+    # wheel already sinks 28 mm at rest, so it can sink at most 3.2x before the rim is buried;
+    # n1 = 0.7 gives 2.5x at s = 0.6 and 1.6x at s = 0.3 under 85.8 N (tested). Off in the
+    # paper's preset; a wheel that spins on this soil digs itself in.
+    "ishigami_lunar_simulant_slip_sinkage": SoilParameters(
+        cohesion_pa=800.0, friction_angle_rad=37.2 * _DEG, k_c=1.37e3, k_phi=8.14e5, n=1.0,
+        a0=0.40, a1=0.15, k_x_m=0.018, k_y_m=0.019, density_kg_m3=1600.0, sinkage_ratio=0.0,
+        n1=0.7,
     ),
     # Wong, Theory of Ground Vehicles, dry sand (Land Locomotion Lab). K 0.01-0.025 m: 0.018 m
     # (mid-range). Density 1600 kg/m^3 assumed.
