@@ -50,14 +50,17 @@ def test_paper_case_a_fails_on_the_nominal_condition(env):
 
 
 def test_best_fixed_beats_the_paper_cases(env):
+    """On the nominal condition (goal tolerance 0.2 m) none of the paper's cases reaches the goal:
+    A slides below it, B curves out of the corridor uphill, C crabs above it. A small grid that
+    contains the paper's angles finds equal front and rear angles of 5 deg that do."""
     paper = {name: run_episode(agent, env) for name, agent in paper_cases().items()}
+    assert {name: o["termination_reason"] for name, o in paper.items()} == {
+        "A": "missed_goal", "B": "left_corridor_uphill", "C": "missed_goal"}
     results = search_best_fixed(10.0, angles_deg=(0.0, 5.0, 15.0), wheel_rpms=(12.0,))
     best = results[0]
     assert best.success
-    paper_best = min(o["mean_cross_track_error_m"] for o in paper.values() if o["success"])
-    # the grid contains the paper's angles, so "beats" means strictly better
-    assert best.mean_cross_track_error_m < paper_best - 0.005
-    assert (best.front_deg, best.rear_deg) == (5.0, 0.0)
+    assert (best.front_deg, best.rear_deg) == (5.0, 5.0)
+    assert best.mean_cross_track_error_m < min(o["mean_cross_track_error_m"] for o in paper.values())
 
 
 def test_best_fixed_cli_writes_json(tmp_path, capsys):

@@ -177,7 +177,7 @@ def test_randomize_different_seeds_give_different_conditions():
         slopes, soils, goals, starts = zip(*conditions, strict=True)
         assert len(set(slopes)) == 5 and all(5.0 <= s <= 20.0 for s in slopes)
         assert len(set(soils)) == 5
-        assert len(set(goals)) == 5 and all(abs(g) <= 0.3 for g in goals)
+        assert len(set(goals)) == 5 and all(abs(g) <= 0.5 for g in goals)
         assert len(set(starts)) == 5
     finally:
         e.close()

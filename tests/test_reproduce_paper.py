@@ -107,3 +107,29 @@ def test_cli_writes_csv_and_figures(tmp_path):
     assert len(rows[0]) == 8 + 12 and len(rows) == 1 + 301
     for png in ("trajectories_flat.png", "trajectories_slope.png", "yaw_slope.png"):
         assert (tmp_path / png).stat().st_size > 10_000
+
+
+def test_centre_of_pressure_at_the_paper_operating_points(runs):
+    """|M_align / F_y| (how far ahead of the axle the lateral stresses act) and |M_over / F_y|
+    (how far below it) at every wheel state of the five runs after the start (t >= 1 s) whose
+    slip angle is above 1 deg."""
+    import numpy as np
+
+    from rover_env.rover import WHEEL_NAMES
+    from rover_env.terramechanics import WheelGeometry, contact_forces
+
+    wheel = WheelGeometry(0.09, 0.11)
+    for name, data in runs.items():
+        late = data["t_s"] >= 1.0
+        for w in WHEEL_NAMES:
+            z, s, b = (data[f"{q}_{w}"][late] for q in ("sinkage_m", "slip_ratio",
+                                                          "slip_angle_rad"))
+            keep = np.abs(b) > np.radians(1.0)
+            if not keep.any():
+                continue
+            f = contact_forces(rp.TABLE1, wheel, z[keep], s[keep], b[keep], 9.81)
+            ahead = np.abs(f.aligning_moment_nm / f.side_force_n)
+            below = np.abs(f.overturning_moment_nm / f.side_force_n)
+            assert np.all((ahead >= 0.01) & (ahead <= 0.05)), (name, w, ahead.min(), ahead.max())
+            assert np.all((below >= 0.06) & (below <= 0.09)), (name, w, below.min(), below.max())
+            assert np.all(np.sign(f.aligning_moment_nm) == np.sign(f.side_force_n))

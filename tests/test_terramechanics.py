@@ -41,6 +41,9 @@ LOAD_N = 85.8  # 35 kg on four wheels
         ("density_kg_m3", 0.0),
         ("sinkage_ratio", 1.5),
         ("a0", float("nan")),
+        ("n1", -0.1),
+        ("n1", 2.5),
+        ("n1", 2.5 - 1e-9),  # n + n1 > 3
     ],
 )
 def test_soil_validation_names_field_and_value(field, value):
@@ -49,11 +52,27 @@ def test_soil_validation_names_field_and_value(field, value):
     assert repr(value) in str(err.value)
 
 
-@pytest.mark.parametrize("field", ["radius_m", "width_m"])
-def test_wheel_validation(field):
-    kwargs = {"radius_m": 0.09, "width_m": 0.11, field: -0.1}
-    with pytest.raises(ValueError, match=field):
+@pytest.mark.parametrize("field, value", [
+    ("radius_m", -0.1), ("width_m", 0.0), ("grouser_height_m", -0.01),
+    ("grouser_height_m", 0.05), ("grouser_count", -1), ("grouser_count", 2.5),
+    ("grouser_count", 0),  # with a grouser height: no grousers to carry it
+])
+def test_wheel_validation(field, value):
+    kwargs = {"radius_m": 0.09, "width_m": 0.11, "grouser_height_m": 0.01,
+              "grouser_count": 12, field: value}
+    with pytest.raises(ValueError, match=field) as err:
         WheelGeometry(**kwargs)
+    assert repr(value) in str(err.value)
+
+
+def test_numpy_scalars_are_accepted_as_parameters():
+    soil = dataclasses.replace(TABLE1, cohesion_pa=np.float32(800.0), n1=np.float64(0.2))
+    assert type(soil.cohesion_pa) is float and soil.cohesion_pa == 800.0
+    wheel = WheelGeometry(np.float32(0.09), 0.11, grouser_height_m=np.float64(0.01),
+                          grouser_count=np.int64(8))
+    assert type(wheel.grouser_count) is int and wheel.grouser_count == 8
+    with pytest.raises(ValueError, match="n1"):
+        dataclasses.replace(TABLE1, n1=True)
 
 
 def test_presets():
@@ -157,14 +176,16 @@ def test_extreme_finite_inputs_stay_finite():
     assert all(np.isfinite(x) for x in f)
 
 
-def test_numba_and_numpy_paths_agree():
+@pytest.mark.parametrize("wheel", [WHEEL, reference.PADDLES], ids=["rim", "paddles"])
+def test_numba_and_numpy_paths_agree(wheel):
     rng = np.random.default_rng(2)
     z = rng.uniform(0, 0.05, 500)
     s = rng.uniform(-1, 1, 500)
     b = rng.uniform(-1, 1, 500)
     for soil in SOIL_PRESETS.values():
-        fast = contact_forces(soil, WHEEL, z, s, b)
-        ref = contact_forces_numpy(soil, WHEEL, z, s, b)
+        fast = contact_forces(soil, wheel, z, s, b)
+        ref = contact_forces_numpy(soil, wheel, z, s, b)
+        assert len(fast) == 8
         for a, c in zip(fast, ref):
             np.testing.assert_allclose(a, c, rtol=1e-10, atol=1e-9)
 
@@ -172,7 +193,14 @@ def test_numba_and_numpy_paths_agree():
 # ---------------------------------------------------------------- quadrature against adaptive quad
 @pytest.mark.parametrize("name", sorted(reference.QUADRATURE_SOILS))
 def test_quadrature_error_against_adaptive_quad(name):
+    """Forces and the two moments within 0.5% of scipy's adaptive quad (see reference.py)."""
     worst = reference.worst_quadrature_error(reference.QUADRATURE_SOILS[name], WHEEL)
+    assert worst <= 0.005, f"{name}: worst relative quadrature error {worst:.2e}"
+
+
+@pytest.mark.parametrize("name", ["ishigami_lunar_simulant", "ishigami_lunar_simulant_slip_sinkage"])
+def test_quadrature_error_with_paddles(name):
+    worst = reference.worst_quadrature_error(reference.QUADRATURE_SOILS[name], reference.PADDLES)
     assert worst <= 0.005, f"{name}: worst relative quadrature error {worst:.2e}"
 
 
@@ -215,6 +243,27 @@ def test_side_force_grows_with_slip_angle_and_is_odd(z_static):
         np.testing.assert_allclose(neg, -pos, atol=1e-9)
 
 
+def test_lateral_moments_vanish_at_zero_slip_angle_are_odd_and_follow_the_side_force(z_static):
+    b = np.radians(np.linspace(0.0, 40.0, 81))
+    for s in (-0.3, 0.0, 0.2, 0.6):
+        pos = contact_forces(TABLE1, WHEEL, z_static, s, b)
+        neg = contact_forces(TABLE1, WHEEL, z_static, s, -b)
+        for field in ("aligning_moment_nm", "overturning_moment_nm"):
+            m_pos, m_neg = getattr(pos, field), getattr(neg, field)
+            assert m_pos[0] == 0.0
+            np.testing.assert_allclose(m_neg, -m_pos, atol=1e-12)
+            # centre of pressure ahead of and below the axle: the sign of the side force
+            assert np.all(np.sign(m_pos[1:]) == np.sign(pos.side_force_n[1:]))
+    # the lateral stresses act on the patch: ahead of the axle by less than r sin(theta_f),
+    # below it by between r cos(theta_f) and r
+    f = contact_forces(TABLE1, WHEEL, z_static, 0.2, np.radians(np.linspace(1, 40, 40)))
+    ahead = f.aligning_moment_nm / f.side_force_n
+    below = f.overturning_moment_nm / f.side_force_n
+    r = WHEEL.radius_m
+    assert np.all((ahead > 0) & (ahead < r * np.sin(f.entry_angle_rad)))
+    assert np.all((below > r * np.cos(f.entry_angle_rad)) & (below < r))
+
+
 def test_side_force_is_continuous_at_zero_slip_angle(z_static):
     b = np.radians(np.linspace(-1, 1, 2001))
     f_y = contact_forces(TABLE1, WHEEL, z_static, 0.2, b).side_force_n
@@ -249,6 +298,46 @@ def test_free_rolling_operating_point():
     assert speeds[0] == pytest.approx(0.102, abs=0.001) and speeds[1] == pytest.approx(0.078, abs=0.001)
 
 
+# ---------------------------------------------------------------- slip-sinkage and paddles
+def test_slip_sinkage_preset_digs_in():
+    """n1 > 0: the equilibrium sinkage under 85.8 N rises with slip, >= 2x from s = 0 to 0.6
+    (Ding et al. 2011 measured 3.5x on their smaller-sinkage wheel, see soil.py)."""
+    soil = SOIL_PRESETS["ishigami_lunar_simulant_slip_sinkage"]
+    assert soil.n1 > 0
+    s = np.array([0.0, 0.2, 0.4, 0.6])
+    z = static_sinkage(soil, WHEEL, np.full(4, LOAD_N), s)
+    assert np.all(np.diff(z) > 0)
+    assert z[3] / z[0] >= 2.0
+    assert z[3] / z[0] == pytest.approx(2.47, abs=0.02)
+    # at s = 0 the exponent is n: the same soil as Table 1
+    assert z[0] == pytest.approx(static_sinkage(TABLE1, WHEEL, LOAD_N), rel=1e-9)
+    # without n1 the sinkage barely depends on slip (the audit's ~1%)
+    z_table1 = static_sinkage(TABLE1, WHEEL, np.full(2, LOAD_N), np.array([0.0, 0.6]))
+    assert z_table1[1] / z_table1[0] < 1.02
+
+
+def test_paddles_raise_drawbar_pull():
+    """The paper's 0.01 m paddles on Table-1 soil: more pull at s = 0.3 (equilibrium sinkage)."""
+    paddles = reference.PADDLES
+    pull = {}
+    for name, wheel in (("rim", WHEEL), ("paddles", paddles)):
+        z = static_sinkage(TABLE1, wheel, LOAD_N, 0.3)
+        pull[name] = float(contact_forces(TABLE1, wheel, z, 0.3, 0.0).drawbar_pull_n)
+    assert pull["paddles"] > pull["rim"] + 5.0  # measured 13.5 N vs 4.6 N
+    # the effect grows with the grouser height and saturates with the count
+    z = 0.0278
+    heights = [contact_forces(TABLE1, dataclasses.replace(paddles, grouser_height_m=h), z, 0.3,
+                              0.0).drawbar_pull_n for h in (0.0025, 0.005, 0.01)]
+    assert np.all(np.diff(heights) > 0)
+    counts = [contact_forces(TABLE1, dataclasses.replace(paddles, grouser_count=n), z, 0.3,
+                             0.0).drawbar_pull_n for n in (1, 4, 16, 32)]
+    assert np.all(np.diff(counts[:3]) > 0) and counts[2] == counts[3]
+    # a wheel without grousers is the paper's model
+    plain = contact_forces(TABLE1, dataclasses.replace(paddles, grouser_height_m=0.0), z, 0.3, 0.1)
+    for a, b in zip(plain, contact_forces(TABLE1, WHEEL, z, 0.3, 0.1)):
+        assert float(a) == float(b)
+
+
 def test_terramechanics_imports_neither_pybullet_nor_gymnasium():
     import subprocess
     import sys
@@ -262,3 +351,23 @@ def test_terramechanics_imports_neither_pybullet_nor_gymnasium():
     code = ("import sys, rover_env.terramechanics as t; t.contact_forces; "
             "assert 'pybullet' not in sys.modules")
     subprocess.run([sys.executable, "-c", code], check=True)
+
+
+def test_curves_cli_writes_data_and_figures(tmp_path):
+    import csv
+
+    from rover_env.terramechanics import curves
+
+    paths = curves.main(["--soil", "ishigami_lunar_simulant_slip_sinkage", "--out", str(tmp_path)])
+    assert {p.name for p in paths} >= {"sinkage_vs_slip.png",
+                                      "ishigami_lunar_simulant_slip_sinkage_curves.csv"}
+    for p in paths:
+        assert p.stat().st_size > 1000
+    with (tmp_path / "ishigami_lunar_simulant_slip_sinkage_curves.csv").open() as fh:
+        rows = list(csv.DictReader(fh))
+    assert tuple(rows[0]) == curves.COLUMNS
+    sweep = [r for r in rows if r["sweep"] == "slip_ratio" and float(r["slip_angle_deg"]) == 0.0]
+    z = {round(float(r["slip_ratio"]), 2): float(r["sinkage_m"]) for r in sweep}
+    assert z[0.9] == WHEEL.radius_m  # buried: this soil cannot carry 85.8 N at s = 0.9
+    buried = [r for r in sweep if float(r["slip_ratio"]) == 0.9][0]
+    assert buried["drawbar_pull_n"] == "nan"

@@ -150,9 +150,8 @@ def _slope_deg(name: str, value: Any) -> float:
 _BEARING_LOAD_N = 1.5 * 35.0 * 9.81 / 4
 
 
-def _check_bearing(name: str, value: Any, soil: SoilParameters) -> None:
+def _check_bearing(name: str, value: Any, soil: SoilParameters, wheel: WheelGeometry) -> None:
     """ValueError naming the argument if ``soil`` cannot carry the rover's wheels."""
-    wheel = WheelGeometry(rover_mod.WHEEL_RADIUS_M, rover_mod.WHEEL_WIDTH_M)
     try:
         static_sinkage(soil, wheel, _BEARING_LOAD_N)
     except ValueError as e:
@@ -240,7 +239,8 @@ class RoverSlopeTraverseEnv(gym.Env):
     wheels at the static sinkage of a quarter of its weight, at rest, steering at 0. The goal is
     at ``(goal_distance_m, y_g)`` with ``y_g = 0``. With ``randomize=True`` every reset draws
     (uniformly, from ``self.np_random``): the slope from ``slope_deg_range``, each soil field in
-    ``soil_ranges`` as a factor on the nominal soil, ``y_g`` from
+    ``soil_ranges`` as a factor on the nominal soil, the slip-sinkage coefficient ``n1`` from
+    ``n1_range`` (if given), ``y_g`` from
     ``+-goal_offset_range_m``, and the start x, y from ``+-start_pose_noise[0]`` m and the yaw
     from ``+-start_pose_noise[1]`` deg. With ``randomize=False`` (default) the condition is the
     fixed nominal one and the seed has no effect.
@@ -251,7 +251,7 @@ class RoverSlopeTraverseEnv(gym.Env):
     ``info["termination_reason"]``):
 
     1. ``"tipped_over"``: |roll| or |pitch| relative to the surface > ``max_tilt_deg`` (45).
-    2. ``"goal_reached"`` (success): x >= goal x while ``|y - y_g| <= goal_tolerance_m`` (0.5 m).
+    2. ``"goal_reached"`` (success): x >= goal x while ``|y - y_g| <= goal_tolerance_m`` (0.2 m).
     3. ``"missed_goal"``: x >= goal x with ``|y - y_g| > goal_tolerance_m``.
     4. ``"slid_downhill"``: ``y < y_g - corridor_half_width_m`` (1.0 m);
        ``"left_corridor_uphill"``: ``y > y_g + corridor_half_width_m``.
@@ -277,10 +277,13 @@ class RoverSlopeTraverseEnv(gym.Env):
     | `randomize`             | bool                      | False                       | Draw slope, soil, goal offset and start pose at each reset |
     | `slope_deg_range`       | (float, float) or None    | (5.0, 20.0)                 | Slope range when randomizing (None: keep `slope_deg`) |
     | `soil_ranges`           | dict[str, (float, float)] or None | `DEFAULT_SOIL_RANGES` | Factor ranges on `SoilParameters` fields when randomizing (None or {}: keep `soil`) |
+    | `n1_range`              | (float, float) or None    | None                        | Slip-sinkage coefficient `n1` drawn from this range when randomizing (absolute values, replaces the soil's; None: keep it) |
+    | `grouser_height_m`      | float                     | 0.0                         | Paddle (grouser) height on every wheel, [0, 0.045] m (the paper's test bed: 0.01) |
+    | `grouser_count`         | int                       | 0                           | Paddles per wheel (>= 1 when `grouser_height_m` > 0) |
     | `start_pose_noise`      | (float, float)            | (0.05, 5.0)                 | Start position half-range (m) and yaw half-range (deg) when randomizing |
-    | `goal_offset_range_m`   | float                     | 0.3                         | Half-range of the goal's lateral (y) offset when randomizing |
+    | `goal_offset_range_m`   | float                     | 0.5                         | Half-range of the goal's lateral (y) offset when randomizing (larger than the tolerance: reaching the goal takes steering to it) |
     | `goal_distance_m`       | float                     | 3.0                         | Goal x (along the contour) |
-    | `goal_tolerance_m`      | float                     | 0.5                         | Accepted \|y - y_g\| when crossing the goal x |
+    | `goal_tolerance_m`      | float                     | 0.2                         | Accepted \|y - y_g\| when crossing the goal x |
     | `corridor_half_width_m` | float                     | 1.0                         | Allowed \|y - y_g\| at any time |
     | `max_tilt_deg`          | float                     | 45.0                        | Roll/pitch (relative to the surface) counted as tipped over |
     | `bog_window_s`          | float                     | 3.0                         | Window of the bogged-down test |
@@ -309,10 +312,13 @@ class RoverSlopeTraverseEnv(gym.Env):
         randomize: bool = False,
         slope_deg_range: tuple[float, float] | None = (5.0, 20.0),
         soil_ranges: Mapping[str, tuple[float, float]] | None = None,
+        n1_range: tuple[float, float] | None = None,
+        grouser_height_m: float = 0.0,
+        grouser_count: int = 0,
         start_pose_noise: tuple[float, float] = (0.05, 5.0),
-        goal_offset_range_m: float = 0.3,
+        goal_offset_range_m: float = 0.5,
         goal_distance_m: float = 3.0,
-        goal_tolerance_m: float = 0.5,
+        goal_tolerance_m: float = 0.2,
         corridor_half_width_m: float = 1.0,
         max_tilt_deg: float = 45.0,
         bog_window_s: float = 3.0,
@@ -362,7 +368,22 @@ class RoverSlopeTraverseEnv(gym.Env):
         self.soil_ranges = self._validate_soil_ranges(
             DEFAULT_SOIL_RANGES if soil_ranges is None else soil_ranges
         )
-        _check_bearing("soil", soil, self.soil)
+        try:
+            #: Wheel geometry of the soil model (rim and paddles).
+            self.wheel = WheelGeometry(rover_mod.WHEEL_RADIUS_M, rover_mod.WHEEL_WIDTH_M,
+                                       grouser_height_m, grouser_count)
+        except ValueError as e:
+            raise ValueError(str(e)) from None
+        if n1_range is None:
+            self.n1_range = None
+        else:
+            self.n1_range = _pair("n1_range", n1_range)
+            for v in self.n1_range:
+                try:
+                    dataclasses.replace(self.soil, n1=v)
+                except ValueError as e:
+                    raise ValueError(f"n1_range={n1_range!r} is invalid: {e}") from None
+        _check_bearing("soil", soil, self.soil, self.wheel)
         # Each field is validated on its own, so the all-low and all-high soils bound them all.
         for end in (0, 1):
             try:
@@ -370,7 +391,7 @@ class RoverSlopeTraverseEnv(gym.Env):
             except ValueError as e:
                 raise ValueError(f"soil_ranges={self.soil_ranges!r} is invalid: {e}") from None
             if self.randomize:
-                _check_bearing("soil_ranges", self.soil_ranges, scaled)
+                _check_bearing("soil_ranges", self.soil_ranges, scaled, self.wheel)
         try:
             xy_noise, yaw_noise = start_pose_noise
         except (TypeError, ValueError):
@@ -556,6 +577,8 @@ class RoverSlopeTraverseEnv(gym.Env):
                 soil = self._scaled_soil(factors)
             except ValueError as e:
                 raise ValueError(f"soil_ranges={self.soil_ranges!r} gave an invalid soil: {e}") from e
+            if self.n1_range is not None:
+                soil = dataclasses.replace(soil, n1=float(rng.uniform(*self.n1_range)))
             goal_y = float(rng.uniform(-self.goal_offset_range_m, self.goal_offset_range_m))
             x0, y0 = (float(v) for v in rng.uniform(-self.start_xy_noise_m, self.start_xy_noise_m, 2))
             yaw0 = math.radians(float(rng.uniform(-self.start_yaw_noise_deg, self.start_yaw_noise_deg)))
@@ -567,7 +590,7 @@ class RoverSlopeTraverseEnv(gym.Env):
         if self.sim is None:
             self.sim = RoverSim(
                 SlopeTerrain(math.radians(slope_deg)), soil, self._sim_config,
-                gui=self.render_mode == "human",
+                gui=self.render_mode == "human", wheel=self.wheel,
             )
             self._sim_slope_deg = slope_deg
             if self.render_mode is not None:

@@ -1,4 +1,4 @@
-"""Wheel-soil contact forces of a rigid wheel on loose soil (paper eqs. 3-18).
+"""Wheel-soil contact forces and moments of a rigid wheel on loose soil (paper eqs. 3-18).
 
 The stresses under the wheel (normal stress sigma, eqs. 3-6; Janosi shear, eq. 7-9) are
 integrated over the contact patch theta_r..theta_f with one fixed quadrature rule: Gauss-Legendre
@@ -6,9 +6,9 @@ with ``QUADRATURE_NODES`` nodes on each of the two segments [theta_r, theta_m] a
 [theta_m, theta_f], graded (p = u^2) towards the ends where sigma vanishes. Splitting at theta_m
 puts the kink of sigma(theta) at a segment boundary and the grading absorbs the infinite slope
 of (cos theta - cos theta_f)^n for n < 1, so the rule converges fast; its error against adaptive
-quadrature is tested for every preset (<= 0.5% of max(|F|, 1 N)).
+quadrature is tested for every preset (<= 0.5% of max(|F|, 1 N), moments of max(|M|, 0.01 N m)).
 
-Numerical choices (model.md, "Numerical points"):
+Numerical choices (``docs/model.md``, "Numerical points"):
 
 * sinkage is clipped to [0, r]; zero sinkage gives an empty patch and exactly zero force;
 * the slip ratio is clipped to [-1, 1], and theta_m to [theta_r, theta_f];
@@ -20,12 +20,49 @@ Numerical choices (model.md, "Numerical points"):
   with ``tanh(beta / BULLDOZING_FADE_RAD)`` (76% at 2 deg, 99.5% at 6 deg), so the side force is
   a smooth, odd function of the slip angle instead of jumping by F_s at beta = 0.
 
+The moments of the lateral stresses (the wheel's full wrench). In the wheel frame with the
+origin at the wheel centre (x heading, y left, z up), the normal stress is radial and the
+longitudinal shear tangential in the x-z plane: their resultant is F_x, F_z through the centre
+plus the torque T about the axle, exactly. The lateral stresses act off the centre:
+
+* the lateral shear tau_y acts on the rim at ``(x, z) = (r sin theta, -r cos theta)``;
+* the bulldozing resistance of eq. 12 acts on the slice of the wheel's side face at
+  ``x = r sin theta``, which reaches ``h(theta)`` below the soil surface (eq. 17). Hegedus's
+  pressure on it has a cohesive part that is uniform over the depth (resultant at h/2) and a
+  weight part that grows linearly with depth (resultant at 2h/3), so it acts at the depth
+  ``d(h) = (c h^2/2 + D2 rho g h^3/3) / (c h + D2 rho g h^2/2)`` below the surface, i.e. at
+  ``z = -(r cos theta_f + d(h))``.
+
+A lateral force dF_y at (x, z) has the moment ``x dF_y`` about the normal (z) and ``-z dF_y``
+about the heading (x). Integrated with the same rule as the forces:
+
+    M_align = -(r^2 b int tau_y sin(theta) + fade r int R_b (r - h cos theta) sin(theta))
+    M_over  = -(r^2 b int tau_y cos(theta) + fade int R_b (r - h cos theta) (r cos theta_f + d))
+
+With the patch ahead of the axle (theta_r = 0 by default) and below it, both have the sign of
+F_y; both vanish at beta = 0 and are odd in it. At the paper's operating points the centre of
+pressure is 2-3 cm ahead of and about 8 cm below the axle (tested).
+
+Options beyond the paper (off in its preset):
+
+* slip-sinkage: the sinkage exponent is ``n + n1 |s|`` (Ding et al. 2011, n = n0 + n1 s), so
+  sigma at a given sinkage drops with slip and a slipping wheel sinks deeper;
+* grousers (:class:`~.soil.WheelGeometry` ``grouser_height_m``, ``grouser_count``): the soil is
+  sheared at the grouser tips, at the shearing radius ``r_s = r + lambda_s h_g`` of Ding et al.
+  (2011), with ``lambda_s = min(1, N (theta_f - theta_r) / 2 pi)`` the fraction of the time a
+  grouser is engaged in the contact arc (our choice; Ding et al. fit lambda_s per wheel). The
+  tips move at ``r_s omega`` while the slip ratio stays defined on the rim radius (as the
+  simulation measures it), so ``j_x = r_s (theta_f - theta) - r (1 - s)(sin theta_f -
+  sin theta)``; the shear acts on the area ``r_s b dtheta`` with the arm r_s:
+  ``F_x = r_s b int tau_x cos - r b int sigma sin``, ``F_z = r_s b int tau_x sin + r b int
+  sigma cos``, ``T = r_s^2 b int tau_x``. The lateral shear and bulldozing stay on the rim.
+
 Sign conventions (wheel frame: x heading, y left, z up; forces *on the wheel* from the soil):
 drawbar pull F_x > 0 pushes forward; the side force has the sign opposite to the slip angle;
 F_z > 0 supports the wheel; the resisting torque T = r^2 b * integral(tau_x) is > 0 when driving
 (it opposes the wheel's spin and is what the motor must supply). The model describes a wheel
-rolling forward; for a reversing wheel multiply F_x and T by
-:func:`~rover_env.terramechanics.kinematics.rolling_direction`.
+rolling forward; for a reversing wheel multiply F_x, T and M_align by
+:func:`~rover_env.terramechanics.kinematics.rolling_direction` (its patch lies behind the axle).
 """
 
 from __future__ import annotations

@@ -6,7 +6,8 @@
 division and eq. 6's sigma_m, by scipy's adaptive ``quad`` split at theta_m.
 :func:`worst_quadrature_error` compares :func:`~.forces.contact_forces` with it over sinkage
 1-40 mm, slip ratio -0.9..0.9 and slip angle -40..40 deg: the worst of
-|F - F_ref| / max(|F_ref|, 1 N) over F_x, F_y, F_z and T. Needs scipy (the ``dev`` extra); the
+|F - F_ref| / max(|F_ref|, 1 N) over F_x, F_y, F_z and T and of |M - M_ref| / max(|M_ref|,
+0.01 N m) over the aligning and overturning moments. Needs scipy (the ``dev`` extra); the
 library itself never imports this module.
 """
 
@@ -21,7 +22,12 @@ import numpy as np
 from .forces import BULLDOZING_FADE_RAD, STANDARD_GRAVITY_M_S2, contact_forces, hegedus_coefficients
 from .soil import SOIL_PRESETS, SoilParameters, WheelGeometry
 
-__all__ = ["reference_forces", "worst_quadrature_error", "QUADRATURE_SOILS", "GRID"]
+__all__ = ["reference_forces", "worst_quadrature_error", "QUADRATURE_SOILS", "GRID", "RIM",
+           "PADDLES"]
+
+#: The rover's wheel without and with the paper's test-bed paddles (0.01 m; 16 assumed).
+RIM = WheelGeometry(0.09, 0.11)
+PADDLES = WheelGeometry(0.09, 0.11, grouser_height_m=0.01, grouser_count=16)
 
 #: The presets, plus Table 1 with a rebound (theta_r < 0) to exercise eq. 4's rear segment.
 QUADRATURE_SOILS: dict[str, SoilParameters] = dict(
@@ -127,8 +133,9 @@ def worst_quadrature_error(soil: SoilParameters, wheel: WheelGeometry) -> float:
 
 
 def main() -> dict[str, float]:
-    wheel = WheelGeometry(0.09, 0.11)
-    result = {name: worst_quadrature_error(soil, wheel) for name, soil in QUADRATURE_SOILS.items()}
+    result = {name: worst_quadrature_error(soil, RIM) for name, soil in QUADRATURE_SOILS.items()}
+    for name in ("ishigami_lunar_simulant", "ishigami_lunar_simulant_slip_sinkage"):
+        result[f"{name}+paddles"] = worst_quadrature_error(QUADRATURE_SOILS[name], PADDLES)
     print(json.dumps(result, indent=2))
     return result
 
