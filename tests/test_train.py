@@ -1,10 +1,17 @@
-"""Training and evaluation scripts with tiny budgets (each script in a subprocess)."""
+"""Training and evaluation scripts with tiny budgets (each script in a subprocess): outputs,
+flag validation, interrupting, resuming, evaluating checkpoints."""
 
 from __future__ import annotations
 
 import csv
+import hashlib
+import os
+import pickle
+import shutil
+import signal
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import gymnasium as gym
@@ -16,6 +23,7 @@ import rover_env  # noqa: F401
 from agents.residual import ResidualAgent
 from agents.sb3_policy import SB3Policy, load_policy
 from train import evaluate
+from train import train as train_mod
 
 REPO = Path(__file__).resolve().parent.parent
 
@@ -48,7 +56,7 @@ def test_training_writes_a_loadable_model_and_its_config(tiny_run):
     evals = np.load(tiny_run / "evaluations.npz")
     assert "successes" in evals.files
     policy = load_policy(tiny_run / "model.zip")
-    assert isinstance(policy, SB3Policy) and policy.obs_rms is not None
+    assert isinstance(policy, SB3Policy) and policy.vec_normalize is not None
     env = gym.make("rover_env:RoverSlopeTraverse-v0")
     obs, _ = env.reset(seed=0)
     action, _ = policy.predict(obs)
@@ -76,20 +84,6 @@ def test_save_load_round_trip_gives_the_same_actions(tiny_run):
         obs, *_ = env.step(a)
     env.close()
     venv.close()
-
-
-def test_resume_continues_the_run(tiny_run):
-    _run("-m", "train.train", "--resume", str(tiny_run), "--total-timesteps", "768",
-         "--no-progress-bar")
-    from stable_baselines3 import PPO
-
-    # PPO collects whole rollouts (n_steps 512 x 2 envs): from 1024 done, up to >= 768 is none
-    # left; so resume to a larger budget
-    steps = PPO.load(str(tiny_run / "model.zip")).num_timesteps
-    _run("-m", "train.train", "--resume", str(tiny_run), "--total-timesteps", str(steps + 1),
-         "--no-progress-bar")
-    assert PPO.load(str(tiny_run / "model.zip")).num_timesteps > steps
-    assert (tiny_run / "monitor_resume2").is_dir()
 
 
 def test_residual_and_sac_runs(tmp_path):
@@ -123,3 +117,200 @@ def test_evaluate_writes_episodes_csv_and_report(tiny_run, tmp_path):
 def test_evaluate_rejects_unknown_policy(tmp_path):
     with pytest.raises(ValueError, match="policy='nope'"):
         evaluate.main(["--policy", "nope", "--episodes", "1", "--out", str(tmp_path)])
+
+
+# ---------------------------------------------------------------------- flags
+@pytest.mark.parametrize(("flag", "value"), [
+    ("--total-timesteps", "0"), ("--total-timesteps", "-5"), ("--total-timesteps", "1.5"),
+    ("--n-envs", "0"), ("--n-envs", "-1"), ("--eval-freq", "0"), ("--eval-episodes", "0"),
+    ("--checkpoint-freq", "-1"), ("--seed", "-1"), ("--algo", "dqn"), ("--run-name", "a/b"),
+    ("--hyperparams", "no_such.yml"), ("--resume", "no_such_run"),
+])
+def test_bad_flag_values_are_usage_errors_naming_flag_and_value(flag, value, capsys):
+    with pytest.raises(SystemExit) as excinfo:
+        train_mod.parse_args([flag, value])
+    assert excinfo.value.code == 2
+    err = capsys.readouterr().err
+    assert f"argument {flag}" in err and value in err
+
+
+def test_flags_are_typed_and_unset_ones_are_none():
+    cfg = train_mod.parse_args(["--total-timesteps", "64", "--seed", "7", "--no-progress-bar"])
+    assert (cfg.total_timesteps, cfg.seed, cfg.progress_bar) == (64, 7, False)
+    assert cfg.n_envs is None and cfg.hyperparams is None  # None: the YAML's value
+
+
+def test_resume_takes_only_the_budget_and_runtime_flags(tmp_path, capsys):
+    (tmp_path / "config.yml").write_text("flags: {}\n")
+    with pytest.raises(SystemExit):
+        train_mod.parse_args(["--resume", str(tmp_path), "--n-envs", "3"])
+    assert "--n-envs cannot be given with --resume" in capsys.readouterr().err
+    cfg = train_mod.parse_args(["--resume", str(tmp_path), "--total-timesteps", "9"])
+    assert cfg.resume == str(tmp_path) and cfg.total_timesteps == 9
+
+
+@pytest.mark.parametrize(("key", "value"), [("n_timesteps", 0), ("n_envs", -1), ("n_envs", 1.5)])
+def test_hyperparams_yaml_counts_are_validated(tmp_path, key, value):
+    table = yaml.safe_load((REPO / "train/hyperparams/ppo.yml").read_text())
+    table["RoverSlopeTraverse-v0"][key] = value
+    path = tmp_path / "bad.yml"
+    path.write_text(yaml.safe_dump(table))
+    with pytest.raises(ValueError, match=f"{key}={value!r}"):
+        train_mod.load_hyperparams("ppo", "RoverSlopeTraverse-v0", str(path))
+
+
+# ---------------------------------------------------------------------- interrupt and resume
+def _descendants(pid: int) -> list[int]:
+    """Process ids of every descendant of ``pid`` (the forkserver and its workers)."""
+    children = []
+    for entry in os.listdir("/proc"):
+        if entry.isdigit():
+            try:
+                stat = Path(f"/proc/{entry}/stat").read_text().rsplit(")", 1)[1].split()
+            except OSError:
+                continue
+            if int(stat[1]) == pid:
+                children.append(int(entry))
+    return children + [d for c in children for d in _descendants(c)]
+
+
+def _running(pid: int) -> bool:
+    try:
+        return Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0] != "Z"
+    except OSError:
+        return False
+
+
+@pytest.fixture(scope="module")
+def interrupted_run(tmp_path_factory) -> dict:
+    """A 2-worker PPO run sent SIGINT on its whole process group (as Ctrl-C does) once it has
+    written its first evaluation; the outcome and the timing of its exit."""
+    if not Path("/proc/self/stat").is_file():
+        pytest.skip("needs /proc to find the worker processes")
+    out = tmp_path_factory.mktemp("interrupted")
+    log_out, log_err = (out / "stdout.txt").open("w+"), (out / "stderr.txt").open("w+")
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "train.train", "--seed", "5", "--total-timesteps", "1000000",
+         "--n-envs", "2", "--eval-freq", "256", "--eval-episodes", "1", "--checkpoint-freq",
+         "128", "--out", str(out), "--run-name", "run", "--no-progress-bar"],
+        cwd=REPO, stdout=log_out, stderr=log_err, start_new_session=True)
+    run = out / "run"
+    try:
+        deadline = time.monotonic() + 120
+        while not (run / "evaluations.npz").is_file():
+            assert proc.poll() is None and time.monotonic() < deadline, "training did not start"
+            time.sleep(0.05)
+        workers = _descendants(proc.pid)
+        t0 = time.monotonic()
+        os.killpg(proc.pid, signal.SIGINT)
+        proc.wait(timeout=60)
+        exit_s = time.monotonic() - t0
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+    log_out.seek(0)
+    log_err.seek(0)
+    return {"run": run, "returncode": proc.returncode, "exit_s": exit_s, "workers": workers,
+            "stdout": log_out.read(), "stderr": log_err.read()}
+
+
+def test_interrupt_saves_the_current_state_and_exits_within_seconds(interrupted_run):
+    from stable_baselines3 import PPO
+
+    r = interrupted_run
+    assert r["returncode"] == 128 + signal.SIGINT, r["stderr"][-3000:]
+    assert r["exit_s"] < 5.0
+    assert "Traceback" not in r["stderr"] and "EOFError" not in r["stderr"]
+    lines = r["stdout"].strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("interrupted by SIGINT at ")
+    steps = PPO.load(str(r["run"] / "model.zip"), device="cpu").num_timesteps
+    assert f" at {steps} steps: saved model.zip + vecnormalize.pkl in " in lines[0]
+    assert steps >= 256 and (r["run"] / "vecnormalize.pkl").is_file()
+    summary = yaml.safe_load((r["run"] / "train_summary.json").read_text())
+    assert summary["num_timesteps"] == steps and summary["interrupted_by"] == "SIGINT"
+    assert len(r["workers"]) >= 3  # the forkserver and two workers
+    time.sleep(0.5)
+    assert not [pid for pid in r["workers"] if _running(pid)]
+
+
+def test_newest_saved_state_by_num_timesteps(tiny_run, tmp_path):
+    """model.zip (1024 steps) against checkpoints before and after it; a tie takes model.zip."""
+    shutil.copy(tiny_run / "model.zip", tmp_path / "model.zip")
+    (tmp_path / "checkpoints").mkdir()
+    for steps in (512, 1024):
+        (tmp_path / "checkpoints" / f"model_{steps}_steps.zip").touch()
+    newest = train_mod.saved_states(tmp_path)[-1]
+    assert (newest.num_timesteps, newest.model_path.name) == (1024, "model.zip")
+    assert newest.vecnormalize_path == tmp_path / "vecnormalize.pkl"
+    (tmp_path / "checkpoints" / "model_2048_steps.zip").touch()
+    newest = train_mod.saved_states(tmp_path)[-1]
+    assert (newest.num_timesteps, newest.model_path.name) == (2048, "model_2048_steps.zip")
+    assert newest.vecnormalize_path.name == "model_vecnormalize_2048_steps.pkl"
+
+
+def test_resume_continues_from_the_interrupted_state_and_appends_evaluations(interrupted_run,
+                                                                           capsys):
+    from stable_baselines3 import PPO
+
+    run = interrupted_run["run"]
+    steps = PPO.load(str(run / "model.zip"), device="cpu").num_timesteps
+    checkpoints = train_mod.saved_states(run)[:-1]
+    assert checkpoints and checkpoints[-1].num_timesteps < steps  # model.zip is the newest
+    before = dict(np.load(run / "evaluations.npz"))
+    weights = hashlib.sha256((run / "model.zip").read_bytes()).hexdigest()
+
+    # a budget the run has reached already: nothing is trained, no weights are replaced
+    train_mod.main(["--resume", str(run), "--total-timesteps", str(steps), "--no-progress-bar"])
+    assert "nothing to train" in capsys.readouterr().out
+    assert hashlib.sha256((run / "model.zip").read_bytes()).hexdigest() == weights
+    assert not (run / "monitor_resume1").exists()
+
+    # PPO collects whole rollouts (n_steps 512 x 2 envs): one more step is one more rollout
+    _run("-m", "train.train", "--resume", str(run), "--total-timesteps", str(steps + 1),
+         "--no-progress-bar")
+    assert PPO.load(str(run / "model.zip"), device="cpu").num_timesteps == steps + 1024
+    assert (run / "monitor_resume1").is_dir()
+    after = np.load(run / "evaluations.npz")
+    n = len(before["timesteps"])
+    assert n >= 1 and len(after["timesteps"]) > n
+    for key in ("timesteps", "results", "ep_lengths", "successes"):
+        np.testing.assert_array_equal(after[key][:n], before[key])
+    assert np.all(np.diff(after["timesteps"]) > 0) and after["timesteps"][n] > steps
+
+
+def test_checkpoint_is_evaluable_with_its_own_vecnormalize(tiny_run, tmp_path):
+    ckpt = tiny_run / "checkpoints" / "model_512_steps.zip"
+    with (tiny_run / "checkpoints" / "model_vecnormalize_512_steps.pkl").open("rb") as fh:
+        own = pickle.load(fh)
+    with (tiny_run / "vecnormalize.pkl").open("rb") as fh:
+        final = pickle.load(fh)
+    assert own.obs_rms.count < final.obs_rms.count
+    policy = load_policy(ckpt)
+    assert policy.vec_normalize.obs_rms.count == own.obs_rms.count
+    obs = np.linspace(-1.0, 1.0, 28)
+    np.testing.assert_array_equal(policy.normalize(obs), own.normalize_obs(obs))
+
+    evaluate.main(["--policy", str(ckpt), "--conditions", "nominal", "--episodes", "1",
+                   "--workers", "1", "--out", str(tmp_path / "eval")])
+    with (tmp_path / "eval" / "episodes.csv").open() as fh:
+        assert [r["policy"] for r in csv.DictReader(fh)] == ["checkpoints/model_512_steps"]
+
+    # a model saved without the statistics its run normalized with is refused
+    lone = tmp_path / "run" / "checkpoints"
+    lone.mkdir(parents=True)
+    shutil.copy(tiny_run / "config.yml", tmp_path / "run" / "config.yml")
+    shutil.copy(ckpt, lone / ckpt.name)
+    with pytest.raises(FileNotFoundError, match="no VecNormalize pickle"):
+        load_policy(lone / ckpt.name)
+
+
+def test_close_vec_env_terminates_a_stuck_worker():
+    from stable_baselines3.common.vec_env import SubprocVecEnv
+
+    venv = SubprocVecEnv([lambda: gym.make("CartPole-v1")] * 2, start_method="forkserver")
+    stuck = venv.processes[0]
+    os.kill(stuck.pid, signal.SIGSTOP)  # SB3's close() would wait for it forever
+    t0 = time.monotonic()
+    train_mod.close_vec_env(venv, timeout_s=1.0)
+    assert time.monotonic() - t0 < 5.0
+    assert venv.closed and not any(p.is_alive() for p in venv.processes)

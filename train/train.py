@@ -15,9 +15,23 @@ file (``train/hyperparams/ppo_residual.yml``: a residual policy on the classical
 * ``best_model.zip`` + ``best_vecnormalize.pkl``   the model with the best mean evaluation
   reward (SB3's EvalCallback on the training distribution, deterministic actions; its log also
   records the success rate);
-* ``checkpoints/``   periodic model + VecNormalize checkpoints (``--resume`` takes the latest);
-* ``evaluations.npz``   EvalCallback's log, with the success rate;
+* ``checkpoints/``   periodic ``model_<N>_steps.zip`` + ``model_vecnormalize_<N>_steps.pkl``
+  (each checkpoint is evaluable: ``train.evaluate --policy <run>/checkpoints/model_<N>_steps.zip``);
+* ``evaluations.npz``   EvalCallback's log, with the success rate (a resumed run appends to it);
 * ``tb/``   tensorboard logs (``tensorboard --logdir runs``).
+
+Interrupting: SIGINT (Ctrl-C) or SIGTERM stops training at the next env step, saves
+``model.zip`` + ``vecnormalize.pkl`` of that state, closes the workers (terminating any that
+do not exit within ``WORKER_CLOSE_TIMEOUT_S``) and exits with status 128 + the signal number
+after one line saying what was saved. The SubprocVecEnv workers ignore both signals (a Ctrl-C
+reaches the whole process group): the main process alone decides when to stop. A second
+signal aborts at once, without saving.
+
+Resuming: ``--resume RUN`` continues from the run's newest saved state by ``num_timesteps``
+(``model.zip`` or the latest checkpoint, whichever has more steps; the final model on a tie),
+up to ``--total-timesteps``; if the run already has that many steps nothing is trained and no
+file is touched. Only ``--total-timesteps``, ``--device`` and ``--[no-]progress-bar`` may be
+given with ``--resume``: the other flags are the run's own.
 
 All randomness is seeded from ``--seed`` (SB3's ``set_random_seed``, the env seeds and the
 evaluation seeds). SubprocVecEnv children re-create the env with ``gym.make("rover_env:...")``,
@@ -29,10 +43,14 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import datetime as _dt
+import functools
 import json
 import logging
 import platform
+import re
+import signal
 import sys
+import threading
 import time
 from pathlib import Path
 from typing import Any
@@ -47,80 +65,139 @@ HYPERPARAMS_DIR = Path(__file__).resolve().parent / "hyperparams"
 DEFAULT_ENV_ID = "RoverSlopeTraverse-v0"
 _SPECIAL_KEYS = ("n_timesteps", "policy", "n_envs", "normalize", "env_kwargs", "eval_env_kwargs",
                  "env_wrapper")
+#: Seconds a SubprocVecEnv worker gets to exit after "close" before it is terminated.
+WORKER_CLOSE_TIMEOUT_S = 5.0
+#: The flags that may be given with --resume (the others are the run's own).
+RESUME_FLAGS = ("resume", "total_timesteps", "device", "progress_bar")
+_STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM)
+
+
+def _int_at_least(minimum: int):
+    """An argparse type: an int >= ``minimum`` (the error names the value; argparse the flag)."""
+
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
+        if value < minimum:
+            raise argparse.ArgumentTypeError(f"must be >= {minimum}, got {value}")
+        return value
+
+    parse.__name__ = f"int >= {minimum}"
+    return parse
+
+
+def _seed(text: str) -> int:
+    """An argparse type: a seed numpy accepts, 0 <= seed < 2**32."""
+    value = _int_at_least(0)(text)
+    if value >= 2**32:
+        raise argparse.ArgumentTypeError(f"must be < 2**32, got {value}")
+    return value
+
+
+def _existing_file(text: str) -> str:
+    if not Path(text).is_file():
+        raise argparse.ArgumentTypeError(f"{text!r} is not a file")
+    return text
+
+
+def _run_folder(text: str) -> str:
+    if not (Path(text) / "config.yml").is_file():
+        raise argparse.ArgumentTypeError(f"{text!r} is not a run folder (no config.yml in it)")
+    return text
+
+
+def _folder_name(text: str) -> str:
+    if not text or Path(text).name != text or text in (".", ".."):
+        raise argparse.ArgumentTypeError(f"{text!r} is not a folder name")
+    return text
+
+
+def _flag(default: Any, help: str, **argparse_kwargs: Any) -> Any:
+    """A TrainConfig field that is also a command-line flag (``argparse_kwargs``: type, choices)."""
+    return dataclasses.field(default=default, metadata={"help": help, **argparse_kwargs})
 
 
 @dataclasses.dataclass
 class TrainConfig:
-    """Command-line configuration of one training run (each field is a flag)."""
+    """Command-line configuration of one training run (each field is a flag; None means the
+    YAML's value)."""
 
-    algo: str = "ppo"
-    """ppo or sac"""
-    env_id: str = DEFAULT_ENV_ID
-    """registered env id (without the "rover_env:" prefix)"""
-    seed: int = 0
-    """seed of every RNG (SB3, envs, evaluation)"""
-    total_timesteps: int | None = None
-    """training budget in env steps (default: the YAML's n_timesteps)"""
-    n_envs: int | None = None
-    """parallel environments, SubprocVecEnv if > 1 (default: the YAML's n_envs)"""
-    out: str = "runs"
-    """folder in which the run folder is created"""
-    run_name: str | None = None
-    """name of the run folder (default: <algo>_<env>_s<seed>_<time>)"""
-    hyperparams: str | None = None
-    """YAML file of hyperparameters (default: train/hyperparams/<algo>.yml)"""
-    eval_freq: int = 20000
-    """evaluate every this many env steps (summed over the envs)"""
-    eval_episodes: int = 10
-    """episodes per evaluation"""
-    checkpoint_freq: int = 100000
-    """save a checkpoint every this many env steps"""
-    resume: str | None = None
-    """run folder to continue from (its config and latest checkpoint or model)"""
-    progress_bar: bool = True
-    """show a progress bar (tqdm/rich)"""
-    device: str = "cpu"
-    """torch device"""
+    algo: str = _flag("ppo", "algorithm", choices=("ppo", "sac"))
+    env_id: str = _flag(DEFAULT_ENV_ID, 'registered env id (without the "rover_env:" prefix)')
+    seed: int = _flag(0, "seed of every RNG (SB3, envs, evaluation)", type=_seed)
+    total_timesteps: int | None = _flag(
+        None, "training budget in env steps (default: the YAML's n_timesteps)",
+        type=_int_at_least(1))
+    n_envs: int | None = _flag(
+        None, "parallel environments, SubprocVecEnv if > 1 (default: the YAML's n_envs)",
+        type=_int_at_least(1))
+    out: str = _flag("runs", "folder in which the run folder is created")
+    run_name: str | None = _flag(
+        None, "name of the run folder (default: <algo>_<env>_s<seed>_<time>)", type=_folder_name)
+    hyperparams: str | None = _flag(
+        None, "YAML file of hyperparameters (default: train/hyperparams/<algo>.yml)",
+        type=_existing_file)
+    eval_freq: int = _flag(20000, "evaluate every this many env steps (summed over the envs)",
+                           type=_int_at_least(1))
+    eval_episodes: int = _flag(10, "episodes per evaluation", type=_int_at_least(1))
+    checkpoint_freq: int = _flag(100000, "save a checkpoint every this many env steps",
+                                 type=_int_at_least(1))
+    resume: str | None = _flag(None, "run folder to continue from (its config and newest state)",
+                               type=_run_folder)
+    progress_bar: bool = _flag(True, "show a progress bar (tqdm/rich)")
+    device: str = _flag("cpu", "torch device")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The command line: one flag per TrainConfig field. Defaults are left out of the parsed
+    namespace (``argparse.SUPPRESS``) so that it holds exactly the flags given."""
+    parser = argparse.ArgumentParser(prog="python -m train.train",
+                                     description=__doc__.split("\n\n")[0],
+                                     argument_default=argparse.SUPPRESS)
+    for f in dataclasses.fields(TrainConfig):
+        meta = dict(f.metadata)
+        help_text = meta.pop("help")
+        if "(default:" not in help_text:
+            help_text += f" (default: {f.default})"
+        flag = f"--{f.name.replace('_', '-')}"
+        if f.type in ("bool", bool):
+            parser.add_argument(flag, dest=f.name, action=argparse.BooleanOptionalAction,
+                                help=help_text)
+        else:
+            parser.add_argument(flag, dest=f.name, help=help_text, **meta)
+    return parser
 
 
 def parse_args(argv=None) -> TrainConfig:
-    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    for f in dataclasses.fields(TrainConfig):
-        help_text = _field_docs().get(f.name, "")
-        if f.type in ("bool", bool):
-            parser.add_argument(f"--{f.name.replace('_', '-')}", dest=f.name,
-                                action=argparse.BooleanOptionalAction, default=f.default,
-                                help=help_text)
-        else:
-            kind = int if "int" in str(f.type) else str
-            parser.add_argument(f"--{f.name.replace('_', '-')}", dest=f.name, type=kind,
-                                default=f.default, help=help_text)
-    return TrainConfig(**vars(parser.parse_args(argv)))
-
-
-def _field_docs() -> dict[str, str]:
-    """Field docstrings of TrainConfig (the string literal after each field)."""
-    import ast
-    import inspect
-
-    tree = ast.parse(inspect.getsource(TrainConfig))
-    docs, body = {}, tree.body[0].body
-    for node, nxt in zip(body, body[1:]):
-        if isinstance(node, ast.AnnAssign) and isinstance(nxt, ast.Expr) and isinstance(
-                getattr(nxt, "value", None), ast.Constant):
-            docs[node.target.id] = str(nxt.value.value)
-    return docs
+    """Parse and validate the flags; an invalid value or combination exits with argparse's
+    usage error naming the flag and the value."""
+    parser = build_parser()
+    given = vars(parser.parse_args(argv))
+    if "resume" in given:
+        extra = sorted(set(given) - set(RESUME_FLAGS))
+        if extra:
+            flags = ", ".join(f"--{name.replace('_', '-')}" for name in extra)
+            parser.error(f"{flags} cannot be given with --resume (a resumed run keeps its own "
+                         "flags; only --total-timesteps, --device and --[no-]progress-bar)")
+    return TrainConfig(**given)
 
 
 def load_hyperparams(algo: str, env_id: str, path: str | None = None) -> dict[str, Any]:
-    """The YAML entry of ``env_id`` for ``algo``; ValueError if missing."""
+    """The YAML entry of ``env_id`` for ``algo``; ValueError if missing or if its
+    ``n_timesteps`` / ``n_envs`` are not positive integers."""
     if algo not in ("ppo", "sac"):
         raise ValueError(f"algo={algo!r} is invalid: must be 'ppo' or 'sac'")
-    path = Path(path) if path else HYPERPARAMS_DIR / f"{algo}.yml"
+    path = Path(path) if path is not None else HYPERPARAMS_DIR / f"{algo}.yml"
     table = yaml.safe_load(path.read_text())
     if env_id not in table:
         raise ValueError(f"env_id={env_id!r} has no entry in {path} (has {sorted(table)})")
-    return dict(table[env_id])
+    hp = dict(table[env_id])
+    for key, value in (("n_timesteps", hp.get("n_timesteps")), ("n_envs", hp.get("n_envs", 1))):
+        if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+            raise ValueError(f"{path}: {key}={value!r} is invalid: must be an integer >= 1")
+    return hp
 
 
 def resolve_wrapper(spec: dict[str, dict] | None):
@@ -136,6 +213,16 @@ def resolve_wrapper(spec: dict[str, dict] | None):
     return getattr(importlib.import_module(module), name), dict(kwargs or {})
 
 
+def _make_env(env_id: str, in_worker: bool, **env_kwargs) -> gym.Env:
+    """``gym.make("rover_env:<env_id>")`` as SB3's make_vec_env does it for an id (render mode
+    "rgb_array" unless given). In a SubprocVecEnv worker SIGINT and SIGTERM are ignored first:
+    the main process stops training, saves, then closes the workers."""
+    if in_worker:
+        for signum in _STOP_SIGNALS:
+            signal.signal(signum, signal.SIG_IGN)
+    return gym.make(f"rover_env:{env_id}", **{"render_mode": "rgb_array", **env_kwargs})
+
+
 def make_vec_env(env_id: str, n_envs: int, seed: int, env_kwargs: dict[str, Any],
                  monitor_dir: Path | None = None, env_wrapper: dict | None = None):
     """n_envs Monitor-wrapped copies of ``rover_env:<env_id>`` (then the optional
@@ -144,14 +231,89 @@ def make_vec_env(env_id: str, n_envs: int, seed: int, env_kwargs: dict[str, Any]
     from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
 
     wrapper_class, wrapper_kwargs = resolve_wrapper(env_wrapper)
+    subprocess = n_envs > 1
     return sb3_make_vec_env(
-        f"rover_env:{env_id}", n_envs=n_envs, seed=seed, env_kwargs=env_kwargs,
-        monitor_dir=str(monitor_dir) if monitor_dir else None,
+        functools.partial(_make_env, env_id, subprocess), n_envs=n_envs, seed=seed,
+        env_kwargs=env_kwargs, monitor_dir=str(monitor_dir) if monitor_dir else None,
         monitor_kwargs={"info_keywords": ("is_success",)},
         wrapper_class=wrapper_class, wrapper_kwargs=wrapper_kwargs,
-        vec_env_cls=SubprocVecEnv if n_envs > 1 else DummyVecEnv,
-        vec_env_kwargs={"start_method": "forkserver"} if n_envs > 1 else None,
+        vec_env_cls=SubprocVecEnv if subprocess else DummyVecEnv,
+        vec_env_kwargs={"start_method": "forkserver"} if subprocess else None,
     )
+
+
+def close_vec_env(venv, timeout_s: float = WORKER_CLOSE_TIMEOUT_S) -> None:
+    """Close a VecEnv without ever hanging: SubprocVecEnv workers get "close" and
+    ``timeout_s`` in all to exit, then are terminated (and killed if that fails).
+
+    SB3's own ``SubprocVecEnv.close`` waits for a pending step result and joins the workers
+    without a timeout, which hangs on a worker that is stuck or gone."""
+    from stable_baselines3.common.vec_env import SubprocVecEnv
+
+    base = venv.unwrapped
+    if not isinstance(base, SubprocVecEnv):
+        venv.close()
+        return
+    if base.closed:
+        return
+    deadline = time.monotonic() + timeout_s
+    for remote in base.remotes:
+        try:
+            if base.waiting and remote.poll(max(deadline - time.monotonic(), 0.0)):
+                remote.recv()
+            remote.send(("close", None))
+        except (OSError, EOFError):  # the worker is gone already
+            pass
+    for process in base.processes:
+        process.join(max(deadline - time.monotonic(), 0.0))
+        if process.is_alive():
+            log.warning("worker %d did not exit within %.0f s: terminating it", process.pid,
+                        timeout_s)
+            process.terminate()
+            process.join(1.0)
+        if process.is_alive():
+            process.kill()
+            process.join()
+    for remote in base.remotes:
+        remote.close()
+    base.waiting = False
+    base.closed = True
+
+
+class StopRequest:
+    """SIGINT and SIGTERM turned into a request to stop training (while in the ``with``).
+
+    The first signal only records itself (``signum``); training polls it at every env step
+    and evaluation step, so that it ends between steps with a consistent model and
+    VecNormalize to save. A second signal raises KeyboardInterrupt at once. Outside the main
+    thread signals cannot be handled and the handlers are not installed."""
+
+    def __init__(self) -> None:
+        self.signum: int | None = None
+        self._previous: dict[int, Any] = {}
+
+    def __enter__(self) -> StopRequest:
+        if threading.current_thread() is threading.main_thread():
+            self._previous = {s: signal.signal(s, self._handle) for s in _STOP_SIGNALS}
+        return self
+
+    def __exit__(self, *exc) -> None:
+        for signum, handler in self._previous.items():
+            signal.signal(signum, handler)
+        self._previous = {}
+
+    def _handle(self, signum: int, frame) -> None:
+        if self.signum is not None:
+            raise KeyboardInterrupt(f"second signal {signal.Signals(signum).name}")
+        self.signum = signum
+
+    @property
+    def requested(self) -> bool:
+        return self.signum is not None
+
+    @property
+    def name(self) -> str:
+        return signal.Signals(self.signum).name if self.signum is not None else ""
 
 
 def _algo_class(algo: str):
@@ -170,82 +332,85 @@ def _versions() -> dict[str, str]:
     return {k: str(v) for k, v in versions.items()}
 
 
-def _latest_checkpoint(run_dir: Path) -> tuple[Path, Path]:
-    """The newest (model, vecnormalize) pair of a run: last checkpoint or the final model."""
-    ckpts = sorted((run_dir / "checkpoints").glob("model_*_steps.zip"),
-                   key=lambda p: int(p.stem.split("_")[-2]))
-    if ckpts:
-        steps = ckpts[-1].stem.split("_")[-2]
-        return ckpts[-1], run_dir / "checkpoints" / f"model_vecnormalize_{steps}_steps.pkl"
-    if (run_dir / "model.zip").is_file():
-        return run_dir / "model.zip", run_dir / "vecnormalize.pkl"
-    raise FileNotFoundError(f"no checkpoint or model.zip to resume in {run_dir}")
+@dataclasses.dataclass(frozen=True)
+class SavedState:
+    """One saved training state of a run: the model, its VecNormalize pickle, its steps."""
+
+    num_timesteps: int
+    model_path: Path
+    vecnormalize_path: Path
 
 
-def train(cfg: TrainConfig) -> Path:
-    """Run one training; returns the run folder."""
+def saved_states(run_dir: Path) -> list[SavedState]:
+    """Every saved state of a run (the final ``model.zip`` and each checkpoint), oldest first by
+    ``num_timesteps``; on a tie the final model comes last."""
+    from stable_baselines3.common.save_util import load_from_zip_file
+
+    ranked = []
+    for path in (run_dir / "checkpoints").glob("model_*_steps.zip"):
+        match = re.fullmatch(r"model_(\d+)_steps", path.stem)
+        if match is None:
+            continue
+        steps = int(match[1])
+        vn = path.with_name(f"model_vecnormalize_{steps}_steps.pkl")
+        ranked.append(((steps, 0), SavedState(steps, path, vn)))
+    final = run_dir / "model.zip"
+    if final.is_file():
+        data, _, _ = load_from_zip_file(final, device="cpu")
+        steps = int(data["num_timesteps"])
+        ranked.append(((steps, 1), SavedState(steps, final, run_dir / "vecnormalize.pkl")))
+    return [state for _, state in sorted(ranked, key=lambda item: item[0])]
+
+
+def _load_evaluation_history(eval_cb, path: Path, upto_steps: int) -> None:
+    """Start ``eval_cb``'s log from the run's ``evaluations.npz`` so that it is appended to,
+    not rewritten: the evaluations up to the resumed state's ``upto_steps`` (later ones belong
+    to a discarded continuation). ``best_mean_reward`` is the best of all of them, as
+    ``best_model.zip`` is."""
+    with np.load(path) as previous:
+        if previous["timesteps"].size == 0:
+            return
+        keep = previous["timesteps"] <= upto_steps
+        eval_cb.evaluations_timesteps = previous["timesteps"][keep].tolist()
+        eval_cb.evaluations_results = previous["results"][keep].tolist()
+        eval_cb.evaluations_length = previous["ep_lengths"][keep].tolist()
+        if "successes" in previous.files:
+            eval_cb.evaluations_successes = previous["successes"][keep].tolist()
+        eval_cb.best_mean_reward = float(previous["results"].mean(axis=1).max())
+
+
+def _callbacks(cfg: TrainConfig, run_dir: Path, eval_venv, n_envs: int, normalize: bool,
+               stop: StopRequest):
+    """Evaluation (best model + its VecNormalize), checkpoints (model + VecNormalize) and the
+    stop request, as one CallbackList."""
     from stable_baselines3.common.callbacks import (
         BaseCallback,
         CallbackList,
         CheckpointCallback,
         EvalCallback,
     )
-    from stable_baselines3.common.utils import set_random_seed
-    from stable_baselines3.common.vec_env import VecNormalize
 
-    if cfg.resume:
-        run_dir = Path(cfg.resume)
-        saved = yaml.safe_load((run_dir / "config.yml").read_text())
-        flags = saved["flags"]
-        flags.update(resume=cfg.resume, progress_bar=cfg.progress_bar, device=cfg.device)
-        if cfg.total_timesteps:
-            flags["total_timesteps"] = cfg.total_timesteps
-        cfg = TrainConfig(**flags)
-        hp = saved["hyperparams"]
-    else:
-        hp = load_hyperparams(cfg.algo, cfg.env_id, cfg.hyperparams)
-        stamp = _dt.datetime.now().strftime("%Y%m%d-%H%M%S")
-        run_dir = Path(cfg.out) / (cfg.run_name or f"{cfg.algo}_{cfg.env_id}_s{cfg.seed}_{stamp}")
-        run_dir.mkdir(parents=True, exist_ok=False)
-    total = int(cfg.total_timesteps or hp["n_timesteps"])
-    n_envs = int(cfg.n_envs or hp.get("n_envs", 1))
-    env_kwargs = dict(hp.get("env_kwargs") or {})
-    eval_kwargs = dict(hp.get("eval_env_kwargs") or env_kwargs)
-    normalize = hp.get("normalize", False)
-    norm_kwargs = normalize if isinstance(normalize, dict) else {}
-    algo_kwargs = {k: v for k, v in hp.items() if k not in _SPECIAL_KEYS}
-    if not cfg.resume:
-        resolved = {"flags": dataclasses.asdict(cfg), "hyperparams": hp,
-                    "resolved": {"total_timesteps": total, "n_envs": n_envs},
-                    "command": "python -m train.train " + " ".join(sys.argv[1:]),
-                    "versions": _versions()}
-        (run_dir / "config.yml").write_text(yaml.safe_dump(resolved, sort_keys=False))
+    class _EvaluationAborted(Exception):
+        pass
 
-    set_random_seed(cfg.seed)
-    wrapper = hp.get("env_wrapper")
-    # a resumed run logs its episodes beside the first part's, never over them
-    monitor_dir = run_dir / "monitor"
-    if cfg.resume:
-        parts = sorted(run_dir.glob("monitor_resume*"))
-        monitor_dir = run_dir / f"monitor_resume{len(parts) + 1}"
-    venv = make_vec_env(cfg.env_id, n_envs, cfg.seed, env_kwargs, monitor_dir, wrapper)
-    eval_venv = make_vec_env(cfg.env_id, 1, cfg.seed + 10_000, eval_kwargs, env_wrapper=wrapper)
-    algo_cls = _algo_class(cfg.algo)
-    if cfg.resume:
-        model_path, vn_path = _latest_checkpoint(run_dir)
-        venv = VecNormalize.load(str(vn_path), venv) if normalize else venv
-        model = algo_cls.load(str(model_path), env=venv, device=cfg.device)
-        log.info("resuming %s from %s (%d steps done)", run_dir, model_path, model.num_timesteps)
-    else:
-        if normalize:
-            venv = VecNormalize(venv, **norm_kwargs)
-        model = algo_cls(hp["policy"], venv, seed=cfg.seed, device=cfg.device,
-                         tensorboard_log=str(run_dir / "tb"), verbose=0, **algo_kwargs)
-    if normalize:
-        eval_venv = VecNormalize(eval_venv, training=False, norm_reward=False,
-                                 **{k: v for k, v in norm_kwargs.items() if k != "norm_reward"})
+    class StoppableEval(EvalCallback):
+        """EvalCallback that abandons an evaluation in progress when a stop is requested
+        (a full evaluation takes up to eval_episodes x 600 env steps)."""
 
-    class _SaveBestNormalization(BaseCallback):
+        def _log_success_callback(self, locals_, globals_) -> None:
+            if stop.requested:
+                raise _EvaluationAborted
+            super()._log_success_callback(locals_, globals_)
+
+        def _on_step(self) -> bool:
+            if stop.requested:
+                return False
+            try:
+                return super()._on_step()
+            except _EvaluationAborted:
+                return False
+
+    class SaveBestNormalization(BaseCallback):
         """Called by EvalCallback on a new best model: save its VecNormalize beside it."""
 
         def _on_step(self) -> bool:
@@ -253,39 +418,133 @@ def train(cfg: TrainConfig) -> Path:
                 self.model.get_vec_normalize_env().save(str(run_dir / "best_vecnormalize.pkl"))
             return True
 
-    eval_cb = EvalCallback(
+    class StopOnRequest(BaseCallback):
+        """Ends model.learn() at the env step after a stop request."""
+
+        def _on_step(self) -> bool:
+            return not stop.requested
+
+    eval_cb = StoppableEval(
         eval_venv, n_eval_episodes=cfg.eval_episodes, eval_freq=max(cfg.eval_freq // n_envs, 1),
         best_model_save_path=str(run_dir), log_path=str(run_dir), deterministic=True,
-        callback_on_new_best=_SaveBestNormalization(), verbose=0,
+        callback_on_new_best=SaveBestNormalization(), verbose=0,
     )
     ckpt_cb = CheckpointCallback(
         save_freq=max(cfg.checkpoint_freq // n_envs, 1), save_path=str(run_dir / "checkpoints"),
-        name_prefix="model", save_vecnormalize=bool(normalize),
+        name_prefix="model", save_vecnormalize=normalize,
     )
-    if cfg.resume and (run_dir / "evaluations.npz").is_file():
-        # keep best_model.zip the best of the whole run, not of the resumed part
-        previous = np.load(run_dir / "evaluations.npz")["results"]
-        eval_cb.best_mean_reward = float(previous.mean(axis=1).max())
-    # a resumed run trains up to the budget, not the budget again
-    remaining = total - int(model.num_timesteps) if cfg.resume else total
-    t0 = time.perf_counter()
-    try:
-        if remaining > 0:
-            model.learn(total_timesteps=remaining, callback=CallbackList([eval_cb, ckpt_cb]),
-                        progress_bar=cfg.progress_bar, reset_num_timesteps=not cfg.resume,
+    return eval_cb, CallbackList([StopOnRequest(), eval_cb, ckpt_cb])
+
+
+def train(cfg: TrainConfig) -> Path:
+    """Run one training (or continue one, ``cfg.resume``); returns the run folder.
+
+    On SIGINT/SIGTERM it saves the state reached and raises SystemExit(128 + signal number)
+    (see the module docstring)."""
+    from stable_baselines3.common.utils import set_random_seed
+    from stable_baselines3.common.vec_env import VecNormalize
+
+    state = None
+    if cfg.resume is not None:
+        run_dir = Path(cfg.resume)
+        saved = yaml.safe_load((run_dir / "config.yml").read_text())
+        flags = dict(saved["flags"], resume=cfg.resume, progress_bar=cfg.progress_bar,
+                     device=cfg.device)
+        if cfg.total_timesteps is not None:
+            flags["total_timesteps"] = cfg.total_timesteps
+        cfg = TrainConfig(**flags)
+        hp = saved["hyperparams"]
+        states = saved_states(run_dir)
+        if not states:
+            raise FileNotFoundError(f"no checkpoint or model.zip to resume in {run_dir}")
+        state = states[-1]
+    else:
+        hp = load_hyperparams(cfg.algo, cfg.env_id, cfg.hyperparams)
+        stamp = _dt.datetime.now().strftime("%Y%m%d-%H%M%S")
+        name = cfg.run_name if cfg.run_name is not None else f"{cfg.algo}_{cfg.env_id}_s{cfg.seed}_{stamp}"
+        run_dir = Path(cfg.out) / name
+    total = cfg.total_timesteps if cfg.total_timesteps is not None else hp["n_timesteps"]
+    n_envs = cfg.n_envs if cfg.n_envs is not None else hp.get("n_envs", 1)
+    done_steps = state.num_timesteps if state is not None else 0
+    remaining = total - done_steps
+    if remaining <= 0:
+        # never overwrite a run's newest weights, not even with themselves
+        print(f"nothing to train: {run_dir} is at {done_steps} steps >= the budget of {total} "
+              "(give a larger --total-timesteps to continue)")
+        return run_dir
+    env_kwargs = dict(hp.get("env_kwargs") or {})
+    eval_kwargs = dict(hp["eval_env_kwargs"] or {}) if "eval_env_kwargs" in hp else env_kwargs
+    normalize = hp.get("normalize", False)
+    norm_kwargs = normalize if isinstance(normalize, dict) else {}
+    normalize = bool(normalize)
+    algo_kwargs = {k: v for k, v in hp.items() if k not in _SPECIAL_KEYS}
+    if state is None:
+        run_dir.mkdir(parents=True, exist_ok=False)
+        resolved = {"flags": dataclasses.asdict(cfg), "hyperparams": hp,
+                    "resolved": {"total_timesteps": total, "n_envs": n_envs},
+                    "command": "python -m train.train " + " ".join(sys.argv[1:]),
+                    "versions": _versions()}
+        (run_dir / "config.yml").write_text(yaml.safe_dump(resolved, sort_keys=False))
+    elif normalize and not state.vecnormalize_path.is_file():
+        raise FileNotFoundError(f"{state.model_path} has no VecNormalize statistics "
+                                f"({state.vecnormalize_path} is missing)")
+
+    set_random_seed(cfg.seed)
+    wrapper = hp.get("env_wrapper")
+    # a resumed run logs its episodes beside the first part's, never over them
+    monitor_dir = run_dir / "monitor"
+    if state is not None:
+        parts = sorted(run_dir.glob("monitor_resume*"))
+        monitor_dir = run_dir / f"monitor_resume{len(parts) + 1}"
+    venv = eval_venv = None
+    with StopRequest() as stop:
+        try:
+            venv = make_vec_env(cfg.env_id, n_envs, cfg.seed, env_kwargs, monitor_dir, wrapper)
+            eval_venv = make_vec_env(cfg.env_id, 1, cfg.seed + 10_000, eval_kwargs,
+                                     env_wrapper=wrapper)
+            algo_cls = _algo_class(cfg.algo)
+            if state is not None:
+                if normalize:
+                    venv = VecNormalize.load(str(state.vecnormalize_path), venv)
+                model = algo_cls.load(str(state.model_path), env=venv, device=cfg.device)
+                log.info("resuming %s from %s (%d steps done)", run_dir, state.model_path,
+                         model.num_timesteps)
+            else:
+                if normalize:
+                    venv = VecNormalize(venv, **norm_kwargs)
+                model = algo_cls(hp["policy"], venv, seed=cfg.seed, device=cfg.device,
+                                 tensorboard_log=str(run_dir / "tb"), verbose=0, **algo_kwargs)
+            if normalize:
+                eval_venv = VecNormalize(eval_venv, training=False, norm_reward=False,
+                                         **{k: v for k, v in norm_kwargs.items() if k != "norm_reward"})
+            eval_cb, callbacks = _callbacks(cfg, run_dir, eval_venv, n_envs, normalize, stop)
+            if state is not None and (run_dir / "evaluations.npz").is_file():
+                _load_evaluation_history(eval_cb, run_dir / "evaluations.npz", done_steps)
+            log.info("training %s: %d steps to go", run_dir, remaining)
+            t0 = time.perf_counter()
+            model.learn(total_timesteps=remaining, callback=callbacks,
+                        progress_bar=cfg.progress_bar, reset_num_timesteps=state is None,
                         tb_log_name=cfg.algo)
-        wall_s = time.perf_counter() - t0
-        model.save(str(run_dir / "model.zip"))
-        if normalize:
-            model.get_vec_normalize_env().save(str(run_dir / "vecnormalize.pkl"))
-    finally:
-        venv.close()
-        eval_venv.close()
-    summary = {"num_timesteps": int(model.num_timesteps), "wall_time_s": wall_s,
-               "steps_per_s": (remaining / wall_s) if wall_s > 0 else None,
-               "best_mean_reward": float(eval_cb.best_mean_reward)}
+            wall_s = time.perf_counter() - t0
+            model.save(str(run_dir / "model.zip"))
+            if normalize:
+                model.get_vec_normalize_env().save(str(run_dir / "vecnormalize.pkl"))
+        finally:
+            for v in (venv, eval_venv):
+                if v is not None:
+                    close_vec_env(v)
+    steps = int(model.num_timesteps)
+    summary = {"num_timesteps": steps, "wall_time_s": wall_s,
+               "steps_per_s": (steps - done_steps) / wall_s if wall_s > 0 else None,
+               "best_mean_reward": float(eval_cb.best_mean_reward),
+               "interrupted_by": stop.name or None}
     (run_dir / "train_summary.json").write_text(json.dumps(summary, indent=2))
-    print(f"run written to {run_dir} ({summary['num_timesteps']} steps in {wall_s:.0f} s)")
+    if stop.requested:
+        saved_files = "model.zip + vecnormalize.pkl" if normalize else "model.zip"
+        print(f"interrupted by {stop.name} at {steps} steps: saved {saved_files} in {run_dir} "
+              f"(continue with: python -m train.train --resume {run_dir})")
+        raise SystemExit(128 + stop.signum)
+    print(f"run written to {run_dir} ({steps} steps in {wall_s:.0f} s)")
     return run_dir
 
 
