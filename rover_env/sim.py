@@ -81,7 +81,10 @@ class SimConfig:
             *rolling* wheel's asymmetric stress; a wheel at rest has neither. The simulation
             applies ``F(s) - (1 - tanh(V / rest_speed_m_s)) F(s = 0)`` for F_x and T, with V the
             larger of |r omega| and |v_x|: the full model above ~2 rest speeds, a pure
-            slip-displacement spring at rest. 0.01 m/s is 11% of the paper's travel speed.
+            slip-displacement spring at rest. The aligning moment (the side force acting ahead
+            of the axle, on a rolling wheel's patch) fades out the same way, by
+            ``tanh(V / rest_speed_m_s)``: a parked wheel's patch is symmetric. 0.01 m/s is 11%
+            of the paper's travel speed.
         wheel_torque_limit_nm: drive torque limit of each wheel motor.
     """
 
@@ -301,9 +304,8 @@ class RoverSim:
         if js is None:
             zero = np.zeros(4)
             return WheelTelemetry(*([zero.copy() for _ in WheelTelemetry._fields]))
-        tel = self.contact.telemetry._asdict()
         return WheelTelemetry(
-            **{k: v.copy() for k, v in tel.items()},
+            **self.contact.telemetry._asdict(),
             motor_torque_nm=np.array([s[3] for s in js]),
             wheel_speed_rad_s=np.array([s[1] for s in js]),
         )

@@ -15,8 +15,9 @@ frame) and the terrain height and normal under it, one step computes:
    implicit step of :func:`~rover_env.terramechanics.kinematics.relax_slip_kernel`, the same
    function :func:`~rover_env.terramechanics.relax_slip` runs) and the damped slip the forces
    see;
-4. the terramechanics forces and moments (one kernel call for 8 wheel states: the wheels at
-   their slip and at zero slip, for the rest correction, see :class:`rover_env.sim.SimConfig`),
+4. the terramechanics forces and moments (one kernel call for the wheels at their slip and,
+   for the rest correction of the wheels that are slower than about 7 rest speeds, at zero slip;
+   see :class:`rover_env.sim.SimConfig`),
    the vertical soil damping, the mirroring for reversing wheels;
 5. the complete wrench at the wheel centre: force ``F_x e_x + F_y e_y + F_n n`` and torque
    ``-T e_y + M_align n + M_over e_x`` (the resisting torque about the ground-plane lateral axis,
@@ -73,6 +74,11 @@ class ContactTelemetry(NamedTuple):
     v_x_m_s: np.ndarray
     v_y_m_s: np.ndarray
 
+
+#: Below this weight ``1 - tanh(V / rest_speed)`` the rest correction is skipped: its share of
+#: F_x and T is then under 1e-6 of the zero-slip values (about 1e-5 N), far below anything the
+#: dynamics resolve, and the zero-slip pass costs as much as the forces themselves.
+REST_WEIGHT_FLOOR = 1e-6
 
 #: Rows of the step's telemetry array: the ContactTelemetry fields, then the two slip states.
 _N_TELEMETRY = len(ContactTelemetry._fields)
@@ -142,16 +148,28 @@ def _contact_step(state, normal, ground_m, slip_state, tan_beta_state, sim_param
     slip = np.minimum(np.maximum(slip, -1.0), 1.0)
     beta = np.arctan(tb_new + damp * (v_y - np.abs(v_x) * tb_new))
 
-    z2 = np.concatenate((sinkage, sinkage))
-    s2 = np.concatenate((slip, np.zeros(m)))
-    b2 = np.concatenate((beta, beta))
-    f_x2, f_y2, f_z2, t2, _, _, m_al2, m_ov2 = _forces_kernel(z2, s2, b2, soil_params, nodes)
+    # Rest correction: the zero-slip forces are needed only where their weight is not
+    # negligible (REST_WEIGHT_FLOOR; a wheel rolling faster than ~7 rest speeds skips them).
     rest = 1.0 - np.tanh(speed / rest_speed_m_s)
-    f_x = direction * (f_x2[:m] - rest * f_x2[m:])
-    torque = direction * (t2[:m] - rest * t2[m:])
+    at_rest = np.nonzero(rest > REST_WEIGHT_FLOOR)[0]
+    z2 = np.concatenate((sinkage, sinkage[at_rest]))
+    s2 = np.concatenate((slip, np.zeros(at_rest.size)))
+    b2 = np.concatenate((beta, beta[at_rest]))
+    f_x2, f_y2, f_z2, t2, _, _, m_al2, m_ov2 = _forces_kernel(z2, s2, b2, soil_params, nodes)
+    f_x = f_x2[:m].copy()
+    torque = t2[:m].copy()
+    for k in range(at_rest.size):
+        i = at_rest[k]
+        f_x[i] -= rest[i] * f_x2[m + k]
+        torque[i] -= rest[i] * t2[m + k]
+    f_x = direction * f_x
+    torque = direction * torque
     f_y = f_y2[:m]
-    # a reversing wheel's contact patch lies behind the axle: the aligning moment flips with it
-    m_align = direction * m_al2[:m]
+    # A reversing wheel's contact patch lies behind the axle: the aligning moment flips with it.
+    # It fades out at rest like the rolling resistance: the patch ahead of the axle (theta_r = 0)
+    # is a rolling wheel's; a parked wheel's patch is symmetric and its side force acts under
+    # the axle.
+    m_align = direction * (1.0 - rest) * m_al2[:m]
     m_over = m_ov2[:m]
     f_n = np.where(sinkage > 0.0, np.maximum(f_z2[:m] - soil_damping_n_s_m * v_n, 0.0), 0.0)
 
@@ -230,8 +248,12 @@ class WheelSoilContact:
         """Zero the slip states (wheels at rest, soil undeformed sideways) and the telemetry."""
         self._slip = np.zeros(self.n_wheels)
         self._tan_beta = np.zeros(self.n_wheels)
-        zero = np.zeros(self.n_wheels)
-        self.telemetry = ContactTelemetry(*(zero.copy() for _ in ContactTelemetry._fields))
+        self._telemetry_rows = np.zeros((_N_TELEMETRY, self.n_wheels))
+
+    @property
+    def telemetry(self) -> ContactTelemetry:
+        """Contact state of the last :meth:`step` (zeros before the first), as copies."""
+        return ContactTelemetry(*self._telemetry_rows.copy())
 
     def get_state(self) -> tuple[np.ndarray, np.ndarray]:
         """Copies of the slip states ``(slip_ratio, tan_slip_angle)`` (for snapshots)."""
@@ -257,5 +279,5 @@ class WheelSoilContact:
                                            self._tan_beta, self._sim_params, self._soil_params,
                                            QUADRATURE_TABLE)
         self._slip, self._tan_beta = tel[_N_TELEMETRY], tel[_N_TELEMETRY + 1]
-        self.telemetry = ContactTelemetry(*tel[:_N_TELEMETRY])
+        self._telemetry_rows = tel[:_N_TELEMETRY]
         return force, torque

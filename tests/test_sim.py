@@ -31,8 +31,10 @@ def test_settles_to_static_sinkage_on_flat_ground():
 
 
 def test_parked_on_10_deg_slope_does_not_creep():
+    """Holds still to under 1 um/s (measured 7e-11 m/s). Without fading the aligning moment at
+    rest, the parked rover rocked in yaw by +-0.008 deg at 7e-6 m/s."""
     s = sim_checks.parked_on_slope(10.0)
-    assert s["creep_m_s"] < 1e-3
+    assert s["creep_m_s"] < 1e-6
     assert s["side_force_sum_over_pull"] == pytest.approx(1.0, abs=0.02)
 
 
