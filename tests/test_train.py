@@ -114,6 +114,20 @@ def test_evaluate_writes_episodes_csv_and_report(tiny_run, tmp_path):
         assert (tmp_path / png).stat().st_size > 10_000
 
 
+@pytest.mark.parametrize(("args", "flag"), [
+    (["--conditions"], "--conditions"), (["--policy"], "--policy"),
+    (["--conditions", "nominal", "nominal"], "--conditions"),
+    (["--policy", "closed_loop", "closed_loop"], "--policy"), (["--episodes", "0"], "--episodes"),
+    (["--workers", "0"], "--workers"), (["--first-seed", "-1"], "--first-seed"),
+])
+def test_evaluate_flags_are_checked_before_any_work(args, flag, tmp_path, capsys):
+    out = tmp_path / "eval"
+    with pytest.raises(SystemExit) as excinfo:
+        evaluate.main(["--policy", "closed_loop", "--episodes", "1", *args, "--out", str(out)])
+    assert excinfo.value.code == 2 and f"argument {flag}" in capsys.readouterr().err
+    assert not out.exists()
+
+
 def test_evaluate_rejects_unknown_policy(tmp_path):
     with pytest.raises(ValueError, match="policy='nope'"):
         evaluate.main(["--policy", "nope", "--episodes", "1", "--out", str(tmp_path)])

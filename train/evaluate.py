@@ -44,6 +44,8 @@ import numpy as np
 
 from agents.best_fixed import ENV_MAX_WHEEL_RPM
 
+from .cli import int_at_least
+
 log = logging.getLogger(__name__)
 
 REPO = Path(__file__).resolve().parent.parent
@@ -269,23 +271,34 @@ def plot(rows, summary, policies: list[str], conditions: list[str], out: Path) -
     plt.close(fig)
 
 
-def main(argv=None) -> dict:
-    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--policy", nargs="*", default=None,
+def build_parser() -> argparse.ArgumentParser:
+    """The command line; every value is checked here, before any episode runs."""
+    parser = argparse.ArgumentParser(prog="python -m train.evaluate",
+                                     description=__doc__.split("\n\n")[0])
+    parser.add_argument("--policy", nargs="+", default=None,
                         help="model .zip paths and/or baseline names (default: shipped + all "
                              "baselines)")
-    parser.add_argument("--episodes", type=int, default=100, help="episodes per condition")
-    parser.add_argument("--conditions", nargs="*", default=list(CONDITIONS),
+    parser.add_argument("--episodes", type=int_at_least(1), default=100,
+                        help="episodes per condition")
+    parser.add_argument("--conditions", nargs="+", default=list(CONDITIONS),
                         choices=list(CONDITIONS))
-    parser.add_argument("--workers", type=int, default=2, help="parallel processes")
-    parser.add_argument("--first-seed", type=int, default=0,
+    parser.add_argument("--workers", type=int_at_least(1), default=2, help="parallel processes")
+    parser.add_argument("--first-seed", type=int_at_least(0), default=0,
                         help="seeds are first_seed .. first_seed + episodes - 1 (use another range "
                              "than the report's to select among trained models)")
     parser.add_argument("--out", type=Path, required=True)
+    return parser
+
+
+def main(argv=None) -> dict:
+    parser = build_parser()
     args = parser.parse_args(argv)
-    if args.episodes < 1:
-        raise ValueError(f"episodes={args.episodes!r} is invalid: must be >= 1")
-    specs = args.policy or ["shipped", *BASELINES]
+    specs = args.policy if args.policy is not None else ["shipped", *BASELINES]
+    for flag, values in (("--policy", [policy_label(s) for s in specs]),
+                         ("--conditions", args.conditions)):
+        repeated = sorted({v for v in values if values.count(v) > 1})
+        if repeated:
+            parser.error(f"argument {flag}: {', '.join(repeated)} given more than once")
     for spec in specs:  # fail early on a bad name or path
         if spec not in ("shipped", *BASELINES) and not (Path(spec).suffix == ".zip"
                                                          and Path(spec).is_file()):

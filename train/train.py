@@ -59,6 +59,8 @@ import gymnasium as gym
 import numpy as np
 import yaml
 
+from .cli import int_at_least
+
 log = logging.getLogger(__name__)
 
 HYPERPARAMS_DIR = Path(__file__).resolve().parent / "hyperparams"
@@ -70,30 +72,6 @@ WORKER_CLOSE_TIMEOUT_S = 5.0
 #: The flags that may be given with --resume (the others are the run's own).
 RESUME_FLAGS = ("resume", "total_timesteps", "device", "progress_bar")
 _STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM)
-
-
-def _int_at_least(minimum: int):
-    """An argparse type: an int >= ``minimum`` (the error names the value; argparse the flag)."""
-
-    def parse(text: str) -> int:
-        try:
-            value = int(text)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
-        if value < minimum:
-            raise argparse.ArgumentTypeError(f"must be >= {minimum}, got {value}")
-        return value
-
-    parse.__name__ = f"int >= {minimum}"
-    return parse
-
-
-def _seed(text: str) -> int:
-    """An argparse type: a seed numpy accepts, 0 <= seed < 2**32."""
-    value = _int_at_least(0)(text)
-    if value >= 2**32:
-        raise argparse.ArgumentTypeError(f"must be < 2**32, got {value}")
-    return value
 
 
 def _existing_file(text: str) -> str:
@@ -126,13 +104,14 @@ class TrainConfig:
 
     algo: str = _flag("ppo", "algorithm", choices=("ppo", "sac"))
     env_id: str = _flag(DEFAULT_ENV_ID, 'registered env id (without the "rover_env:" prefix)')
-    seed: int = _flag(0, "seed of every RNG (SB3, envs, evaluation)", type=_seed)
+    seed: int = _flag(0, "seed of every RNG (SB3, envs, evaluation)",
+                      type=int_at_least(0, below=2**32))
     total_timesteps: int | None = _flag(
         None, "training budget in env steps (default: the YAML's n_timesteps)",
-        type=_int_at_least(1))
+        type=int_at_least(1))
     n_envs: int | None = _flag(
         None, "parallel environments, SubprocVecEnv if > 1 (default: the YAML's n_envs)",
-        type=_int_at_least(1))
+        type=int_at_least(1))
     out: str = _flag("runs", "folder in which the run folder is created")
     run_name: str | None = _flag(
         None, "name of the run folder (default: <algo>_<env>_s<seed>_<time>)", type=_folder_name)
@@ -140,10 +119,10 @@ class TrainConfig:
         None, "YAML file of hyperparameters (default: train/hyperparams/<algo>.yml)",
         type=_existing_file)
     eval_freq: int = _flag(20000, "evaluate every this many env steps (summed over the envs)",
-                           type=_int_at_least(1))
-    eval_episodes: int = _flag(10, "episodes per evaluation", type=_int_at_least(1))
+                           type=int_at_least(1))
+    eval_episodes: int = _flag(10, "episodes per evaluation", type=int_at_least(1))
     checkpoint_freq: int = _flag(100000, "save a checkpoint every this many env steps",
-                                 type=_int_at_least(1))
+                                 type=int_at_least(1))
     resume: str | None = _flag(None, "run folder to continue from (its config and newest state)",
                                type=_run_folder)
     progress_bar: bool = _flag(True, "show a progress bar (tqdm/rich)")

@@ -1,0 +1,27 @@
+"""argparse value types shared by the command lines of :mod:`train`: each rejects a bad value
+with argparse's usage error, which names the flag (``argument --episodes: must be >= 1, got
+0``) before any work is done."""
+
+from __future__ import annotations
+
+import argparse
+
+__all__ = ["int_at_least"]
+
+
+def int_at_least(minimum: int, below: int | None = None):
+    """An argparse type: an int ``minimum <= value`` (and ``value < below`` if given)."""
+
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
+        if value < minimum:
+            raise argparse.ArgumentTypeError(f"must be >= {minimum}, got {value}")
+        if below is not None and value >= below:
+            raise argparse.ArgumentTypeError(f"must be < {below}, got {value}")
+        return value
+
+    parse.__name__ = f"int >= {minimum}"
+    return parse
