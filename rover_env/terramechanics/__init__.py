@@ -1,7 +1,7 @@
 """Wheel-soil contact (terramechanics) of a rigid wheel on loose soil: pure numpy.
 
 The model is Ishigami, Miwa, Nagatani & Yoshida's wheel-soil contact model with a bulldozing
-side force (see ``shared/docs/model.md``). This package imports neither pybullet nor gymnasium.
+side force (see ``docs/model.md``). This package imports neither pybullet nor gymnasium.
 """
 
 from .forces import (
