@@ -25,7 +25,9 @@ from pathlib import Path
 
 import gymnasium as gym
 
-from .fixed import ENV_MAX_WHEEL_SPEED_RAD_S, PAPER_WHEEL_RPM, FixedSteeringAgent
+from rover_env.action_scaling import DEFAULT_MAX_WHEEL_SPEED_RAD_S, ActionScaling
+
+from .fixed import PAPER_WHEEL_RPM, FixedSteeringAgent
 from .rollout import run_episode
 
 log = logging.getLogger(__name__)
@@ -36,7 +38,7 @@ ENV_ID = "rover_env:RoverSlopeTraverse-v0"
 #: Default grid: -10..40 deg in 5 deg steps for the front and for the rear wheels.
 DEFAULT_ANGLES_DEG: tuple[float, ...] = tuple(float(a) for a in range(-10, 41, 5))
 #: The env's max wheel speed in rpm (2.5 rad/s).
-ENV_MAX_WHEEL_RPM = ENV_MAX_WHEEL_SPEED_RAD_S * 60.0 / (2.0 * math.pi)
+ENV_MAX_WHEEL_RPM = DEFAULT_MAX_WHEEL_SPEED_RAD_S * 60.0 / (2.0 * math.pi)
 DEFAULT_WHEEL_RPMS: tuple[float, ...] = (PAPER_WHEEL_RPM, ENV_MAX_WHEEL_RPM)
 
 
@@ -70,7 +72,8 @@ def search_best_fixed(slope_deg: float = 10.0, soil: str = "ishigami_lunar_simul
     results = []
     try:
         for front, rear, rpm in itertools.product(angles_deg, angles_deg, wheel_rpms):
-            out = run_episode(FixedSteeringAgent(front, rear, rpm), env, seed=0)
+            agent = FixedSteeringAgent(front, rear, rpm, ActionScaling.from_env(env))
+            out = run_episode(agent, env, seed=0)
             results.append(SearchResult(
                 float(front), float(rear), float(rpm), out["success"], out["termination_reason"],
                 out["mean_cross_track_error_m"], out["time_s"], out["energy_j"]))

@@ -34,11 +34,8 @@ import math
 
 import numpy as np
 
-from rover_env.envs.slope_traverse import (
-    DEFAULT_MAX_STEERING_DEG,
-    DEFAULT_MAX_WHEEL_SPEED_RAD_S,
-    OBSERVATION_LAYOUT,
-)
+from rover_env.action_scaling import ActionScaling
+from rover_env.envs.slope_traverse import OBSERVATION_LAYOUT
 
 __all__ = ["SlipCompensatingController"]
 
@@ -55,23 +52,24 @@ class SlipCompensatingController:
     resets it where ``episode_start`` is True (SB3's convention), or on the first call.
     """
 
-    def __init__(self, wheel_speed_rad_s: float = DEFAULT_MAX_WHEEL_SPEED_RAD_S, k_p: float = 1.0, k_i_per_s: float = 0.5,
-                 k_psi: float = 3.0, k_psi_i_per_s: float = 1.0, control_period_s: float = 0.1,
-                 integrator_limit_deg: float = 30.0, steering_limit_deg: float = 40.0,
-                 max_steering_deg: float = DEFAULT_MAX_STEERING_DEG,
-                 max_wheel_speed_rad_s: float = DEFAULT_MAX_WHEEL_SPEED_RAD_S,
+    def __init__(self, wheel_speed_rad_s: float | None = None, k_p: float = 1.0,
+                 k_i_per_s: float = 0.5, k_psi: float = 3.0, k_psi_i_per_s: float = 1.0,
+                 control_period_s: float = 0.1, integrator_limit_deg: float = 30.0,
+                 steering_limit_deg: float = 40.0, scaling: ActionScaling | None = None,
                  name: str = "closed_loop") -> None:
+        self.scaling = scaling or ActionScaling()
+        if wheel_speed_rad_s is None:  # default: the top of the range
+            wheel_speed_rad_s = self.scaling.max_wheel_speed_rad_s
         values = dict(wheel_speed_rad_s=wheel_speed_rad_s, k_p=k_p, k_i_per_s=k_i_per_s,
                       k_psi=k_psi, k_psi_i_per_s=k_psi_i_per_s, control_period_s=control_period_s,
                       integrator_limit_deg=integrator_limit_deg,
-                      steering_limit_deg=steering_limit_deg, max_steering_deg=max_steering_deg,
-                      max_wheel_speed_rad_s=max_wheel_speed_rad_s)
+                      steering_limit_deg=steering_limit_deg)
         for field, value in values.items():
             if not (math.isfinite(value) and value >= 0):
                 raise ValueError(f"{field}={value!r} is invalid: must be finite and >= 0")
-        if wheel_speed_rad_s > max_wheel_speed_rad_s:
+        if wheel_speed_rad_s > self.scaling.max_wheel_speed_rad_s:
             raise ValueError(f"wheel_speed_rad_s={wheel_speed_rad_s!r} is invalid: exceeds "
-                             f"max_wheel_speed_rad_s={max_wheel_speed_rad_s}")
+                             f"max_wheel_speed_rad_s={self.scaling.max_wheel_speed_rad_s}")
         self.__dict__.update(values)
         self.name = name
         self._integral_rad: np.ndarray | None = None
@@ -104,9 +102,7 @@ class SlipCompensatingController:
         lim = math.radians(self.steering_limit_deg)
         front = float(np.clip(crab + yaw_corr, -lim, lim))
         rear = float(np.clip(crab - yaw_corr, -lim, lim))
-        steer = np.array([front, front, rear, rear]) / math.radians(self.max_steering_deg)
-        wheels = np.full(4, self.wheel_speed_rad_s / self.max_wheel_speed_rad_s)
-        return np.clip(np.concatenate([steer, wheels]), -1.0, 1.0).astype(np.float32)
+        return self.scaling.action(np.array([front, front, rear, rear]), self.wheel_speed_rad_s)
 
     def predict(self, observation, state=None, episode_start=None, deterministic=True):
         """SB3-style predict for one observation (shape (28,)) or a batch (n, 28)."""

@@ -14,6 +14,8 @@ from __future__ import annotations
 import gymnasium as gym
 import numpy as np
 
+from rover_env.action_scaling import ActionScaling
+
 from .closed_loop import SlipCompensatingController
 
 __all__ = ["ResidualActionWrapper", "ResidualAgent", "combine", "make_base"]
@@ -21,10 +23,12 @@ __all__ = ["ResidualActionWrapper", "ResidualAgent", "combine", "make_base"]
 BASES = {"closed_loop": SlipCompensatingController}
 
 
-def make_base(name: str):
+def make_base(name: str, scaling: ActionScaling | None = None):
+    """The base controller ``name`` for an env of the given action scaling (default: the env's
+    default scaling)."""
     if name not in BASES:
         raise ValueError(f"base={name!r} is invalid: must be one of {sorted(BASES)}")
-    return BASES[name]()
+    return BASES[name](scaling=scaling)
 
 
 def combine(base_action, residual, scale: float) -> np.ndarray:
@@ -45,7 +49,7 @@ class ResidualActionWrapper(gym.Wrapper):
     def __init__(self, env: gym.Env, base: str = "closed_loop", scale: float = 0.3) -> None:
         super().__init__(env)
         self.base_name = base
-        self.base = make_base(base)
+        self.base = make_base(base, ActionScaling.from_env(env))
         self.scale = _check_scale(scale)
         self._obs = None
 
@@ -67,9 +71,9 @@ class ResidualAgent:
     """A trained residual model as an agent of the plain env (SB3 ``predict()``)."""
 
     def __init__(self, residual_policy, base: str = "closed_loop", scale: float = 0.3,
-                 name: str = "residual") -> None:
+                 name: str = "residual", scaling: ActionScaling | None = None) -> None:
         self.residual_policy = residual_policy
-        self.base = make_base(base)
+        self.base = make_base(base, scaling)
         self.scale = _check_scale(scale)
         self.name = name
 

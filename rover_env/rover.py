@@ -30,6 +30,8 @@ WHEEL_NAMES: tuple[str, str, str, str] = ("front_left", "front_right", "rear_lef
 ROCKER_NAMES: tuple[str, str] = ("left", "right")
 
 #: Wheel radius without paddles (paper: 0.18 m diameter).
+#: Total mass of the URDF [kg] (the paper's "about 35 kg"; tested against PyBullet's sum).
+ROVER_MASS_KG = 35.0
 WHEEL_RADIUS_M = 0.09
 #: Wheel width (paper Table 1, b).
 WHEEL_WIDTH_M = 0.11

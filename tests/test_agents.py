@@ -31,7 +31,10 @@ def test_fixed_agent_maps_degrees_and_rpm_to_actions():
     agent = FixedSteeringAgent(15.0, -9.0, 12.0)
     action, state = agent.predict(np.zeros(28))
     np.testing.assert_allclose(action[:4], [15 / 45, 15 / 45, -9 / 45, -9 / 45], rtol=1e-6)
-    np.testing.assert_allclose(action[4:], 12 * 2 * math.pi / 60 / 2.5, rtol=1e-6)
+    # 12 rpm is the env's nominal wheel speed: action 0 (the zero action drives)
+    np.testing.assert_allclose(action[4:], 0.0, atol=1e-7)
+    fast, _ = FixedSteeringAgent(0.0, 0.0, 2.5 * 60 / (2 * math.pi)).predict(np.zeros(28))
+    np.testing.assert_allclose(fast[4:], 1.0, rtol=1e-6)
     assert state is None
     batch, _ = agent.predict(np.zeros((3, 28)))
     assert batch.shape == (3, 8)

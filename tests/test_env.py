@@ -39,8 +39,7 @@ pytestmark = pytest.mark.filterwarnings("ignore:.*Box observation space m.*:User
 
 def _straight_action(env: RoverSlopeTraverseEnv, wheel_speed_rad_s: float) -> np.ndarray:
     """Zero steering, all four wheels at ``wheel_speed_rad_s``."""
-    w = wheel_speed_rad_s / env.max_wheel_speed_rad_s
-    return np.array([0, 0, 0, 0, w, w, w, w], dtype=np.float32)
+    return env.unwrapped.action_scaling.action(0.0, wheel_speed_rad_s)
 
 
 def _rollout(env, seed: int, n_steps: int):
@@ -308,17 +307,20 @@ def test_reward_terms_add_up_and_success_ends_episode():
 
 
 def test_failure_terminations():
-    # Standing still: no progress over the 3 s window.
+    # Standing still: never armed by progress, so the bog-down rule arms after bog_arm_time_s
+    # and ends the episode at once (no progress over the last 3 s).
     e = RoverSlopeTraverseEnv()
     try:
         e.reset(seed=0)
         steps = 0
         terminated = False
-        while not terminated and steps < 100:
-            _, reward, terminated, _, info = e.step(np.zeros(8, dtype=np.float32))
+        stop = _straight_action(e, 0.0)
+        while not terminated and steps < 200:
+            _, reward, terminated, _, info = e.step(stop)
             _assert_terms_add_up(reward, info)
             steps += 1
-        assert info["termination_reason"] == "bogged_down" and steps == e.bog_window_steps
+        assert info["termination_reason"] == "bogged_down"
+        assert steps == round(e.bog_arm_time_s / e.control_period_s)
         assert info["reward_failure"] == -DEFAULT_REWARD_WEIGHTS["failure"]
         assert info["is_success"] is False
     finally:
@@ -334,6 +336,35 @@ def test_failure_terminations():
                 break
         assert info["termination_reason"] == "slid_downhill"
         assert info["y_m"] < -0.03
+    finally:
+        e.close()
+
+
+def test_careful_launch_is_not_ended_by_the_bog_down_rule():
+    """Standing still for 5 s, then backing up 2 s before driving: round 1's rule ended this
+    at 3 s; now the rule arms only after 0.05 m of progress (or 10 s)."""
+    e = RoverSlopeTraverseEnv()
+    try:
+        e.reset(seed=0)
+        plan = ([_straight_action(e, 0.0)] * 50 + [_straight_action(e, -0.5)] * 20
+                + [_straight_action(e, 2.0)] * 60)
+        for k, action in enumerate(plan):
+            _, _, terminated, truncated, info = e.step(action)
+            assert not (terminated or truncated), (k, info["termination_reason"])
+        assert info["x_m"] > 0.1
+    finally:
+        e.close()
+
+
+def test_zero_action_drives_straight_at_the_nominal_speed():
+    e = RoverSlopeTraverseEnv(slope_deg=0.0)
+    try:
+        e.reset(seed=0)
+        for _ in range(30):
+            _, _, _, _, info = e.step(np.zeros(8, dtype=np.float32))
+        speeds = e.sim.telemetry.wheel_speed_rad_s
+        np.testing.assert_allclose(speeds, PAPER_WHEEL_SPEED_RAD_S, rtol=1e-3)
+        assert info["x_m"] > 0.15 and abs(info["y_m"]) < 0.01
     finally:
         e.close()
 

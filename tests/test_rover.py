@@ -58,6 +58,7 @@ def test_default_urdf_exists():
 def test_mass_and_names(client):
     rover = Rover(client)
     assert 34.0 <= rover.total_mass_kg() <= 36.0
+    assert rover.total_mass_kg() == pytest.approx(rv.ROVER_MASS_KG, abs=1e-6)
     names = ["body", "left_rocker", "right_rocker"]
     names += [f"{w}_steer" for w in WHEEL_NAMES] + [f"{w}_wheel" for w in WHEEL_NAMES]
     ids = {rover.link_index(n) for n in names}

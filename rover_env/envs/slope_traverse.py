@@ -12,6 +12,8 @@ import collections
 import dataclasses
 import logging
 import math
+import os
+import sys
 import time
 from collections.abc import Mapping, Sequence
 from typing import Any
@@ -20,27 +22,34 @@ import gymnasium as gym
 import numpy as np
 import pybullet as p
 from gymnasium import spaces
+from gymnasium.utils import EzPickle
 
 from .. import rover as rover_mod
+from ..action_scaling import (
+    DEFAULT_MAX_STEERING_DEG,
+    DEFAULT_MAX_WHEEL_SPEED_RAD_S,
+    DEFAULT_NOMINAL_WHEEL_SPEED_RAD_S,
+    PAPER_WHEEL_SPEED_RAD_S,
+    ActionScaling,
+)
 from ..sim import RoverSim, SimConfig, quat_to_matrix
 from ..terrain import MAX_SLOPE_RAD, SlopeTerrain
 from ..terramechanics import SOIL_PRESETS, SoilParameters, WheelGeometry, static_sinkage
+from ..traction import traction_margin
 
 log = logging.getLogger(__name__)
 
 __all__ = [
     "RoverSlopeTraverseEnv",
+    "PAPER_WHEEL_SPEED_RAD_S",
     "DEFAULT_REWARD_WEIGHTS",
     "DEFAULT_SOIL_RANGES",
     "OBSERVATION_LAYOUT",
     "TERMINATION_REASONS",
 ]
 
-#: The paper's travel command: 12 rpm in rad/s.
-PAPER_WHEEL_SPEED_RAD_S = 12.0 * 2.0 * math.pi / 60.0
-#: Default action scaling: steering angle and wheel speed at action +-1.
-DEFAULT_MAX_STEERING_DEG = 45.0
-DEFAULT_MAX_WHEEL_SPEED_RAD_S = 2.5
+#: Most draws rejection sampling may take to meet ``traction_margin_range``.
+MAX_CONDITION_DRAWS = 1000
 
 #: Reward weights (see the class docstring, "Rewards"): progress per metre along x,
 #: cross-track per metre-second, energy per joule, success bonus and failure penalty.
@@ -147,7 +156,7 @@ def _slope_deg(name: str, value: Any) -> float:
 
 #: Wheel load the soil must carry: 1.5 x a quarter of the rover's 35 kg (the downhill wheels on
 #: a slope carry up to about 1.4 x their share).
-_BEARING_LOAD_N = 1.5 * 35.0 * 9.81 / 4
+_BEARING_LOAD_N = 1.5 * rover_mod.ROVER_MASS_KG * 9.81 / 4
 
 
 def _check_bearing(name: str, value: Any, soil: SoilParameters, wheel: WheelGeometry) -> None:
@@ -159,7 +168,7 @@ def _check_bearing(name: str, value: Any, soil: SoilParameters, wheel: WheelGeom
                          f"({e})") from None
 
 
-class RoverSlopeTraverseEnv(gym.Env):
+class RoverSlopeTraverseEnv(gym.Env, EzPickle):
     r"""## Description
 
     A four-wheel, all-wheel-steered rocker rover (35 kg, 0.18 m wheels; the test bed of
@@ -176,18 +185,21 @@ class RoverSlopeTraverseEnv(gym.Env):
 
     ## Action Space
 
-    ``Box(-1, 1, (8,), float32)``, each component mapped linearly to its actuator range.
-    Out-of-range actions are clipped to [-1, 1]; non-finite actions raise ``ValueError``.
-    Wheel order everywhere: front-left (FL), front-right (FR), rear-left (RL), rear-right (RR).
+    ``Box(-1, 1, (8,), float32)``, mapped by the env's :class:`~rover_env.action_scaling.
+    ActionScaling` (``env.unwrapped.action_scaling``; agents use ``ActionScaling.from_env``).
+    Out-of-range actions are clipped to [-1, 1]; non-finite or complex actions raise
+    ``ValueError``. Wheel order everywhere: front-left (FL), front-right (FR), rear-left (RL),
+    rear-right (RR).
 
-    | Num | Action                              | Min | Max | Maps to                     | Unit  |
-    |-----|-------------------------------------|-----|-----|-----------------------------|-------|
-    | 0-3 | steering angle target FL, FR, RL, RR | -1  | 1   | +-``max_steering_deg``      | rad   |
-    | 4-7 | wheel speed target FL, FR, RL, RR    | -1  | 1   | +-``max_wheel_speed_rad_s`` | rad/s |
+    | Num | Action                              | Min | Max | -1 / 0 / +1 maps to                        | Unit  |
+    |-----|-------------------------------------|-----|-----|--------------------------------------------|-------|
+    | 0-3 | steering angle target FL, FR, RL, RR | -1  | 1   | -max / straight / +max (``max_steering_deg``, linear) | rad   |
+    | 4-7 | wheel speed target FL, FR, RL, RR    | -1  | 1   | -max / nominal / +max (``max_wheel_speed_rad_s``, ``nominal_wheel_speed_rad_s``; linear on each side) | rad/s |
 
-    Positive steering turns a wheel to the left (towards uphill when heading +x); positive
-    wheel speed rolls the rover forward. The paper's 12 rpm is
-    ``1.2566 / max_wheel_speed_rad_s`` (0.503 at the default 2.5 rad/s). The steering motors
+    The zero action drives straight ahead at the nominal wheel speed (default the paper's
+    12 rpm = 1.2566 rad/s), so an untrained Gaussian policy moves instead of standing still;
+    full reverse and full speed stay reachable. Positive steering turns a wheel to the left
+    (towards uphill when heading +x); positive wheel speed rolls the rover forward. The steering motors
     are position servos (time constant 0.05 s, slew limit 1 rad/s), the wheel motors velocity
     servos with a torque limit of 10 N m (see :mod:`rover_env.rover`).
 
@@ -255,10 +267,13 @@ class RoverSlopeTraverseEnv(gym.Env):
     3. ``"missed_goal"``: x >= goal x with ``|y - y_g| > goal_tolerance_m``.
     4. ``"slid_downhill"``: ``y < y_g - corridor_half_width_m`` (1.0 m);
        ``"left_corridor_uphill"``: ``y > y_g + corridor_half_width_m``.
-    5. ``"bogged_down"``: once ``bog_window_s`` (3 s) have passed, the mean speed of progress
-       along x over the last ``bog_window_s`` is below ``bog_min_speed_m_s`` (0.01 m/s), or
-       the slip ratio averaged over the four wheels and that window exceeds
-       ``bog_max_slip`` (0.9). (A rover that stops, drives backwards or digs in.)
+    5. ``"bogged_down"``: once the rule is armed and ``bog_window_s`` (3 s) have passed, the mean
+       speed of progress along x over the last ``bog_window_s`` is below ``bog_min_speed_m_s``
+       (0.01 m/s), or the slip ratio averaged over the four wheels and that window exceeds
+       ``bog_max_slip`` (0.9). (A rover that stops, drives backwards or digs in.) The rule is
+       armed once the rover has made ``bog_arm_distance_m`` (0.05 m) of progress along x, or
+       after ``bog_arm_time_s`` (10 s) whatever it does: a careful launch (steering first,
+       creeping, backing up a little) is not ended, a rover that never gets going is.
 
     All but ``"goal_reached"`` are failures (``reward_failure``). ``truncated`` only by the time
     limit: the registered ``max_episode_steps=600`` (60 s at the default 0.1 s control period;
@@ -288,15 +303,25 @@ class RoverSlopeTraverseEnv(gym.Env):
     | `max_tilt_deg`          | float                     | 45.0                        | Roll/pitch (relative to the surface) counted as tipped over |
     | `bog_window_s`          | float                     | 3.0                         | Window of the bogged-down test |
     | `bog_min_speed_m_s`     | float                     | 0.01                        | Minimum mean progress speed over the window |
+    | `bog_arm_distance_m`    | float                     | 0.05                        | Progress along x that arms the bogged-down test, >= 0 |
+    | `bog_arm_time_s`        | float                     | 10.0                        | Time after which the test is armed anyway, > 0 |
     | `bog_max_slip`          | float                     | 0.9                         | Maximum mean slip ratio over the window |
     | `control_period_s`      | float                     | 0.1                         | Action hold time; an integer multiple of `physics_dt_s` |
     | `physics_dt_s`          | float                     | 1/240                       | Physics time step |
     | `max_steering_deg`      | float                     | 45.0                        | Steering angle at action +-1, (0, 90] deg |
     | `max_wheel_speed_rad_s` | float                     | 2.5                         | Wheel speed at action +-1, (0, 3] rad/s |
+    | `nominal_wheel_speed_rad_s` | float                 | 1.2566 (12 rpm)             | Wheel speed at action 0, [0, `max_wheel_speed_rad_s`) rad/s |
+    | `traction_margin_range` | (float, float) or None    | None                        | When randomizing, redraw the slope and soil until `info["traction_margin"]` is in [low, high] (rejection sampling, at most 1000 draws) |
     | `reward_weights`        | dict[str, float] or None  | `DEFAULT_REWARD_WEIGHTS`    | Non-negative weights; given keys override the defaults |
-    | `render_mode`           | str or None               | None                        | None, "human" (PyBullet GUI) or "rgb_array" (chase camera) |
+    | `render_mode`           | str or None               | None                        | None, "human" (PyBullet GUI; needs a display: without DISPLAY on Linux, RuntimeError) or "rgb_array" (chase camera, headless) |
     | `render_width`          | int                       | 320                         | Width of "rgb_array" frames (px) |
     | `render_height`         | int                       | 240                         | Height of "rgb_array" frames (px) |
+
+    ## Copies
+
+    ``pickle``, ``copy.copy`` and ``copy.deepcopy`` give a new env built from the same
+    arguments (``gymnasium.utils.EzPickle``) and spec, with its own PyBullet client, before its
+    first ``reset()``: a PyBullet client cannot be shared or serialized.
 
     ## Version History
 
@@ -323,17 +348,25 @@ class RoverSlopeTraverseEnv(gym.Env):
         max_tilt_deg: float = 45.0,
         bog_window_s: float = 3.0,
         bog_min_speed_m_s: float = 0.01,
+        bog_arm_distance_m: float = 0.05,
+        bog_arm_time_s: float = 10.0,
         bog_max_slip: float = 0.9,
         control_period_s: float = 0.1,
         physics_dt_s: float = 1.0 / 240.0,
         max_steering_deg: float = DEFAULT_MAX_STEERING_DEG,
         max_wheel_speed_rad_s: float = DEFAULT_MAX_WHEEL_SPEED_RAD_S,
+        nominal_wheel_speed_rad_s: float = DEFAULT_NOMINAL_WHEEL_SPEED_RAD_S,
+        traction_margin_range: tuple[float, float] | None = None,
         reward_weights: Mapping[str, float] | None = None,
         render_mode: str | None = None,
         render_width: int = 320,
         render_height: int = 240,
     ) -> None:
+        # the arguments, so that a pickled or copied env is rebuilt with its own PyBullet client
+        # (after super().__init__(), which reaches EzPickle.__init__ without them)
+        arguments = {k: v for k, v in locals().items() if k not in ("self", "__class__")}
         super().__init__()
+        EzPickle.__init__(self, **arguments)
         # ---------------------------------------------------------------- validation
         self.slope_deg = _slope_deg("slope_deg", slope_deg)
         if isinstance(soil, str):
@@ -432,6 +465,8 @@ class RoverSlopeTraverseEnv(gym.Env):
             raise ValueError(f"max_tilt_deg={max_tilt_deg!r} is invalid: must be in (0, 90)")
         self.bog_window_s = _positive("bog_window_s", bog_window_s)
         self.bog_min_speed_m_s = _non_negative("bog_min_speed_m_s", bog_min_speed_m_s)
+        self.bog_arm_distance_m = _non_negative("bog_arm_distance_m", bog_arm_distance_m)
+        self.bog_arm_time_s = _positive("bog_arm_time_s", bog_arm_time_s)
         self.bog_max_slip = _positive("bog_max_slip", bog_max_slip)
         self.physics_dt_s = _positive("physics_dt_s", physics_dt_s)
         self.control_period_s = _positive("control_period_s", control_period_s)
@@ -464,10 +499,28 @@ class RoverSlopeTraverseEnv(gym.Env):
                 f"max_wheel_speed_rad_s={max_wheel_speed_rad_s!r} is invalid: must be <= the "
                 f"motor limit {rover_mod.WHEEL_MAX_SPEED_RAD_S:g} rad/s"
             )
+        #: The action <-> command mapping, shared with the agents (ActionScaling.from_env).
+        self.action_scaling = ActionScaling(self.max_steering_deg, self.max_wheel_speed_rad_s,
+                                            nominal_wheel_speed_rad_s)
+        if traction_margin_range is None:
+            self.traction_margin_range = None
+        else:
+            low, high = _pair("traction_margin_range", traction_margin_range)
+            if low < 0.0:
+                raise ValueError(f"traction_margin_range={traction_margin_range!r} is invalid: "
+                                 "margins are >= 0")
+            self.traction_margin_range = (low, high)
         self.reward_weights = self._validate_reward_weights(reward_weights)
         if render_mode not in _RENDER_MODES:
             raise ValueError(
                 f"render_mode={render_mode!r} is invalid: must be one of {list(_RENDER_MODES)}"
+            )
+        if render_mode == "human" and sys.platform.startswith("linux") and not os.environ.get(
+                "DISPLAY"):
+            raise RuntimeError(
+                "render_mode='human' needs a display, but DISPLAY is not set (PyBullet's GUI "
+                "would end the process); use render_mode='rgb_array', which renders headless, "
+                "or run under a display server such as xvfb-run"
             )
         self.render_mode = render_mode
         for name, value in (("render_width", render_width), ("render_height", render_height)):
@@ -515,6 +568,16 @@ class RoverSlopeTraverseEnv(gym.Env):
         self._steps = 0
         self._wall_time_s = 0.0
 
+    # ------------------------------------------------------------------ copies
+    def __getstate__(self) -> dict[str, Any]:
+        """The constructor arguments (EzPickle) and the spec ``gym.make`` gave the env."""
+        return {**EzPickle.__getstate__(self), "spec": self.spec}
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        """A new env from the constructor arguments, with its own PyBullet client."""
+        EzPickle.__setstate__(self, state)
+        self.spec = state["spec"]
+
     # ------------------------------------------------------------------ validation helpers
     @staticmethod
     def _validate_soil_ranges(ranges: Any) -> dict[str, tuple[float, float]]:
@@ -553,6 +616,24 @@ class RoverSlopeTraverseEnv(gym.Env):
             out[key] = _non_negative(f"reward_weights[{key!r}]", value)
         return out
 
+    def _draw_slope_and_soil(self, rng: np.random.Generator) -> tuple[float, SoilParameters]:
+        """One draw of the randomized slope [deg] and soil (uniform, in a fixed order)."""
+        slope_deg = self.slope_deg
+        if self.slope_deg_range is not None:
+            slope_deg = float(rng.uniform(*self.slope_deg_range))
+        factors = {k: float(rng.uniform(lo, hi)) for k, (lo, hi) in self.soil_ranges.items()}
+        try:
+            soil = self._scaled_soil(factors)
+        except ValueError as e:
+            raise ValueError(f"soil_ranges={self.soil_ranges!r} gave an invalid soil: {e}") from e
+        if self.n1_range is not None:
+            soil = dataclasses.replace(soil, n1=float(rng.uniform(*self.n1_range)))
+        return slope_deg, soil
+
+    def _traction_margin(self, slope_deg: float, soil: SoilParameters) -> float:
+        return traction_margin(soil, self.wheel, math.radians(slope_deg), rover_mod.ROVER_MASS_KG,
+                               self._sim_config.gravity_m_s2)
+
     def _scaled_soil(self, factors: Mapping[str, float]) -> SoilParameters:
         """The nominal soil with each named field multiplied by its factor."""
         base = self.soil
@@ -568,22 +649,30 @@ class RoverSlopeTraverseEnv(gym.Env):
         rng = self.np_random
         slope_deg, soil = self.slope_deg, self.soil
         goal_y, x0, y0, yaw0 = 0.0, 0.0, 0.0, 0.0
+        margin = None
         if self.randomize:
-            # Fixed draw order so that a seed always maps to the same condition.
-            if self.slope_deg_range is not None:
-                slope_deg = float(rng.uniform(*self.slope_deg_range))
-            factors = {k: float(rng.uniform(lo, hi)) for k, (lo, hi) in self.soil_ranges.items()}
-            try:
-                soil = self._scaled_soil(factors)
-            except ValueError as e:
-                raise ValueError(f"soil_ranges={self.soil_ranges!r} gave an invalid soil: {e}") from e
-            if self.n1_range is not None:
-                soil = dataclasses.replace(soil, n1=float(rng.uniform(*self.n1_range)))
+            # Fixed draw order so that a seed always maps to the same condition; the slope and
+            # soil are redrawn until their traction margin is in traction_margin_range.
+            for _ in range(MAX_CONDITION_DRAWS):
+                slope_deg, soil = self._draw_slope_and_soil(rng)
+                margin = self._traction_margin(slope_deg, soil)
+                low, high = self.traction_margin_range or (-math.inf, math.inf)
+                if low <= margin <= high:
+                    break
+            else:
+                raise RuntimeError(
+                    f"traction_margin_range={self.traction_margin_range!r}: no slope and soil in "
+                    f"{MAX_CONDITION_DRAWS} draws from slope_deg_range={self.slope_deg_range!r} "
+                    f"and soil_ranges has a traction margin in it"
+                )
             goal_y = float(rng.uniform(-self.goal_offset_range_m, self.goal_offset_range_m))
             x0, y0 = (float(v) for v in rng.uniform(-self.start_xy_noise_m, self.start_xy_noise_m, 2))
             yaw0 = math.radians(float(rng.uniform(-self.start_yaw_noise_deg, self.start_yaw_noise_deg)))
         self.episode_slope_deg = slope_deg
         self.episode_soil = soil
+        #: Traction margin of this episode's condition (see rover_env.traction).
+        self.episode_traction_margin = (self._traction_margin(slope_deg, soil) if margin is None
+                                        else margin)
         self.goal_x_m = self.goal_distance_m
         self.goal_y_m = goal_y
 
@@ -596,8 +685,11 @@ class RoverSlopeTraverseEnv(gym.Env):
             if self.render_mode is not None:
                 self._add_goal_marker()
         elif self._sim_slope_deg != slope_deg:
-            # same PyBullet client (and GUI window): only the ground body is swapped
-            self.sim.set_terrain(SlopeTerrain(math.radians(slope_deg)))
+            # same PyBullet client (and GUI window) and the same ground body, re-posed:
+            # replacing the body (RoverSim.set_terrain) leaks its shapes at every new slope
+            terrain = SlopeTerrain(math.radians(slope_deg))
+            terrain.move_pybullet_body(self.sim.terrain_id, self.sim.client_id)
+            self.sim.terrain = terrain
             self._sim_slope_deg = slope_deg
         self.sim.soil = soil  # RoverSim reads .soil at every physics step (and in reset)
         # The slope frame's y is measured along the surface; the sim places the rover at world
@@ -611,6 +703,8 @@ class RoverSlopeTraverseEnv(gym.Env):
         self._energy_prev_j = self.sim.energy_j
         self._x_history.clear()
         self._x_history.append(frame["x_m"])
+        self._x_start_m = frame["x_m"]
+        self._bog_armed_step: int | None = None
         self._slip_history.clear()
         self._steps = 0
         zero_terms = dict.fromkeys(self._reward_names(), 0.0)
@@ -631,7 +725,7 @@ class RoverSlopeTraverseEnv(gym.Env):
         if not np.all(np.isfinite(a)):
             raise ValueError(f"action must be finite, got {action!r}")
         a = np.clip(a, -1.0, 1.0)
-        self.sim.set_commands(a[:4] * self.max_steering_rad, a[4:] * self.max_wheel_speed_rad_s)
+        self.sim.set_commands(*self.action_scaling.commands(a))
         self.sim.step(self.physics_steps_per_control)
         self._steps += 1
 
@@ -723,7 +817,11 @@ class RoverSlopeTraverseEnv(gym.Env):
             return "slid_downhill"
         if dy > self.corridor_half_width_m:
             return "left_corridor_uphill"
-        if self._steps >= self.bog_window_steps:
+        if self._bog_armed_step is None and (
+                frame["x_m"] - self._x_start_m >= self.bog_arm_distance_m
+                or self._steps * self.control_period_s >= self.bog_arm_time_s - 1e-9):
+            self._bog_armed_step = self._steps
+        if self._bog_armed_step is not None and self._steps >= self.bog_window_steps:
             window_s = self.bog_window_steps * self.control_period_s
             speed = (self._x_history[-1] - self._x_history[0]) / window_s
             if speed < self.bog_min_speed_m_s or np.mean(self._slip_history) > self.bog_max_slip:
@@ -776,6 +874,8 @@ class RoverSlopeTraverseEnv(gym.Env):
             "termination_reason": reason,
             "soil": self.episode_soil,
             "slope_deg": self.episode_slope_deg,
+            "traction_margin": self.episode_traction_margin,
+            "goal_tolerance_m": self.goal_tolerance_m,
         }
         info.update(terms)
         return info

@@ -1,0 +1,112 @@
+"""The mapping between the env's normalized actions and the rover's actuator commands.
+
+One :class:`ActionScaling` is shared by the env and every agent (``ActionScaling.from_env(env)``),
+so an agent never assumes the env's defaults.
+
+Actions are ``Box(-1, 1, (8,))``: four steering angles, then four wheel speeds.
+
+* steering: ``angle = a * max_steering_rad`` (linear, 0 = straight);
+* wheel speed, piecewise linear through the nominal speed so that the zero action drives:
+  ``a = -1 -> -max``, ``a = 0 -> nominal``, ``a = +1 -> +max``. Full reverse and full speed stay
+  reachable; a freshly initialized Gaussian policy (mean 0) drives forward at the nominal speed
+  instead of standing still (which the bog-down rule ends).
+
+Out-of-range actions are clipped to [-1, 1].
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+
+__all__ = ["ActionScaling", "DEFAULT_MAX_STEERING_DEG", "DEFAULT_MAX_WHEEL_SPEED_RAD_S",
+           "DEFAULT_NOMINAL_WHEEL_SPEED_RAD_S", "PAPER_WHEEL_SPEED_RAD_S"]
+
+DEFAULT_MAX_STEERING_DEG = 45.0
+DEFAULT_MAX_WHEEL_SPEED_RAD_S = 2.5
+#: The paper's 12 rpm.
+PAPER_WHEEL_SPEED_RAD_S = 12.0 * 2.0 * math.pi / 60.0
+DEFAULT_NOMINAL_WHEEL_SPEED_RAD_S = PAPER_WHEEL_SPEED_RAD_S
+
+
+@dataclasses.dataclass(frozen=True)
+class ActionScaling:
+    """Action <-> command mapping (see the module docstring).
+
+    Attributes:
+        max_steering_deg: steering angle at action +-1 [deg], in (0, 90].
+        max_wheel_speed_rad_s: wheel speed at action +-1 [rad/s], > 0.
+        nominal_wheel_speed_rad_s: wheel speed at action 0 [rad/s], in [0, max).
+    """
+
+    max_steering_deg: float = DEFAULT_MAX_STEERING_DEG
+    max_wheel_speed_rad_s: float = DEFAULT_MAX_WHEEL_SPEED_RAD_S
+    nominal_wheel_speed_rad_s: float = DEFAULT_NOMINAL_WHEEL_SPEED_RAD_S
+
+    def __post_init__(self) -> None:
+        for f in dataclasses.fields(self):
+            value = getattr(self, f.name)
+            if isinstance(value, bool) or not isinstance(value, (int, float, np.floating,
+                                                                  np.integer)):
+                raise ValueError(f"{f.name}={value!r} is invalid: must be a real number")
+            if not math.isfinite(value):
+                raise ValueError(f"{f.name}={value!r} is invalid: must be finite")
+            object.__setattr__(self, f.name, float(value))
+        if not 0.0 < self.max_steering_deg <= 90.0:
+            raise ValueError(f"max_steering_deg={self.max_steering_deg!r} is invalid: must be "
+                             "in (0, 90] deg")
+        if self.max_wheel_speed_rad_s <= 0.0:
+            raise ValueError(f"max_wheel_speed_rad_s={self.max_wheel_speed_rad_s!r} is invalid: "
+                             "must be > 0")
+        if not 0.0 <= self.nominal_wheel_speed_rad_s < self.max_wheel_speed_rad_s:
+            raise ValueError(f"nominal_wheel_speed_rad_s={self.nominal_wheel_speed_rad_s!r} is "
+                             f"invalid: must be in [0, max_wheel_speed_rad_s="
+                             f"{self.max_wheel_speed_rad_s!r})")
+
+    @property
+    def max_steering_rad(self) -> float:
+        return math.radians(self.max_steering_deg)
+
+    @classmethod
+    def from_env(cls, env) -> ActionScaling:
+        """The scaling of an env (unwrapping Gymnasium wrappers)."""
+        scaling = getattr(getattr(env, "unwrapped", env), "action_scaling", None)
+        if not isinstance(scaling, cls):
+            raise ValueError(f"env={env!r} has no action_scaling (not a RoverSlopeTraverse env)")
+        return scaling
+
+    # ------------------------------------------------------------------ actions -> commands
+    def steering_rad(self, action) -> np.ndarray:
+        """Steering angles [rad] of steering actions (clipped to [-1, 1])."""
+        return np.clip(np.asarray(action, dtype=float), -1.0, 1.0) * self.max_steering_rad
+
+    def wheel_speed_rad_s(self, action) -> np.ndarray:
+        """Wheel speeds [rad/s] of wheel actions (clipped to [-1, 1])."""
+        a = np.clip(np.asarray(action, dtype=float), -1.0, 1.0)
+        nom, top = self.nominal_wheel_speed_rad_s, self.max_wheel_speed_rad_s
+        return np.where(a >= 0.0, nom + a * (top - nom), nom + a * (top + nom))
+
+    def commands(self, action) -> tuple[np.ndarray, np.ndarray]:
+        """(steering_rad (4,), wheel_speed_rad_s (4,)) of an (8,) action."""
+        a = np.asarray(action, dtype=float)
+        return self.steering_rad(a[..., :4]), self.wheel_speed_rad_s(a[..., 4:])
+
+    # ------------------------------------------------------------------ commands -> actions
+    def steering_action(self, steering_rad) -> np.ndarray:
+        """Actions of steering angles [rad] (clipped to [-1, 1])."""
+        return np.clip(np.asarray(steering_rad, dtype=float) / self.max_steering_rad, -1.0, 1.0)
+
+    def wheel_action(self, wheel_speed_rad_s) -> np.ndarray:
+        """Actions of wheel speeds [rad/s] (clipped to [-1, 1]); inverse of wheel_speed_rad_s."""
+        w = np.asarray(wheel_speed_rad_s, dtype=float)
+        nom, top = self.nominal_wheel_speed_rad_s, self.max_wheel_speed_rad_s
+        a = np.where(w >= nom, (w - nom) / (top - nom), (w - nom) / (top + nom))
+        return np.clip(a, -1.0, 1.0)
+
+    def action(self, steering_rad, wheel_speed_rad_s) -> np.ndarray:
+        """The (8,) float32 action of four steering angles and four wheel speeds."""
+        steer = np.broadcast_to(self.steering_action(steering_rad), (4,))
+        wheels = np.broadcast_to(self.wheel_action(wheel_speed_rad_s), (4,))
+        return np.concatenate([steer, wheels]).astype(np.float32)
