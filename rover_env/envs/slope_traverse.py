@@ -32,6 +32,7 @@ from ..action_scaling import (
     PAPER_WHEEL_SPEED_RAD_S,
     ActionScaling,
 )
+from ..sensing import SENSOR_PRESETS, SensorNoise, Sensors
 from ..sim import RoverSim, SimConfig, quat_to_matrix
 from ..terrain import MAX_SLOPE_RAD, SlopeTerrain
 from ..terramechanics import SOIL_PRESETS, SoilParameters, WheelGeometry, static_sinkage
@@ -228,6 +229,13 @@ class RoverSlopeTraverseEnv(gym.Env, EzPickle):
     velocity from visual odometry, so they are legitimate observations. All values are read at
     the end of the control period (the wheel values from its last physics step).
 
+    With ``sensing="ideal"`` (default) these are the simulator's exact values. ``"realistic"``
+    and ``"strong"`` (:mod:`rover_env.sensing`) add what a real rover's estimates have: the body
+    velocity and the slip estimates come from visual odometry, 0.3 s (strong: 0.6 s) late and
+    noisy (velocity 0.005 m/s, slip ratio 0.05, slip angle 2 deg per sample; strong: twice
+    that); gravity and body rates get IMU noise. All noise comes from ``np_random``. The exact
+    values are in ``info`` (``velocity_body_m_s``, ``slip_ratio``, ``slip_angle_rad``).
+
     ## Rewards
 
     Per control step (``dt = control_period_s``), with slope-frame position (x, y), the goal's
@@ -311,6 +319,7 @@ class RoverSlopeTraverseEnv(gym.Env, EzPickle):
     | `max_steering_deg`      | float                     | 45.0                        | Steering angle at action +-1, (0, 90] deg |
     | `max_wheel_speed_rad_s` | float                     | 2.5                         | Wheel speed at action +-1, (0, 3] rad/s |
     | `nominal_wheel_speed_rad_s` | float                 | 1.2566 (12 rpm)             | Wheel speed at action 0, [0, `max_wheel_speed_rad_s`) rad/s |
+    | `sensing`               | str or SensorNoise        | "ideal"                     | Sensor noise and visual-odometry delay on the observation: "ideal", "realistic", "strong" (`SENSOR_PRESETS`) or a `SensorNoise` |
     | `traction_margin_range` | (float, float) or None    | None                        | When randomizing, redraw the slope and soil until `info["traction_margin"]` is in [low, high] (rejection sampling, at most 1000 draws) |
     | `reward_weights`        | dict[str, float] or None  | `DEFAULT_REWARD_WEIGHTS`    | Non-negative weights; given keys override the defaults |
     | `render_mode`           | str or None               | None                        | None, "human" (PyBullet GUI; needs a display: without DISPLAY on Linux, RuntimeError) or "rgb_array" (chase camera, headless) |
@@ -357,6 +366,7 @@ class RoverSlopeTraverseEnv(gym.Env, EzPickle):
         max_wheel_speed_rad_s: float = DEFAULT_MAX_WHEEL_SPEED_RAD_S,
         nominal_wheel_speed_rad_s: float = DEFAULT_NOMINAL_WHEEL_SPEED_RAD_S,
         traction_margin_range: tuple[float, float] | None = None,
+        sensing: str | SensorNoise = "ideal",
         reward_weights: Mapping[str, float] | None = None,
         render_mode: str | None = None,
         render_width: int = 320,
@@ -502,6 +512,14 @@ class RoverSlopeTraverseEnv(gym.Env, EzPickle):
         #: The action <-> command mapping, shared with the agents (ActionScaling.from_env).
         self.action_scaling = ActionScaling(self.max_steering_deg, self.max_wheel_speed_rad_s,
                                             nominal_wheel_speed_rad_s)
+        if isinstance(sensing, SensorNoise):
+            self.sensor_noise = sensing
+        elif isinstance(sensing, str) and sensing in SENSOR_PRESETS:
+            self.sensor_noise = SENSOR_PRESETS[sensing]
+        else:
+            raise ValueError(f"sensing={sensing!r} is invalid: must be SensorNoise or one of "
+                             f"{sorted(SENSOR_PRESETS)}")
+        self.sensors = Sensors(self.sensor_noise, self.control_period_s)
         if traction_margin_range is None:
             self.traction_margin_range = None
         else:
@@ -699,6 +717,8 @@ class RoverSlopeTraverseEnv(gym.Env, EzPickle):
             self._place_goal_marker()
 
         pose, frame, tel = self._read_state()
+        self.sensors.reset(quat_to_matrix(pose.orientation_xyzw).T @ pose.linear_velocity_m_s,
+                           tel.slip_ratio, tel.slip_angle_rad)
         self._x_prev_m = frame["x_m"]
         self._energy_prev_j = self.sim.energy_j
         self._x_history.clear()
@@ -837,8 +857,10 @@ class RoverSlopeTraverseEnv(gym.Env, EzPickle):
         sim = self.sim
         rot = quat_to_matrix(pose.orientation_xyzw)  # body -> world
         gravity_body = np.clip(rot.T @ np.array([0.0, 0.0, -1.0]), -1.0, 1.0)
-        v_body = rot.T @ pose.linear_velocity_m_s
-        w_body = rot.T @ pose.angular_velocity_rad_s
+        self._velocity_body_m_s = rot.T @ pose.linear_velocity_m_s  # exact, for info
+        gravity_body, v_body, w_body, slip_ratio, slip_angle = self.sensors.read(
+            self.np_random, gravity_body, self._velocity_body_m_s,
+            rot.T @ pose.angular_velocity_rad_s, tel.slip_ratio, tel.slip_angle_rad)
         dx = self.goal_x_m - frame["x_m"]
         dy = self.goal_y_m - frame["y_m"]
         c, s = math.cos(frame["yaw_rad"]), math.sin(frame["yaw_rad"])
@@ -849,8 +871,8 @@ class RoverSlopeTraverseEnv(gym.Env, EzPickle):
             sim.rover.steering_angles_rad(),
             tel.wheel_speed_rad_s,
             [c * dx + s * dy, -s * dx + c * dy, math.hypot(dx, dy)],
-            np.clip(tel.slip_ratio, -1.0, 1.0),
-            tel.slip_angle_rad,
+            np.clip(slip_ratio, -1.0, 1.0),
+            slip_angle,
         ]).astype(np.float32)
         return obs
 
@@ -863,6 +885,7 @@ class RoverSlopeTraverseEnv(gym.Env, EzPickle):
             "pitch_rad": frame["pitch_rad"],
             "speed_m_s": frame["speed_m_s"],
             "time_s": self.sim.time_s,
+            "velocity_body_m_s": self._velocity_body_m_s.copy(),
             "slip_ratio": tel.slip_ratio.copy(),
             "slip_angle_rad": tel.slip_angle_rad.copy(),
             "sinkage_m": tel.sinkage_m.copy(),
