@@ -141,16 +141,23 @@ class SlopeTerrain(Terrain):
             self._n_rows.flags.writeable = False
         return y * self._tan, self._n_rows
 
+    def _box_half_extents(self) -> list[float]:
+        return [self.half_extent_m, self.half_extent_m, BOX_THICKNESS_M / 2]
+
+    def _box_pose(self) -> tuple[list[float], tuple[float, float, float, float]]:
+        """Centre and orientation of the box: rotating +slope about x maps the box's +z
+        (top-face normal) onto the slope normal; the top face passes through the origin."""
+        centre = (-self._n * BOX_THICKNESS_M / 2).tolist()
+        return centre, p.getQuaternionFromEuler([self._slope_rad, 0.0, 0.0])
+
     def add_to_pybullet(self, client_id: int) -> int:
         """A thick box rotated about x by the slope angle, its top face through the origin."""
-        half = [self.half_extent_m, self.half_extent_m, BOX_THICKNESS_M / 2]
+        half = self._box_half_extents()
         col = p.createCollisionShape(p.GEOM_BOX, halfExtents=half, physicsClientId=client_id)
         vis = p.createVisualShape(
             p.GEOM_BOX, halfExtents=half, rgbaColor=list(SAND_RGBA), physicsClientId=client_id
         )
-        # Rotating +slope about x maps the box's +z (top-face normal) onto self._n.
-        centre = (-self._n * BOX_THICKNESS_M / 2).tolist()
-        orn = p.getQuaternionFromEuler([self._slope_rad, 0.0, 0.0])
+        centre, orn = self._box_pose()
         body = p.createMultiBody(
             baseMass=0.0,
             baseCollisionShapeIndex=col,
@@ -160,6 +167,22 @@ class SlopeTerrain(Terrain):
             physicsClientId=client_id,
         )
         return self._finish_body(body, client_id)
+
+    def move_pybullet_body(self, body_id: int, client_id: int) -> None:
+        """Turn the body of another slope (made by ``add_to_pybullet`` with the same
+        ``half_extent_m``) into this slope's body by re-posing it.
+
+        Changing the slope this way creates nothing: PyBullet never frees the collision and
+        visual shapes of a removed body, so removing the old body and adding a new one leaks
+        both shapes (~4.7 KB) per change. ValueError if the body is not such a box."""
+        shapes = p.getCollisionShapeData(body_id, -1, physicsClientId=client_id)
+        full = [2.0 * h for h in self._box_half_extents()]
+        if not (len(shapes) == 1 and shapes[0][2] == p.GEOM_BOX
+                and np.allclose(shapes[0][3], full, rtol=1e-9, atol=0.0)):
+            raise ValueError(f"body_id={body_id!r} is not a slope box of half extent "
+                             f"{self.half_extent_m} m (its shapes: {shapes!r})")
+        centre, orn = self._box_pose()
+        p.resetBasePositionAndOrientation(body_id, centre, orn, physicsClientId=client_id)
 
 
 class FlatTerrain(SlopeTerrain):

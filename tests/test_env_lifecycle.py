@@ -1,0 +1,82 @@
+"""RoverSlopeTraverse-v0 and its PyBullet client: no display for "human" rendering is a clear
+error, copies and pickles get their own client, changing the slope creates no PyBullet
+shapes."""
+
+from __future__ import annotations
+
+import copy
+import os
+import pickle
+import subprocess
+import sys
+
+import gymnasium as gym
+import numpy as np
+import pybullet as p
+import pytest
+
+from rover_env.envs.slope_traverse import RoverSlopeTraverseEnv
+
+ENV_ID = "rover_env:RoverSlopeTraverse-v0"
+
+pytestmark = pytest.mark.filterwarnings("ignore:.*Box observation space m.*:UserWarning")
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="DISPLAY is X11's")
+def test_human_render_without_display_is_a_clear_error():
+    """PyBullet's GUI ends the process when there is no X display; the env says so first
+    (in a subprocess, so that a regression cannot end the test run)."""
+    code = ("import gymnasium as gym\n"
+            "try:\n"
+            "    gym.make('rover_env:RoverSlopeTraverse-v0', render_mode='human')\n"
+            "except RuntimeError as e:\n"
+            "    print('RuntimeError:', e)\n")
+    env = {k: v for k, v in os.environ.items() if k != "DISPLAY"}
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                            timeout=60, env=env)
+    assert result.returncode == 0, result.stderr
+    assert "RuntimeError: render_mode='human' needs a display, but DISPLAY is not set" in (
+        result.stdout)
+
+
+@pytest.mark.parametrize("clone", [
+    copy.deepcopy,  # gym.make's wrappers and the env
+    lambda e: copy.copy(e.unwrapped),  # a shallow copy of the wrappers would share the env
+    lambda e: pickle.loads(pickle.dumps(e)),
+], ids=["deepcopy", "copy", "pickle"])
+def test_copies_get_their_own_pybullet_client(clone):
+    e = gym.make(ENV_ID, randomize=True)
+    obs, _ = e.reset(seed=3)
+    c = clone(e)
+    try:
+        assert c.unwrapped is not e.unwrapped and c.unwrapped.sim is None
+        assert c.unwrapped.randomize and c.spec.id == "RoverSlopeTraverse-v0"
+        obs_copy, _ = c.reset(seed=3)
+        np.testing.assert_array_equal(obs_copy, obs)
+        assert c.unwrapped.sim.client_id != e.unwrapped.sim.client_id
+        e.close()  # the copy keeps working without the original
+        obs_copy, *_ = c.step(np.zeros(8, dtype=np.float32))
+        assert np.all(np.isfinite(obs_copy))
+    finally:
+        c.close()
+        e.close()
+
+
+def test_slope_changes_create_no_pybullet_shapes():
+    """Each randomized reset draws a new slope; the ground body is re-posed, not re-created
+    (PyBullet never frees a removed body's shapes: they leaked ~4.7 KB per reset)."""
+    e = RoverSlopeTraverseEnv(randomize=True)
+    try:
+        e.reset(seed=0)
+        cid = e.sim.client_id
+
+        def next_shape_id() -> int:
+            return p.createCollisionShape(p.GEOM_SPHERE, radius=0.01, physicsClientId=cid)
+
+        first, bodies = next_shape_id(), p.getNumBodies(physicsClientId=cid)
+        slopes = {e.reset()[1]["slope_deg"] for _ in range(200)}
+        assert len(slopes) == 200
+        assert next_shape_id() == first + 1
+        assert p.getNumBodies(physicsClientId=cid) == bodies
+    finally:
+        e.close()
