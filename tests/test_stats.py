@@ -1,0 +1,49 @@
+"""Evaluation statistics against hand-checked values."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from train import stats
+
+
+def test_wilson_interval():
+    rate, lo, hi = stats.wilson([1] * 7 + [0] * 13)
+    assert rate == 0.35
+    assert (lo, hi) == pytest.approx((0.1812, 0.5671), abs=1e-4)  # Wilson, 95%
+    rate, lo, hi = stats.wilson([0] * 20)
+    assert rate == 0.0 and lo == 0.0 and hi == pytest.approx(0.1611, abs=1e-4)  # not empty
+    rate, lo, hi = stats.wilson([1] * 20)
+    assert hi == 1.0 and lo == pytest.approx(0.8389, abs=1e-4)
+    assert all(math.isnan(v) for v in stats.wilson([]))
+
+
+def test_exact_mcnemar_is_the_binomial_test_on_discordant_pairs():
+    # the audit's held-out case: 7 episodes won by one policy, none by the other
+    a = np.array([1] * 7 + [1] * 50 + [0] * 43)
+    b = np.array([0] * 7 + [1] * 50 + [0] * 43)
+    a_only, b_only, p = stats.mcnemar_exact(a, b)
+    assert (a_only, b_only) == (7, 0)
+    assert p == pytest.approx(2 * 0.5**7)  # 0.0156
+    assert stats.mcnemar_exact(a, a) == (0, 0, 1.0)
+    with pytest.raises(ValueError, match="same shape"):
+        stats.mcnemar_exact(a, b[:5])
+
+
+def test_paired_differences():
+    a = np.array([1, 1, 1, 0, 1, 0, 1, 1, 0, 1])
+    b = np.array([1, 0, 1, 0, 0, 0, 1, 0, 0, 1])
+    d, lo, hi = stats.paired_rate_difference(a, b)
+    assert d == pytest.approx(0.3) and lo < d < hi and lo >= 0.0
+    assert stats.paired_rate_difference(a, a) == (0.0, 0.0, 0.0)
+    rng = np.random.default_rng(0)
+    x = rng.normal(size=50)
+    d, lo, hi = stats.paired_mean_difference(x + 1.0, x)
+    assert (d, lo, hi) == pytest.approx((1.0, 1.0, 1.0))
+    y = x + rng.normal(0.5, 0.1, 50)
+    d, lo, hi = stats.paired_mean_difference(y, x)
+    assert lo < 0.5 < hi and hi - lo < 0.1
+    assert math.isnan(stats.paired_mean_difference([1.0], [0.0])[1])
