@@ -34,7 +34,7 @@ from ..action_scaling import (
 )
 from ..sensing import SENSOR_PRESETS, SensorNoise, Sensors
 from ..sim import RoverSim, SimConfig, quat_to_matrix
-from ..terrain import MAX_SLOPE_RAD, SlopeTerrain
+from ..terrain import DEFAULT_HALF_EXTENT_M, MAX_SLOPE_RAD, SlopeTerrain
 from ..terramechanics import SOIL_PRESETS, SoilParameters, WheelGeometry, static_sinkage
 from ..traction import traction_margin
 
@@ -102,6 +102,24 @@ TERMINATION_REASONS: tuple[str, ...] = (
 )
 
 _RENDER_MODES = (None, "human", "rgb_array")
+
+# Bounds of the task and loop arguments (the Arguments table). Beyond them the env would hang,
+# overflow or leave the simulated ground, rather than fail: each is a ValueError instead.
+#: Finest physics step: 10 kHz, 42 x the default 240 Hz. With MAX_CONTROL_PERIOD_S it keeps a
+#: control step to at most 10^4 physics steps (~0.5 s of wall time); finer steps hang the env.
+MIN_PHYSICS_DT_S = 1e-4
+#: Longest action hold: 1 s (a 1 Hz controller; rover steering loops run at 1-100 Hz).
+MAX_CONTROL_PERIOD_S = 1.0
+#: Farthest goal and widest corridor: 5 m inside the edge of the ground body (its half size,
+#: ``DEFAULT_HALF_EXTENT_M`` = 50 m), where the chassis would fall off.
+MAX_ARENA_M = DEFAULT_HALF_EXTENT_M - 5.0
+#: Longest bogged-down window: 60 s, the registered time limit at the default control period.
+MAX_BOG_WINDOW_S = 60.0
+#: Largest reward weight: 1e6 x the per-step terms (|progress| ~ 0.01 m, energy ~ 1 J, a
+#: cross-track of at most 45 m s) keeps every reward finite even in float32.
+MAX_REWARD_WEIGHT = 1e6
+#: Largest "rgb_array" frame side (a 4K frame): TinyRenderer allocates width x height buffers.
+MAX_RENDER_PX = 4096
 #: Chase camera: distance behind the rover along its heading, height along the surface normal
 #: and look-ahead of the target point, in metres; vertical field of view in degrees.
 _CAMERA_BACK_M = 2.0
@@ -132,6 +150,17 @@ def _non_negative(name: str, value: Any) -> float:
     number = _finite(name, value)
     if number < 0.0:
         raise ValueError(f"{name}={value!r} is invalid: must be >= 0")
+    return number
+
+
+def _bounded(name: str, value: Any, low: float, high: float, unit: str = "",
+             low_open: bool = False) -> float:
+    """``value`` as a float in [low, high] (``(low, high]`` with ``low_open``), or ValueError
+    naming the argument and the value."""
+    number = _finite(name, value)
+    if not ((low < number if low_open else low <= number) and number <= high):
+        interval = f"{'(' if low_open else '['}{low:g}, {high:g}]"
+        raise ValueError(f"{name}={value!r} is invalid: must be in {interval}{unit}")
     return number
 
 
@@ -290,8 +319,13 @@ class RoverSlopeTraverseEnv(gym.Env, EzPickle):
 
     ## Arguments
 
-    ``gym.make("rover_env:RoverSlopeTraverse-v0", **kwargs)``. Invalid values raise
-    ``ValueError`` naming the argument and the value.
+    ``gym.make("rover_env:RoverSlopeTraverse-v0", **kwargs)``. Numbers may be Python or NumPy
+    scalars (``np.float32`` included). Invalid values, and values outside the ranges below,
+    raise ``ValueError`` naming the argument and the value. The ranges keep the env from
+    hanging (``physics_dt_s``, ``control_period_s``), overflowing (``bog_window_s``, reward
+    weights) or leaving its 100 m x 100 m ground (``goal_distance_m``,
+    ``corridor_half_width_m``); the constants are ``MIN_PHYSICS_DT_S``, ``MAX_CONTROL_PERIOD_S``,
+    ``MAX_ARENA_M``, ``MAX_BOG_WINDOW_S``, ``MAX_REWARD_WEIGHT`` and ``MAX_RENDER_PX``.
 
     | Parameter               | Type                      | Default                     | Description |
     |-------------------------|---------------------------|-----------------------------|-------------|
@@ -305,26 +339,26 @@ class RoverSlopeTraverseEnv(gym.Env, EzPickle):
     | `grouser_count`         | int                       | 0                           | Paddles per wheel (>= 1 when `grouser_height_m` > 0) |
     | `start_pose_noise`      | (float, float)            | (0.05, 5.0)                 | Start position half-range (m) and yaw half-range (deg) when randomizing |
     | `goal_offset_range_m`   | float                     | 0.5                         | Half-range of the goal's lateral (y) offset when randomizing (larger than the tolerance: reaching the goal takes steering to it) |
-    | `goal_distance_m`       | float                     | 3.0                         | Goal x (along the contour) |
+    | `goal_distance_m`       | float                     | 3.0                         | Goal x (along the contour), (0, 45] m |
     | `goal_tolerance_m`      | float                     | 0.2                         | Accepted \|y - y_g\| when crossing the goal x |
-    | `corridor_half_width_m` | float                     | 1.0                         | Allowed \|y - y_g\| at any time |
+    | `corridor_half_width_m` | float                     | 1.0                         | Allowed \|y - y_g\| at any time, (0, 45] m |
     | `max_tilt_deg`          | float                     | 45.0                        | Roll/pitch (relative to the surface) counted as tipped over |
-    | `bog_window_s`          | float                     | 3.0                         | Window of the bogged-down test |
+    | `bog_window_s`          | float                     | 3.0                         | Window of the bogged-down test, (0, 60] s (rounded to whole control periods, at least one) |
     | `bog_min_speed_m_s`     | float                     | 0.01                        | Minimum mean progress speed over the window |
     | `bog_arm_distance_m`    | float                     | 0.05                        | Progress along x that arms the bogged-down test, >= 0 |
     | `bog_arm_time_s`        | float                     | 10.0                        | Time after which the test is armed anyway, > 0 |
     | `bog_max_slip`          | float                     | 0.9                         | Maximum mean slip ratio over the window |
-    | `control_period_s`      | float                     | 0.1                         | Action hold time; an integer multiple of `physics_dt_s` |
-    | `physics_dt_s`          | float                     | 1/240                       | Physics time step |
+    | `control_period_s`      | float                     | 0.1                         | Action hold time, (0, 1] s; an integer multiple of `physics_dt_s` |
+    | `physics_dt_s`          | float                     | 1/240                       | Physics time step, [1e-4, 0.02] s |
     | `max_steering_deg`      | float                     | 45.0                        | Steering angle at action +-1, (0, 90] deg |
     | `max_wheel_speed_rad_s` | float                     | 2.5                         | Wheel speed at action +-1, (0, 3] rad/s |
     | `nominal_wheel_speed_rad_s` | float                 | 1.2566 (12 rpm)             | Wheel speed at action 0, [0, `max_wheel_speed_rad_s`) rad/s |
     | `sensing`               | str or SensorNoise        | "ideal"                     | Sensor noise and visual-odometry delay on the observation: "ideal", "realistic", "strong" (`SENSOR_PRESETS`) or a `SensorNoise` |
     | `traction_margin_range` | (float, float) or None    | None                        | When randomizing, redraw the slope and soil until `info["traction_margin"]` is in [low, high] (rejection sampling, at most 1000 draws) |
-    | `reward_weights`        | dict[str, float] or None  | `DEFAULT_REWARD_WEIGHTS`    | Non-negative weights; given keys override the defaults |
+    | `reward_weights`        | dict[str, float] or None  | `DEFAULT_REWARD_WEIGHTS`    | Weights in [0, 1e6]; given keys override the defaults |
     | `render_mode`           | str or None               | None                        | None, "human" (PyBullet GUI; needs a display: without DISPLAY on Linux, RuntimeError) or "rgb_array" (chase camera, headless) |
-    | `render_width`          | int                       | 320                         | Width of "rgb_array" frames (px) |
-    | `render_height`         | int                       | 240                         | Height of "rgb_array" frames (px) |
+    | `render_width`          | int                       | 320                         | Width of "rgb_array" frames, [1, 4096] px |
+    | `render_height`         | int                       | 240                         | Height of "rgb_array" frames, [1, 4096] px |
 
     ## Copies
 
@@ -450,9 +484,11 @@ class RoverSlopeTraverseEnv(gym.Env, EzPickle):
                 "<= 90 deg"
             )
         self.goal_offset_range_m = _non_negative("goal_offset_range_m", goal_offset_range_m)
-        self.goal_distance_m = _positive("goal_distance_m", goal_distance_m)
+        self.goal_distance_m = _bounded("goal_distance_m", goal_distance_m, 0.0, MAX_ARENA_M,
+                                        " m", low_open=True)
         self.goal_tolerance_m = _positive("goal_tolerance_m", goal_tolerance_m)
-        self.corridor_half_width_m = _positive("corridor_half_width_m", corridor_half_width_m)
+        self.corridor_half_width_m = _bounded("corridor_half_width_m", corridor_half_width_m,
+                                              0.0, MAX_ARENA_M, " m", low_open=True)
         if self.goal_tolerance_m > self.corridor_half_width_m:
             raise ValueError(
                 f"goal_tolerance_m={goal_tolerance_m!r} is invalid: must be <= "
@@ -473,21 +509,26 @@ class RoverSlopeTraverseEnv(gym.Env, EzPickle):
         self.max_tilt_deg = _positive("max_tilt_deg", max_tilt_deg)
         if self.max_tilt_deg >= 90.0:
             raise ValueError(f"max_tilt_deg={max_tilt_deg!r} is invalid: must be in (0, 90)")
-        self.bog_window_s = _positive("bog_window_s", bog_window_s)
+        self.bog_window_s = _bounded("bog_window_s", bog_window_s, 0.0, MAX_BOG_WINDOW_S, " s",
+                                     low_open=True)
         self.bog_min_speed_m_s = _non_negative("bog_min_speed_m_s", bog_min_speed_m_s)
         self.bog_arm_distance_m = _non_negative("bog_arm_distance_m", bog_arm_distance_m)
         self.bog_arm_time_s = _positive("bog_arm_time_s", bog_arm_time_s)
         self.bog_max_slip = _positive("bog_max_slip", bog_max_slip)
         self.physics_dt_s = _positive("physics_dt_s", physics_dt_s)
-        self.control_period_s = _positive("control_period_s", control_period_s)
+        if self.physics_dt_s < MIN_PHYSICS_DT_S:
+            raise ValueError(f"physics_dt_s={physics_dt_s!r} is invalid: must be >= "
+                             f"{MIN_PHYSICS_DT_S:g} s")
+        self.control_period_s = _bounded("control_period_s", control_period_s, 0.0,
+                                         MAX_CONTROL_PERIOD_S, " s", low_open=True)
         try:
             self._sim_config = SimConfig(physics_dt_s=self.physics_dt_s)
         except ValueError as e:
             raise ValueError(f"physics_dt_s={physics_dt_s!r} is invalid: {e}") from None
         n_sub = round(self.control_period_s / self.physics_dt_s)
-        if n_sub < 1 or abs(n_sub * self.physics_dt_s - self.control_period_s) > 1e-9 * max(
-            1.0, self.control_period_s
-        ):
+        # relative to float32's resolution (6e-8), so that np.float32 periods and steps pass
+        if n_sub < 1 or not math.isclose(n_sub * self.physics_dt_s, self.control_period_s,
+                                         rel_tol=1e-6):
             raise ValueError(
                 f"control_period_s={control_period_s!r} is invalid: must be an integer multiple "
                 f"of physics_dt_s={physics_dt_s!r}"
@@ -542,8 +583,10 @@ class RoverSlopeTraverseEnv(gym.Env, EzPickle):
             )
         self.render_mode = render_mode
         for name, value in (("render_width", render_width), ("render_height", render_height)):
-            if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
-                raise ValueError(f"{name}={value!r} is invalid: must be a positive int")
+            if (isinstance(value, bool) or not isinstance(value, (int, np.integer))
+                    or not 1 <= value <= MAX_RENDER_PX):
+                raise ValueError(f"{name}={value!r} is invalid: must be an int in "
+                                 f"[1, {MAX_RENDER_PX}]")
         self.render_width = int(render_width)
         self.render_height = int(render_height)
         self.metadata = dict(self.metadata, render_fps=round(1.0 / self.control_period_s))
@@ -631,7 +674,7 @@ class RoverSlopeTraverseEnv(gym.Env, EzPickle):
                     f"reward_weights={dict(weights)!r} is invalid: unknown key {key!r} (known: "
                     f"{list(DEFAULT_REWARD_WEIGHTS)})"
                 )
-            out[key] = _non_negative(f"reward_weights[{key!r}]", value)
+            out[key] = _bounded(f"reward_weights[{key!r}]", value, 0.0, MAX_REWARD_WEIGHT)
         return out
 
     def _draw_slope_and_soil(self, rng: np.random.Generator) -> tuple[float, SoilParameters]:
@@ -739,7 +782,10 @@ class RoverSlopeTraverseEnv(gym.Env, EzPickle):
         """Hold the action for one control period, then observe, reward and check the end."""
         if self.sim is None:
             raise RuntimeError("call reset() before step()")
-        a = np.asarray(action, dtype=np.float64)
+        a = np.asarray(action)
+        if not (np.issubdtype(a.dtype, np.floating) or np.issubdtype(a.dtype, np.integer)):
+            raise ValueError(f"action must be real numbers, got dtype {a.dtype} ({action!r})")
+        a = a.astype(np.float64)
         if a.shape != (8,):
             raise ValueError(f"action must have shape (8,), got {a.shape}")
         if not np.all(np.isfinite(a)):
