@@ -82,8 +82,11 @@ def test_wheel_contact_matches_public_api():
         np.testing.assert_allclose(t.overturning_moment_nm, f.overturning_moment_nm, atol=1e-9)
         direction = np.where(np.where(np.abs(omega * r) >= np.abs(v_x), omega * r, v_x) < 0,
                              -1.0, 1.0)
-        np.testing.assert_allclose(t.aligning_moment_nm, direction * f.aligning_moment_nm,
-                                   atol=1e-9)
+        # the aligning moment fades out at rest like the rolling resistance (SimConfig)
+        speed = np.maximum(np.abs(omega * r), np.abs(v_x))
+        moving = np.tanh(speed / SIM[4])
+        np.testing.assert_allclose(t.aligning_moment_nm,
+                                   direction * moving * f.aligning_moment_nm, atol=1e-9)
         rebuilt = (t.drawbar_pull_n[:, None] * e_x + t.side_force_n[:, None] * e_y
                    + t.vertical_force_n[:, None] * normal)
         np.testing.assert_allclose(force, rebuilt, atol=1e-9)

@@ -37,6 +37,7 @@ from ..sim import RoverSim, SimConfig, quat_to_matrix
 from ..terrain import DEFAULT_HALF_EXTENT_M, MAX_SLOPE_RAD, SlopeTerrain
 from ..terramechanics import SOIL_PRESETS, SoilParameters, WheelGeometry, static_sinkage
 from ..traction import traction_margin
+from ..undulating_terrain import UndulatingSlopeTerrain
 
 log = logging.getLogger(__name__)
 
@@ -335,6 +336,8 @@ class RoverSlopeTraverseEnv(gym.Env, EzPickle):
     | `slope_deg_range`       | (float, float) or None    | (5.0, 20.0)                 | Slope range when randomizing (None: keep `slope_deg`) |
     | `soil_ranges`           | dict[str, (float, float)] or None | `DEFAULT_SOIL_RANGES` | Factor ranges on `SoilParameters` fields when randomizing (None or {}: keep `soil`) |
     | `n1_range`              | (float, float) or None    | None                        | Slip-sinkage coefficient `n1` drawn from this range when randomizing (absolute values, replaces the soil's; None: keep it) |
+    | `slope_undulation_deg`  | float                     | 0.0                         | Rough slope: the local cross-slope inclination varies by +- this along the traverse, [0, 30) deg (`UndulatingSlopeTerrain`; phase drawn per episode when randomizing) |
+    | `slope_undulation_wavelength_m` | float             | 1.5                         | Wavelength of that variation along x, > 0 m |
     | `grouser_height_m`      | float                     | 0.0                         | Paddle (grouser) height on every wheel, [0, 0.045] m (the paper's test bed: 0.01) |
     | `grouser_count`         | int                       | 0                           | Paddles per wheel (>= 1 when `grouser_height_m` > 0) |
     | `start_pose_noise`      | (float, float)            | (0.05, 5.0)                 | Start position half-range (m) and yaw half-range (deg) when randomizing |
@@ -381,6 +384,8 @@ class RoverSlopeTraverseEnv(gym.Env, EzPickle):
         slope_deg_range: tuple[float, float] | None = (5.0, 20.0),
         soil_ranges: Mapping[str, tuple[float, float]] | None = None,
         n1_range: tuple[float, float] | None = None,
+        slope_undulation_deg: float = 0.0,
+        slope_undulation_wavelength_m: float = 1.5,
         grouser_height_m: float = 0.0,
         grouser_count: int = 0,
         start_pose_noise: tuple[float, float] = (0.05, 5.0),
@@ -553,6 +558,10 @@ class RoverSlopeTraverseEnv(gym.Env, EzPickle):
         #: The action <-> command mapping, shared with the agents (ActionScaling.from_env).
         self.action_scaling = ActionScaling(self.max_steering_deg, self.max_wheel_speed_rad_s,
                                             nominal_wheel_speed_rad_s)
+        self.slope_undulation_deg = _bounded("slope_undulation_deg", slope_undulation_deg,
+                                             0.0, 29.9, " deg")
+        self.slope_undulation_wavelength_m = _positive("slope_undulation_wavelength_m",
+                                                       slope_undulation_wavelength_m)
         if isinstance(sensing, SensorNoise):
             self.sensor_noise = sensing
         elif isinstance(sensing, str) and sensing in SENSOR_PRESETS:
@@ -564,7 +573,14 @@ class RoverSlopeTraverseEnv(gym.Env, EzPickle):
         if traction_margin_range is None:
             self.traction_margin_range = None
         else:
-            low, high = _pair("traction_margin_range", traction_margin_range)
+            try:
+                low, high = (float(v) for v in traction_margin_range)
+            except (TypeError, ValueError):
+                raise ValueError(f"traction_margin_range={traction_margin_range!r} is invalid: "
+                                 "must be a pair (low, high)") from None
+            if not (math.isfinite(low) and low <= high) or math.isnan(high):
+                raise ValueError(f"traction_margin_range={traction_margin_range!r} is invalid: "
+                                 "low must be finite and <= high (high may be inf)")
             if low < 0.0:
                 raise ValueError(f"traction_margin_range={traction_margin_range!r} is invalid: "
                                  "margins are >= 0")
@@ -711,6 +727,7 @@ class RoverSlopeTraverseEnv(gym.Env, EzPickle):
         slope_deg, soil = self.slope_deg, self.soil
         goal_y, x0, y0, yaw0 = 0.0, 0.0, 0.0, 0.0
         margin = None
+        phase = 0.0
         if self.randomize:
             # Fixed draw order so that a seed always maps to the same condition; the slope and
             # soil are redrawn until their traction margin is in traction_margin_range.
@@ -729,6 +746,8 @@ class RoverSlopeTraverseEnv(gym.Env, EzPickle):
             goal_y = float(rng.uniform(-self.goal_offset_range_m, self.goal_offset_range_m))
             x0, y0 = (float(v) for v in rng.uniform(-self.start_xy_noise_m, self.start_xy_noise_m, 2))
             yaw0 = math.radians(float(rng.uniform(-self.start_yaw_noise_deg, self.start_yaw_noise_deg)))
+            if self.slope_undulation_deg > 0.0:
+                phase = float(rng.uniform(0.0, 2.0 * math.pi))
         self.episode_slope_deg = slope_deg
         self.episode_soil = soil
         #: Traction margin of this episode's condition (see rover_env.traction).
@@ -737,21 +756,26 @@ class RoverSlopeTraverseEnv(gym.Env, EzPickle):
         self.goal_x_m = self.goal_distance_m
         self.goal_y_m = goal_y
 
+        if self.slope_undulation_deg > 0.0:
+            terrain = UndulatingSlopeTerrain(math.radians(slope_deg),
+                                             math.radians(self.slope_undulation_deg),
+                                             self.slope_undulation_wavelength_m, phase)
+        else:
+            terrain = SlopeTerrain(math.radians(slope_deg))
         if self.sim is None:
-            self.sim = RoverSim(
-                SlopeTerrain(math.radians(slope_deg)), soil, self._sim_config,
-                gui=self.render_mode == "human", wheel=self.wheel,
-            )
+            self.sim = RoverSim(terrain, soil, self._sim_config,
+                                gui=self.render_mode == "human", wheel=self.wheel)
             self._sim_slope_deg = slope_deg
             if self.render_mode is not None:
                 self._add_goal_marker()
-        elif self._sim_slope_deg != slope_deg:
-            # same PyBullet client (and GUI window) and the same ground body, re-posed:
-            # replacing the body (RoverSim.set_terrain) leaks its shapes at every new slope
-            terrain = SlopeTerrain(math.radians(slope_deg))
-            terrain.move_pybullet_body(self.sim.terrain_id, self.sim.client_id)
+        else:
+            if self._sim_slope_deg != slope_deg:
+                # same PyBullet client (and GUI window) and the same ground body, re-posed:
+                # replacing the body (RoverSim.set_terrain) leaks its shapes at every new slope
+                terrain.move_pybullet_body(self.sim.terrain_id, self.sim.client_id)
+                self._sim_slope_deg = slope_deg
+            # the ground body is the mean plane; the wheels' soil contact reads this object
             self.sim.terrain = terrain
-            self._sim_slope_deg = slope_deg
         self.sim.soil = soil  # RoverSim reads .soil at every physics step (and in reset)
         # The slope frame's y is measured along the surface; the sim places the rover at world
         # (x, y) with y horizontal, hence the cosine.
