@@ -47,3 +47,30 @@ def test_paired_differences():
     d, lo, hi = stats.paired_mean_difference(y, x)
     assert lo < 0.5 < hi and hi - lo < 0.1
     assert math.isnan(stats.paired_mean_difference([1.0], [0.0])[1])
+
+
+def test_report_pairs_each_policy_with_the_best_baseline():
+    from train import evaluate
+
+    def row(policy, seed, success, margin):
+        return {"policy": policy, "condition": "hard", "seed": seed, "success": success,
+                "termination_reason": "goal_reached" if success else "slid_downhill",
+                "traction_margin": margin, "slope_deg": 10.0, "time_s": 20.0 + seed,
+                "cross_track_error_m": 0.1, "energy_j": 500.0, "mean_slip_ratio": 0.2,
+                "max_sinkage_m": 0.03}
+
+    # the learned policy wins 7 episodes the controller loses and loses none
+    rows = ([row("closed_loop", s, int(s < 10), 2.2) for s in range(20)]
+            + [row("best_fixed_12rpm", s, int(s < 4), 2.2) for s in range(20)]
+            + [row("learned", s, int(s < 17), 2.2) for s in range(20)])
+    summary = evaluate.summarize(rows)
+    assert evaluate.best_baseline(summary, "hard", ["learned", "closed_loop",
+                                                    "best_fixed_12rpm"]) == "closed_loop"
+    c = evaluate.paired_comparison(summary, "learned", "closed_loop", "hard")
+    assert (c["won"], c["lost"], c["both_finished"]) == (7, 0, 10)
+    assert c["mcnemar_p"] == pytest.approx(2 * 0.5**7)
+    assert c["success_difference"][0] == pytest.approx(0.35)
+    lines = "\n".join(evaluate.report_lines(summary, ["learned", "closed_loop",
+                                                      "best_fixed_12rpm"], "hard"))
+    assert "| learned | +0.35 [" in lines and "| 7 / 0 | 0.0156 |" in lines
+    assert "2-2.5" in lines

@@ -99,17 +99,22 @@ def test_residual_and_sac_runs(tmp_path):
 
 def test_evaluate_writes_episodes_csv_and_report(tiny_run, tmp_path):
     evaluate.main(["--policy", str(tiny_run / "model.zip"), "closed_loop", "paper_A_12rpm",
-                   "--episodes", "2", "--workers", "1", "--out", str(tmp_path)])
+                   "--episodes", "2", "--workers", "1", "--conditions", "nominal", "held-out",
+                   "--out", str(tmp_path)])
     with (tmp_path / "episodes.csv").open() as fh:
         rows = list(csv.DictReader(fh))
     assert tuple(rows[0]) == evaluate.COLUMNS
-    assert len(rows) == 3 * 3 * 2
-    assert {r["condition"] for r in rows} == {"nominal", "randomized", "held-out"}
+    assert len(rows) == 3 * 2 * 2
+    assert {r["condition"] for r in rows} == {"nominal", "held-out"}
     assert all(r["seed"] in ("0", "1") for r in rows)
     closed = [r for r in rows if r["policy"] == "closed_loop" and r["condition"] == "nominal"]
-    assert all(r["success"] == "1" for r in closed)
+    assert all(r["success"] == "1" and r["termination_reason"] == "goal_reached" for r in closed)
+    # held-out is feasible by construction: every episode's margin is above the threshold
+    assert all(float(r["traction_margin"]) >= evaluate.FEASIBLE_MARGIN
+               for r in rows if r["condition"] == "held-out")
     report = (tmp_path / "report.md").read_text()
     assert "## held-out" in report and "closed_loop" in report
+    assert "Wilson" in report and "exact McNemar p" in report and "Paired with the best" in report
     for png in ("trajectories_nominal.png", "success_and_error.png"):
         assert (tmp_path / png).stat().st_size > 10_000
 

@@ -10,21 +10,33 @@ cases at 12 rpm and at the env's maximum wheel speed, 2.5 rad/s = 23.9 rpm). The
 angles come from ``assets/policies/best_fixed_ishigami_lunar_simulant_10deg.json`` (written by
 ``python -m agents.best_fixed --out assets/policies``), the best at each wheel speed.
 
-Conditions (every policy sees the same seeds 0..N-1 of each):
+Conditions (every policy sees the same seeds of each; thresholds from
+``python -m train.margin_study``, see the README):
 
-* ``nominal``: 10 deg slope, Table-1 soil; goal offset (+-0.3 m) and start pose (+-0.05 m,
-  +-5 deg) drawn per seed;
-* ``randomized``: the training distribution (slopes 5-20 deg, soil parameters scaled as in
-  ``DEFAULT_SOIL_RANGES``, goal offset, start pose);
-* ``held-out``: outside the training distribution, alternating by seed: even seeds a soil not
-  trained on, the ``lunar_nominal`` preset (cohesion 170 Pa, a fifth of Table 1's and below the
-  trained range; friction angle 35 deg), unscaled, on slopes 5-20 deg; odd seeds steeper slopes
-  than trained, 20-25 deg, on the training soils; goal and start as above.
+* ``nominal``: 10 deg slope, Table-1 soil, ideal sensing; goal offset (+-0.5 m) and start pose
+  (+-0.05 m, +-5 deg) drawn per seed;
+* ``randomized``: the training distribution: slopes 5-20 deg, soil factors as in
+  ``DEFAULT_SOIL_RANGES``, realistic sensing, traction margin >= ``FEASIBLE_MARGIN`` (2.0);
+* ``hard``: feasible but marginal: slopes 5-30 deg, margin in ``HARD_MARGIN_BAND`` (2.0-2.5),
+  realistic sensing;
+* ``held-out``: outside the training distribution but feasible (margin >= 2.0), cycling by
+  seed through six variants: four soils not trained on (``lete_sand``, ``dry_sand_lll``,
+  ``lunar_nominal``, the slip-sinkage ``ishigami_lunar_simulant_slip_sinkage``, unscaled), a
+  rough slope (cross-slope inclination +-5 deg along the traverse) and strong sensor noise and
+  delay on the training soils.
 
-Writes ``DIR/episodes.csv`` (``policy,condition,seed,success,time_s,cross_track_error_m,
-energy_j,mean_slip_ratio,max_sinkage_m``; the error is the mean |y - y_goal| over the
-episode), ``DIR/report.md`` (per policy and condition: success rate and means with bootstrap
-95% intervals, end reasons), ``DIR/trajectories_nominal.png`` and ``DIR/success_and_error.png``.
+Policies: the baselines above, ``shipped``, model paths, and ``privileged_planner`` (the upper
+bound: :class:`agents.planner.PrivilegedPlanner`, which knows the soil and the slope; about 30x
+the cost of an episode, so not in the default set).
+
+Writes ``DIR/episodes.csv`` (``policy,condition,seed,success,termination_reason,
+traction_margin,slope_deg,time_s,cross_track_error_m,energy_j,mean_slip_ratio,max_sinkage_m``;
+the error is the mean |y - y_goal| over the episode), ``DIR/report.md`` (per condition: success
+rates with Wilson 95% intervals, error/time/energy over successful episodes, end reasons;
+paired comparisons with the best baseline of the condition: success difference with its 95%
+interval, episodes won/lost, the exact McNemar p-value, paired differences of error, time and
+energy over the episodes both finish; success by traction-margin band),
+``DIR/trajectories_nominal.png`` and ``DIR/success_and_error.png``.
 """
 
 from __future__ import annotations
@@ -44,6 +56,7 @@ import numpy as np
 
 from agents.best_fixed import ENV_MAX_WHEEL_RPM
 
+from . import stats
 from .cli import int_at_least
 
 log = logging.getLogger(__name__)
@@ -54,50 +67,74 @@ SHIPPED_MODEL = POLICY_DIR / "ppo_rover_slope_traverse.zip"
 BEST_FIXED_JSON = POLICY_DIR / "best_fixed_ishigami_lunar_simulant_10deg.json"
 ENV_ID = "rover_env:RoverSlopeTraverse-v0"
 
-#: Env kwargs of each condition; a list alternates between its entries by seed (even seeds
-#: the first, odd seeds the second).
+#: Traction margin above which the randomized and held-out conditions are drawn: below it the
+#: controller and the best fixed angle succeed in 1 of 228 episodes (margin_study, README).
+FEASIBLE_MARGIN = 2.0
+#: The hard band: feasible, and the controller succeeds on about half of it.
+HARD_MARGIN_BAND = (2.0, 2.5)
+_FEASIBLE = {"traction_margin_range": (FEASIBLE_MARGIN, math.inf)}
+#: Env kwargs of each condition; a list cycles through its entries by seed (seed % len).
 CONDITIONS: dict[str, list[dict]] = {
     "nominal": [{"slope_deg": 10.0, "soil": "ishigami_lunar_simulant", "randomize": True,
                  "slope_deg_range": None, "soil_ranges": {}}],
-    "randomized": [{"randomize": True}],
+    "randomized": [{"randomize": True, "sensing": "realistic", **_FEASIBLE}],
+    "hard": [{"randomize": True, "sensing": "realistic", "slope_deg_range": (5.0, 30.0),
+              "traction_margin_range": HARD_MARGIN_BAND}],
     "held-out": [
-        {"soil": "lunar_nominal", "randomize": True, "slope_deg_range": (5.0, 20.0),
-         "soil_ranges": {}},
-        {"randomize": True, "slope_deg_range": (20.0, 25.0)},
+        *({"soil": soil, "randomize": True, "soil_ranges": {}, "sensing": "realistic",
+           **_FEASIBLE}
+          for soil in ("lete_sand", "dry_sand_lll", "lunar_nominal",
+                       "ishigami_lunar_simulant_slip_sinkage")),
+        {"randomize": True, "sensing": "realistic", "slope_undulation_deg": 5.0, **_FEASIBLE},
+        {"randomize": True, "sensing": "strong", **_FEASIBLE},
     ],
 }
-COLUMNS = ("policy", "condition", "seed", "success", "time_s", "cross_track_error_m", "energy_j",
-           "mean_slip_ratio", "max_sinkage_m")
+COLUMNS = ("policy", "condition", "seed", "success", "termination_reason", "traction_margin",
+           "slope_deg", "time_s", "cross_track_error_m", "energy_j", "mean_slip_ratio",
+           "max_sinkage_m")
+#: Traction-margin bands of the report.
+MARGIN_BANDS = ((0.0, 2.0), (2.0, 2.5), (2.5, 3.0), (3.0, 4.0), (4.0, math.inf))
+PLANNER = "privileged_planner"
 BASELINES = ("closed_loop", "best_fixed_12rpm", "best_fixed_max",
              *(f"paper_{c}_{s}" for s in ("12rpm", "max") for c in "ABC"))
 #: Episodes per policy whose nominal-condition trajectories are drawn.
 TRAJECTORIES_PER_POLICY = 10
 
 
-def make_agent(spec: str):
-    """An agent with predict() from a policy spec (baseline name or model path)."""
+def make_agent(spec: str, env=None):
+    """An agent with predict() from a policy spec (baseline name or model path), for ``env``'s
+    action scaling (default: the env's default scaling)."""
     from agents import FixedSteeringAgent, SlipCompensatingController, paper_cases
     from agents.sb3_policy import load_policy
+    from rover_env.action_scaling import ActionScaling
 
+    scaling = ActionScaling.from_env(env) if env is not None else None
+    if spec == PLANNER:
+        from agents.planner import PrivilegedPlanner
+
+        if env is None:
+            raise ValueError(f"policy={PLANNER!r} needs the env it plans in")
+        return PrivilegedPlanner(env)
     if spec == "shipped":
         return load_policy(SHIPPED_MODEL, name="shipped")
     if spec == "closed_loop":
-        return SlipCompensatingController()
+        return SlipCompensatingController(scaling=scaling)
     if spec.startswith("best_fixed_"):
         speed = spec.removeprefix("best_fixed_")
         table = json.loads(BEST_FIXED_JSON.read_text())["best_by_wheel_rpm"]
         key = "12" if speed == "12rpm" else next(k for k in table if k != "12")
         best = table[key]
-        return FixedSteeringAgent(best["front_deg"], best["rear_deg"], best["wheel_rpm"], name=spec)
+        return FixedSteeringAgent(best["front_deg"], best["rear_deg"], best["wheel_rpm"], scaling,
+                                  name=spec)
     if spec.startswith("paper_"):
         _, case, speed = spec.split("_")
         rpm = 12.0 if speed == "12rpm" else ENV_MAX_WHEEL_RPM
-        return paper_cases(rpm)[case]
+        return paper_cases(rpm, scaling)[case]
     path = Path(spec)
     if path.suffix == ".zip":
         return load_policy(path, name=policy_label(spec))
     raise ValueError(f"policy={spec!r} is neither a model .zip nor one of "
-                     f"{['shipped', *BASELINES]}")
+                     f"{['shipped', PLANNER, *BASELINES]}")
 
 
 def policy_label(spec: str) -> str:
@@ -115,20 +152,22 @@ def _evaluate_one(job: tuple[str, str, list[int]]) -> list[dict]:
 
     torch.set_num_threads(1)
     spec, condition, seeds = job
-    agent = make_agent(spec)
     envs = [gym.make(ENV_ID, **kwargs) for kwargs in CONDITIONS[condition]]
+    agents = [make_agent(spec, env) for env in envs]
     rows = []
     try:
         for k, seed in enumerate(seeds):
             record = condition == "nominal" and k < TRAJECTORIES_PER_POLICY
-            env = envs[seed % len(envs)]
+            env, agent = envs[seed % len(envs)], agents[seed % len(envs)]
             out = run_episode(agent, env, seed=seed, record_trajectory=record)
             row = {"policy": policy_label(spec), "condition": condition, "seed": seed,
-                   "success": int(out["success"]), "time_s": out["time_s"],
+                   "success": int(out["success"]),
+                   "termination_reason": out["termination_reason"],
+                   "traction_margin": env.unwrapped.episode_traction_margin,
+                   "slope_deg": env.unwrapped.episode_slope_deg, "time_s": out["time_s"],
                    "cross_track_error_m": out["mean_cross_track_error_m"],
                    "energy_j": out["energy_j"], "mean_slip_ratio": out["mean_slip_ratio"],
-                   "max_sinkage_m": out["max_sinkage_m"],
-                   "termination_reason": out["termination_reason"]}
+                   "max_sinkage_m": out["max_sinkage_m"]}
             if record:
                 row["trajectory"] = (out["x_m"].tolist(), out["y_m"].tolist())
                 row["goal_m"] = (env.unwrapped.goal_x_m, env.unwrapped.goal_y_m)
@@ -137,17 +176,6 @@ def _evaluate_one(job: tuple[str, str, list[int]]) -> list[dict]:
         for env in envs:
             env.close()
     return rows
-
-
-def bootstrap_ci(values, n_resamples: int = 2000, seed: int = 0) -> tuple[float, float, float]:
-    """Mean and percentile-bootstrap 95% interval of ``values``."""
-    x = np.asarray(values, dtype=float)
-    if x.size == 0:
-        return math.nan, math.nan, math.nan
-    rng = np.random.default_rng(seed)
-    means = x[rng.integers(0, x.size, size=(n_resamples, x.size))].mean(axis=1)
-    lo, hi = np.percentile(means, [2.5, 97.5])
-    return float(x.mean()), float(lo), float(hi)
 
 
 def write_csv(rows: list[dict], path: Path) -> None:
@@ -159,58 +187,164 @@ def write_csv(rows: list[dict], path: Path) -> None:
                              for c in COLUMNS])
 
 
+def _mean(values) -> float:
+    return float(np.mean(values)) if len(values) else math.nan
+
+
 def summarize(rows: list[dict]) -> dict[tuple[str, str], dict]:
-    """Per (policy, condition): success rate and means with 95% intervals, end reasons."""
+    """Per (policy, condition): success rate with its Wilson interval; error, time and energy
+    means over the successful episodes; slip and sinkage over all; end reasons; success by
+    margin band; the rows by seed (for the paired comparisons)."""
     groups: dict[tuple[str, str], list[dict]] = defaultdict(list)
     for r in rows:
         groups[(r["policy"], r["condition"])].append(r)
     out = {}
     for key, rs in groups.items():
+        won = [r for r in rs if r["success"]]
+        bands = {}
+        for lo, hi in MARGIN_BANDS:
+            sel = [r["success"] for r in rs if lo <= r["traction_margin"] < hi]
+            if sel:
+                bands[(lo, hi)] = (float(np.mean(sel)), len(sel))
         out[key] = {
             "episodes": len(rs),
-            "success": bootstrap_ci([r["success"] for r in rs]),
-            "cross_track_error_m": bootstrap_ci([r["cross_track_error_m"] for r in rs]),
-            "time_s": bootstrap_ci([r["time_s"] for r in rs]),
-            "energy_j": bootstrap_ci([r["energy_j"] for r in rs]),
-            "mean_slip_ratio": bootstrap_ci([r["mean_slip_ratio"] for r in rs]),
-            "max_sinkage_m": bootstrap_ci([r["max_sinkage_m"] for r in rs]),
+            "success": stats.wilson([r["success"] for r in rs]),
+            "cross_track_error_m": _mean([r["cross_track_error_m"] for r in won]),
+            "time_s": _mean([r["time_s"] for r in won]),
+            "energy_j": _mean([r["energy_j"] for r in won]),
+            "mean_slip_ratio": _mean([r["mean_slip_ratio"] for r in rs]),
+            "max_sinkage_m": _mean([r["max_sinkage_m"] for r in rs]),
             "reasons": Counter(r["termination_reason"] for r in rs),
+            "bands": bands,
+            "by_seed": {r["seed"]: r for r in rs},
         }
     return out
 
 
-def _fmt(ci, scale: float = 1.0, digits: int = 2) -> str:
-    m, lo, hi = (v * scale for v in ci)
-    return f"{m:.{digits}f} [{lo:.{digits}f}, {hi:.{digits}f}]"
+def best_baseline(summary, condition: str, policies: list[str]) -> str | None:
+    """The baseline (not learned, not privileged) with the highest success rate on
+    ``condition``, ties broken by the lower error over successes."""
+    candidates = [p for p in policies if p in BASELINES and (p, condition) in summary]
+    if not candidates:
+        return None
+
+    def key(p):
+        s = summary[(p, condition)]
+        error = s["cross_track_error_m"]
+        return (-s["success"][0], math.inf if math.isnan(error) else error)
+
+    return min(candidates, key=key)
+
+
+def paired_comparison(summary, policy: str, baseline: str, condition: str) -> dict:
+    """``policy`` against ``baseline`` on the seeds both ran: success difference (95%
+    bootstrap interval of the paired differences), episodes won/lost, exact McNemar p, and
+    mean paired differences of error, time and energy over the episodes both finished."""
+    a, b = summary[(policy, condition)]["by_seed"], summary[(baseline, condition)]["by_seed"]
+    seeds = sorted(set(a) & set(b))
+    sa = np.array([a[s]["success"] for s in seeds])
+    sb = np.array([b[s]["success"] for s in seeds])
+    won, lost, p = stats.mcnemar_exact(sa, sb)
+    both = [s for s in seeds if a[s]["success"] and b[s]["success"]]
+    out = {"episodes": len(seeds), "success_difference": stats.paired_rate_difference(sa, sb),
+           "won": won, "lost": lost, "mcnemar_p": p, "both_finished": len(both)}
+    for key in ("cross_track_error_m", "time_s", "energy_j"):
+        out[key] = stats.paired_mean_difference([a[s][key] for s in both],
+                                                [b[s][key] for s in both])
+    return out
+
+
+def _ci(ci, digits: int = 2) -> str:
+    m, lo, hi = ci
+    if math.isnan(m):
+        return "-"
+    if math.isnan(lo):
+        return f"{m:+.{digits}f}"
+    return f"{m:+.{digits}f} [{lo:+.{digits}f}, {hi:+.{digits}f}]"
+
+
+def _num(v: float, digits: int) -> str:
+    return "-" if math.isnan(v) else f"{v:.{digits}f}"
+
+
+def _ranked(summary, condition: str, policies: list[str]) -> list[str]:
+    present = [p for p in policies if (p, condition) in summary]
+
+    def key(p):
+        s = summary[(p, condition)]
+        error = s["cross_track_error_m"]
+        return (-s["success"][0], math.inf if math.isnan(error) else error)
+
+    return sorted(present, key=key)
+
+
+def report_lines(summary, policies: list[str], condition: str) -> list[str]:
+    """The report section of one condition: rates, paired comparisons, margin bands."""
+    ranked = _ranked(summary, condition, policies)
+    lines = [f"## {condition}", "",
+             "| policy | success rate [Wilson 95%] | error [m] | time [s] | energy [J] | "
+             "mean slip | max sinkage [mm] | end reasons |",
+             "|---|---|---|---|---|---|---|---|"]
+    for p in ranked:
+        s = summary[(p, condition)]
+        rate, lo, hi = s["success"]
+        reasons = ", ".join(f"{k} {v}" for k, v in s["reasons"].most_common())
+        lines.append(
+            f"| {p} | {rate:.2f} [{lo:.2f}, {hi:.2f}] | {_num(s['cross_track_error_m'], 3)} | "
+            f"{_num(s['time_s'], 1)} | {_num(s['energy_j'], 0)} | "
+            f"{_num(s['mean_slip_ratio'], 2)} | {_num(1000 * s['max_sinkage_m'], 1)} | "
+            f"{reasons} |")
+    base = best_baseline(summary, condition, ranked)
+    if base is not None and len(ranked) > 1:
+        upper = summary.get((PLANNER, condition))
+        header = f"Paired with the best baseline, **{base}**"
+        if upper:
+            header += f"; upper bound ({PLANNER}) success {upper['success'][0]:.2f}"
+        lines += ["", header + ":", "",
+                  "| policy | success difference [95%] | won / lost | exact McNemar p | "
+                  "both finished | error diff [m] | time diff [s] | energy diff [J] |"
+                  + (" gap to upper bound |" if upper else ""),
+                  "|---|---|---|---|---|---|---|---|" + ("---|" if upper else "")]
+        for p in ranked:
+            if p == base:
+                continue
+            c = paired_comparison(summary, p, base, condition)
+            row = (f"| {p} | {_ci(c['success_difference'])} | {c['won']} / {c['lost']} | "
+                   f"{c['mcnemar_p']:.3g} | {c['both_finished']} | "
+                   f"{_ci(c['cross_track_error_m'], 3)} | {_ci(c['time_s'], 1)} | "
+                   f"{_ci(c['energy_j'], 0)} |")
+            if upper:
+                row += f" {upper['success'][0] - summary[(p, condition)]['success'][0]:+.2f} |"
+            lines.append(row)
+    band_keys = sorted({b for p in ranked for b in summary[(p, condition)]["bands"]})
+    if band_keys:
+        lines += ["", "Success by traction-margin band (rate (episodes)):", "",
+                  "| policy | " + " | ".join(f"{lo:g}-{hi:g}" for lo, hi in band_keys) + " |",
+                  "|---|" + "---|" * len(band_keys)]
+        for p in ranked:
+            bands = summary[(p, condition)]["bands"]
+            cells = [f"{bands[b][0]:.2f} ({bands[b][1]})" if b in bands else "-"
+                     for b in band_keys]
+            lines.append(f"| {p} | " + " | ".join(cells) + " |")
+    return lines + [""]
 
 
 def write_report(summary, policies: list[str], conditions: list[str], seeds: list[int],
                  path: Path, wall_s: float, command: str) -> None:
-    episodes = len(seeds)
     lines = [
         "# Evaluation report", "",
-        f"{episodes} episodes per policy and condition, the same seeds ({seeds[0]}..{seeds[-1]}) "
-        "for "
-        "every policy; means with percentile-bootstrap 95% intervals (2000 resamples). "
-        "Cross-track error: mean |y - y_goal| over an episode. Conditions: see "
-        f"`train/evaluate.py`. Command: `{command}`; wall time {wall_s:.0f} s.", "",
+        f"{len(seeds)} episodes per policy and condition, the same seeds ({seeds[0]}..{seeds[-1]}) "
+        "for every policy. Success rates with Wilson score 95% intervals. Cross-track error "
+        "(mean |y - y_goal| over an episode), time and energy are means over the policy's "
+        "successful episodes. Paired comparisons with the condition's best baseline: success "
+        "difference with a percentile-bootstrap 95% interval of the paired differences, "
+        "episodes won / lost against it, the exact (binomial) McNemar p-value, and mean paired "
+        "differences (t interval) of error, time and energy over the episodes both finished. "
+        f"Conditions: see `train/evaluate.py`. Command: `{command}`; wall time {wall_s:.0f} s.",
+        "",
     ]
     for condition in conditions:
-        lines += [f"## {condition}", "",
-                  "| policy | success rate | cross-track error [m] | time [s] | energy [J] | "
-                  "mean slip | max sinkage [mm] | end reasons |",
-                  "|---|---|---|---|---|---|---|---|"]
-        ranked = sorted((p for p in policies if (p, condition) in summary),
-                        key=lambda p: (-summary[(p, condition)]["success"][0],
-                                       summary[(p, condition)]["cross_track_error_m"][0]))
-        for p in ranked:
-            s = summary[(p, condition)]
-            reasons = ", ".join(f"{k} {v}" for k, v in s["reasons"].most_common())
-            lines.append(
-                f"| {p} | {_fmt(s['success'])} | {_fmt(s['cross_track_error_m'], digits=3)} | "
-                f"{_fmt(s['time_s'], digits=1)} | {_fmt(s['energy_j'], digits=0)} | "
-                f"{_fmt(s['mean_slip_ratio'])} | {_fmt(s['max_sinkage_m'], 1000, 1)} | {reasons} |")
-        lines.append("")
+        lines += report_lines(summary, policies, condition)
     lines += ["![trajectories](trajectories_nominal.png)", "",
               "![success and error](success_and_error.png)", ""]
     path.write_text("\n".join(lines))
@@ -253,13 +387,14 @@ def plot(rows, summary, policies: list[str], conditions: list[str], out: Path) -
     width = 0.8 / len(conditions)
     ypos = np.arange(len(policies))
     for k, condition in enumerate(conditions):
-        for ax, key in ((ax1, "success"), (ax2, "cross_track_error_m")):
-            m = np.array([summary[(p, condition)][key][0] for p in policies])
-            lo = np.array([summary[(p, condition)][key][1] for p in policies])
-            hi = np.array([summary[(p, condition)][key][2] for p in policies])
-            ax.barh(ypos + (k - (len(conditions) - 1) / 2) * width, m, height=width, xerr=[m - lo, hi - m],
-                    label=condition, capsize=2)
-    for ax, label in ((ax1, "success rate (95% CI)"), (ax2, "mean cross-track error [m] (95% CI)")):
+        offset = ypos + (k - (len(conditions) - 1) / 2) * width
+        rates = np.array([summary[(p, condition)]["success"] for p in policies])
+        m, lo, hi = rates.T
+        ax1.barh(offset, m, height=width, xerr=[m - lo, hi - m], label=condition, capsize=2)
+        errors = np.array([summary[(p, condition)]["cross_track_error_m"] for p in policies])
+        ax2.barh(offset, np.nan_to_num(errors), height=width, label=condition)
+    for ax, label in ((ax1, "success rate (Wilson 95% interval)"),
+                      (ax2, "mean cross-track error over successes [m]")):
         ax.set_yticks(ypos)
         ax.set_yticklabels(policies, fontsize=8)
         ax.invert_yaxis()
@@ -300,10 +435,10 @@ def main(argv=None) -> dict:
         if repeated:
             parser.error(f"argument {flag}: {', '.join(repeated)} given more than once")
     for spec in specs:  # fail early on a bad name or path
-        if spec not in ("shipped", *BASELINES) and not (Path(spec).suffix == ".zip"
+        if spec not in ("shipped", PLANNER, *BASELINES) and not (Path(spec).suffix == ".zip"
                                                          and Path(spec).is_file()):
             raise ValueError(f"policy={spec!r} is neither an existing model .zip nor one of "
-                             f"{['shipped', *BASELINES]}")
+                             f"{['shipped', PLANNER, *BASELINES]}")
         if spec == "shipped" and not SHIPPED_MODEL.is_file():
             raise FileNotFoundError(f"policy='shipped': {SHIPPED_MODEL} is missing")
     args.out.mkdir(parents=True, exist_ok=True)
