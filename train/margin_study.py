@@ -100,10 +100,13 @@ def _plot(rows: list[dict], path: Path) -> None:
         m = np.array([r["traction_margin"] for r in rows if r["policy"] == policy])
         s = np.array([r["success"] for r in rows if r["policy"] == policy])
         ax.scatter(m, s + 0.06 * (k - 0.5), s=8, alpha=0.5, label=policy)
+    from train.evaluate import FEASIBLE_MARGIN, HARD_MARGIN_BAND
+
+    ax.axvspan(*HARD_MARGIN_BAND, color="tab:orange", alpha=0.12, label="hard band")
+    ax.axvline(FEASIBLE_MARGIN, color="k", lw=0.8, ls="--", label="feasible threshold")
     ax.set_xlabel("traction margin")
     ax.set_yticks([0, 1])
     ax.set_yticklabels(["failure", "success"])
-    ax.set_xscale("log")
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=8)
     fig.tight_layout()
