@@ -74,3 +74,19 @@ def test_report_pairs_each_policy_with_the_best_baseline():
                                                       "best_fixed_12rpm"], "hard"))
     assert "| learned | +0.35 [" in lines and "| 7 / 0 | 0.0156 |" in lines
     assert "2-2.5" in lines
+
+
+def test_learning_curve_plot(tmp_path):
+    from train import plot_learning_curves
+
+    run = tmp_path / "run"
+    run.mkdir()
+    successes = np.array([[0] * 10, [1] * 3 + [0] * 7, [1] * 10])
+    np.savez(run / "evaluations.npz", timesteps=np.array([10, 20, 30]),
+             results=np.zeros((3, 10)), ep_lengths=np.ones((3, 10)), successes=successes)
+    rows = plot_learning_curves.main([str(run), "--out", str(tmp_path / "lc.png")])
+    assert rows == [("run", 10, 0.0), ("run", 20, 0.3), ("run", 30, 1.0)]
+    assert (tmp_path / "lc.png").stat().st_size > 5000
+    np.savez(run / "evaluations.npz", timesteps=np.array([10]), results=np.zeros((1, 2)))
+    with pytest.raises(ValueError, match="no success log"):
+        plot_learning_curves.main([str(run), "--out", str(tmp_path / "lc.png")])
