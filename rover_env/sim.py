@@ -54,6 +54,7 @@ from . import rover as rover_mod
 from .rover import WHEEL_RADIUS_M, WHEEL_WIDTH_M, Rover
 from .terrain import SlopeTerrain, Terrain
 from .terramechanics import SoilParameters, WheelGeometry, static_sinkage
+from .terramechanics.forces import MAX_GRAVITY_M_S2
 from .wheel_contact import WheelSoilContact
 
 log = logging.getLogger(__name__)
@@ -67,7 +68,7 @@ class SimConfig:
 
     Attributes:
         physics_dt_s: physics time step (PyBullet fixedTimeStep).
-        gravity_m_s2: gravity magnitude (Earth: the paper's test bed).
+        gravity_m_s2: gravity magnitude (Earth: the paper's test bed), in (0, 30] m/s^2.
         relaxation_length_m: slip relaxation length sigma. 0.01 m, about a third of the contact
             patch length at the static sinkage: short enough that at 0.09 m/s the slip lags
             by 0.11 s, long enough that the parked-wheel soil spring is stable at 240 Hz.
@@ -105,6 +106,11 @@ class SimConfig:
                 raise ValueError(f"{f.name}={value!r} is invalid: must be finite and > 0")
         if self.physics_dt_s > 0.02:
             raise ValueError(f"physics_dt_s={self.physics_dt_s!r} is invalid: must be <= 0.02 s")
+        # Upper bound: Jupiter's cloud-top 24.8 m/s^2 is the largest gravity in the solar system
+        # (Earth 9.81, Mars 3.71, Moon 1.62); a larger value is a unit mistake, not a planet.
+        if self.gravity_m_s2 > MAX_GRAVITY_M_S2:
+            raise ValueError(f"gravity_m_s2={self.gravity_m_s2!r} is invalid: must be <= "
+                             f"{MAX_GRAVITY_M_S2:g} m/s^2")
 
 
 class WheelTelemetry(NamedTuple):

@@ -467,7 +467,10 @@ class RoverSlopeTraverseEnv(gym.Env, EzPickle):
                     raise ValueError(f"n1_range={n1_range!r} is invalid: {e}") from None
         _check_bearing("soil", soil, self.soil, self.wheel)
         # Each field is validated on its own, so the all-low and all-high soils bound them all.
-        for end in (0, 1):
+        # The default ranges are checked only when they are used (randomize=True): a valid soil
+        # near a physical bound (SOIL_BOUNDS) must not be rejected for factors never applied.
+        # Ranges the caller passed are always checked (an argument error either way).
+        for end in (0, 1) if self.randomize or soil_ranges is not None else ():
             try:
                 scaled = self._scaled_soil({k: r[end] for k, r in self.soil_ranges.items()})
             except ValueError as e:

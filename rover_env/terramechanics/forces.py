@@ -69,6 +69,7 @@ from __future__ import annotations
 
 import functools
 import math
+import numbers
 from typing import NamedTuple
 
 import numpy as np
@@ -84,12 +85,16 @@ __all__ = [
     "QUADRATURE_NODES",
     "BULLDOZING_FADE_RAD",
     "STANDARD_GRAVITY_M_S2",
+    "MAX_GRAVITY_M_S2",
     "hegedus_coefficients",
 ]
 
 QUADRATURE_NODES = 8
 BULLDOZING_FADE_RAD = math.radians(2.0)
 STANDARD_GRAVITY_M_S2 = 9.80665
+#: Largest accepted gravity [m/s^2]: Jupiter's 24.8 m/s^2 at the cloud tops is the largest in the
+#: solar system, and no rover lands on a surface with more. Above it is a unit mistake.
+MAX_GRAVITY_M_S2 = 30.0
 
 _GL_X, _GL_W = np.polynomial.legendre.leggauss(QUADRATURE_NODES)
 _U = 0.5 * (_GL_X + 1.0)  # Gauss-Legendre on [0, 1]
@@ -343,7 +348,19 @@ def _check_finite(name: str, value: np.ndarray) -> None:
         raise ValueError(f"{name} must be finite, got {bad!r}")
 
 
+def _check_gravity(gravity_m_s2) -> float:
+    """``gravity_m_s2`` as a float in (0, MAX_GRAVITY_M_S2], else a ValueError naming it."""
+    if isinstance(gravity_m_s2, (bool, np.bool_)) or not isinstance(gravity_m_s2, numbers.Real):
+        raise ValueError(f"gravity_m_s2={gravity_m_s2!r} is invalid: must be a real number")
+    g = float(gravity_m_s2)
+    if not 0.0 < g <= MAX_GRAVITY_M_S2:  # NaN fails too
+        raise ValueError(f"gravity_m_s2={gravity_m_s2!r} is invalid: must be in "
+                         f"(0, {MAX_GRAVITY_M_S2:g}] m/s^2")
+    return g
+
+
 def _evaluate(kernel, soil, wheel, sinkage_m, slip_ratio, slip_angle_rad, gravity_m_s2):
+    g = _check_gravity(gravity_m_s2)  # a scalar: once per call
     if not isinstance(soil, SoilParameters):
         raise TypeError(f"soil must be SoilParameters, got {type(soil).__name__}")
     if not isinstance(wheel, WheelGeometry):
@@ -360,7 +377,7 @@ def _evaluate(kernel, soil, wheel, sinkage_m, slip_ratio, slip_angle_rad, gravit
     if not math.isfinite(z.sum() + s.sum() + beta.sum()):  # one cheap test on the hot path
         for name, value in (("sinkage_m", z), ("slip_ratio", s), ("slip_angle_rad", beta)):
             _check_finite(name, value)
-    out = kernel(z, s, beta, kernel_parameters(soil, wheel, float(gravity_m_s2)), QUADRATURE_TABLE)
+    out = kernel(z, s, beta, kernel_parameters(soil, wheel, g), QUADRATURE_TABLE)
     return ContactForces(*(a.reshape(shape) for a in out))
 
 
@@ -381,7 +398,7 @@ def contact_forces(
         slip_ratio: s in [-1, 1] (clipped), see :func:`~.kinematics.slip_ratio`.
         slip_angle_rad: beta [rad], see :func:`~.kinematics.slip_angle`.
         gravity_m_s2: gravity for the soil weight rho*g in the bulldozing term (Earth by
-            default: the paper's test bed).
+            default: the paper's test bed), in (0, ``MAX_GRAVITY_M_S2``] (else ValueError).
 
     The three arrays broadcast against each other (scalars, shape (4,) for four wheels, (N,)
     for a batch); every field of the result has the broadcast shape. Uses the numba kernel when
@@ -410,8 +427,11 @@ def static_sinkage(
 
     F_z increases monotonically with sinkage (tested), so bisection on [0, r] is exact to
     ``tolerance_m``. Raises ValueError when a load is negative or cannot be carried with a
-    sinkage below the wheel radius.
+    sinkage below the wheel radius, or for a ``tolerance_m`` that is not finite and > 0.
     """
+    if (isinstance(tolerance_m, (bool, np.bool_)) or not isinstance(tolerance_m, numbers.Real)
+            or not (math.isfinite(tolerance_m) and tolerance_m > 0.0)):
+        raise ValueError(f"tolerance_m={tolerance_m!r} is invalid: must be finite and > 0")
     load = np.asarray(load_n, dtype=float)
     _check_finite("load_n", load)
     if np.any(load < 0.0):

@@ -1,7 +1,10 @@
 """Soil and wheel parameters (SI units) and the named soil presets.
 
 Every parameter set is a frozen dataclass validated in ``__post_init__``: a bad value raises
-``ValueError`` naming the field and the value, so that nothing downstream produces a NaN.
+``ValueError`` naming the field and the value, so that nothing downstream produces a NaN. The soil
+fields must also lie in the physical ranges of :data:`SOIL_BOUNDS` (measured soils, with their
+sources): a cohesion of 8 MPa or a density of 1.6e7 kg/m^3 is a number, not a soil, and the wheel
+model turns it into forces that throw the rover at tens of m/s.
 """
 
 from __future__ import annotations
@@ -12,7 +15,8 @@ from dataclasses import dataclass, fields
 
 import numpy as np
 
-__all__ = ["SoilParameters", "WheelGeometry", "SOIL_PRESETS"]
+__all__ = ["SoilParameters", "WheelGeometry", "SOIL_PRESETS", "SOIL_BOUNDS",
+           "MAX_PLATE_PRESSURE_PA"]
 
 
 def _as_float(obj, name: str) -> float:
@@ -30,21 +34,90 @@ def _require(condition: bool, name: str, value: float, rule: str) -> None:
         raise ValueError(f"{name}={value!r} is invalid: {rule}")
 
 
+_DEG = math.pi / 180.0
+
+#: Physical range [low, high] of the measured soil fields (SI units, as the fields), each a
+#: margin around the soils measured for vehicle mobility. Sources: Wong, *Theory of Ground
+#: Vehicles* (4th ed., 2008), Table 2.3 (Bekker's and Wong's pressure-sinkage and shear values,
+#: 20+ terrains from snow and muskeg to heavy clay) and Sec. 2.4 (the shear modulus K); Bekker,
+#: *Introduction to Terrain-Vehicle Systems* (1969); Carrier, Olhoeft & Mendell, "Physical
+#: properties of the lunar surface", Lunar Sourcebook ch. 9 (1991); Ishigami et al. Table 1.
+#: The units of k_c and k_phi depend on n, so the moduli are bounded once more through the
+#: pressure they give, :data:`MAX_PLATE_PRESSURE_PA`.
+SOIL_BOUNDS: dict[str, tuple[float, float]] = {
+    # Wong's Table 2.3 spans 0.17 kPa (lunar soil) to 68.95 kPa (heavy and lean clay, WES);
+    # stiff clays reach ~100 kPa undrained. Above that the ground is not loose soil.
+    "cohesion_pa": (0.0, 1.0e5),
+    # Table 2.3: 6 deg (heavy clay, 40% moisture) to 38 deg (sandy loam); dense lunar regolith
+    # to ~50 deg (Lunar Sourcebook), dense angular gravels ~50-55 deg. The lower end stays open
+    # (> 0): tan(phi) = 0 is a frictionless material. Upper: 55 deg.
+    "friction_angle_rad": (0.0, 55.0 * _DEG),
+    # k_c [N/m^(n+1)]: Table 2.3 spans 0.06e3 (Grenville loam) to 102e3 (LETE sand): <= 1e6.
+    "k_c": (0.0, 1.0e6),
+    # k_phi [N/m^(n+2)]: Table 2.3 spans 43e3 (wet sandy loam) to 5880e3 (Grenville loam):
+    # <= 1e8 (17 x the largest; a soil stiffer than that barely lets the wheel sink).
+    "k_phi": (0.0, 1.0e8),
+    # Table 2.3: 0.11 (heavy clay) to 1.6 (snow).
+    "n": (0.05, 2.0),
+    # Janosi K: Wong Sec. 2.4 gives ~0.6 cm for clay at maximum compaction, 1 cm for firm sand,
+    # 2.5 cm for loose sand, 2.5-5 cm for fresh snow and larger values for muskeg; Ishigami
+    # Table 1 1.4-2.3 cm. 1 mm (a sixth of the clay value) to 0.2 m.
+    "k_x_m": (1.0e-3, 0.2),
+    "k_y_m": (1.0e-3, 0.2),
+    # Bulk density: fresh snow from ~50 kg/m^3, dry mineral soils 1100-2200, lunar regolith
+    # 1500-1900 (Lunar Sourcebook). A bulk density cannot exceed the density of the grains
+    # (2650 for quartz, ~3100 for lunar basalt): 20 to 3000 kg/m^3.
+    "density_kg_m3": (20.0, 3000.0),
+}
+
+#: Largest Bekker plate pressure ``(k_c / 0.1 m + k_phi) (0.01 m)^n`` [Pa]: what the soil
+#: pushes back with under a 10 cm wide plate sunk by 1 cm (the bevameter test the moduli come
+#: from). The stiffest soil of Wong's Table 2.3, heavy clay (WES, 25% moisture), gives 0.92 MPa;
+#: the sandy soils 10-200 kPa. Twice heavy clay is the limit: beyond it the "soil" is rock-like
+#: (n = 0.05 with k_phi = 1e8 gives 79 MPa and throws the rover at 70-100 m/s).
+MAX_PLATE_PRESSURE_PA = 2.0e6
+_PLATE_WIDTH_M, _PLATE_SINKAGE_M = 0.1, 0.01
+
+_UNITS = {"cohesion_pa": " Pa", "k_c": " N/m^(n+1)", "k_phi": " N/m^(n+2)", "k_x_m": " m",
+          "k_y_m": " m", "density_kg_m3": " kg/m^3"}
+
+
+def _check_bounds(obj) -> None:
+    for name, (low, high) in SOIL_BOUNDS.items():
+        value = getattr(obj, name)
+        if name == "friction_angle_rad":
+            _require(low < value <= high, name, value,
+                     f"must be in (0, {math.degrees(high):g}] deg (physical range, SOIL_BOUNDS)")
+        else:
+            _require(low <= value <= high, name, value,
+                     f"must be in [{low:g}, {high:g}]{_UNITS.get(name, '')} (physical range, "
+                     "SOIL_BOUNDS)")
+    pressure = (obj.k_c / _PLATE_WIDTH_M + obj.k_phi) * _PLATE_SINKAGE_M ** obj.n
+    _require(pressure <= MAX_PLATE_PRESSURE_PA, "k_phi", obj.k_phi,
+             f"the plate pressure (k_c / 0.1 m + k_phi) (0.01 m)^n = {pressure:.4g} Pa must be <= "
+             f"{MAX_PLATE_PRESSURE_PA:g} Pa (k_c={obj.k_c!r}, n={obj.n!r}; MAX_PLATE_PRESSURE_PA)")
+
+
 @dataclass(frozen=True)
 class SoilParameters:
     """Terramechanics parameters of one soil (Bekker pressure-sinkage, Janosi shear, Wong-Reece
     stress distribution, Hegedus bulldozing).
 
+    The ranges below are :data:`SOIL_BOUNDS` (physical, with their sources).
+
     Attributes:
-        cohesion_pa: cohesion c [Pa], >= 0.
-        friction_angle_rad: internal friction angle phi [rad], in (0, pi/2).
-        k_c: cohesive modulus of deformation [N/m^(n+1)], >= 0.
-        k_phi: frictional modulus of deformation [N/m^(n+2)], >= 0 (k_c + k_phi > 0).
-        n: sinkage exponent [-], in (0, 3].
+        cohesion_pa: cohesion c [Pa], in [0, 1e5].
+        friction_angle_rad: internal friction angle phi [rad], in (0, 55] deg.
+        k_c: cohesive modulus of deformation [N/m^(n+1)], in [0, 1e6].
+        k_phi: frictional modulus of deformation [N/m^(n+2)], in [0, 1e8] (k_c + k_phi > 0;
+            the plate pressure ``(k_c / 0.1 m + k_phi) (0.01 m)^n`` <= 2 MPa).
+        n: sinkage exponent [-], in [0.05, 2].
         a0, a1: angle of maximum normal stress theta_m = (a0 + a1 s) theta_f [-]; a0 in (0, 1),
             a1 in [0, 1).
-        k_x_m, k_y_m: Janosi shear deformation moduli, longitudinal and lateral [m], > 0.
-        density_kg_m3: bulk density rho [kg/m^3], > 0; enters the bulldozing term as rho*g.
+        k_x_m, k_y_m: Janosi shear deformation moduli, longitudinal and lateral [m], in
+            [1e-3, 0.2].
+        density_kg_m3: bulk density rho [kg/m^3], in [20, 3000]; enters the bulldozing term as
+            rho*g.
         sinkage_ratio: lambda in [0, 1] of the exit angle theta_r = -acos(1 - lambda z / r);
             0 means no rebound behind the wheel (theta_r = 0).
         n1: slip-sinkage coefficient [-], in [0, 2] with n + n1 <= 3 (default 0: off). The
@@ -90,6 +163,7 @@ class SoilParameters:
         )
         _require(0.0 <= self.n1 <= 2.0, "n1", self.n1, "must be in [0, 2]")
         _require(self.n + self.n1 <= 3.0, "n1", self.n1, f"n + n1 must be <= 3 (n = {self.n!r})")
+        _check_bounds(self)
 
 
 @dataclass(frozen=True)
@@ -129,8 +203,6 @@ class WheelGeometry:
             raise ValueError(f"grouser_count={count!r} is invalid: must be >= 1 when "
                              f"grouser_height_m={h!r} > 0")
 
-
-_DEG = math.pi / 180.0
 
 # Where a source gives no a0/a1 (Wong's tables do not), the paper's a0 = 0.40, a1 = 0.15 are used
 # (Ishigami et al. cite a0 ~ 0.4, 0 <= a1 <= 0.3 as typical). Where it gives one shear modulus K,
