@@ -78,3 +78,20 @@ def test_slip_sinkage_soil_digs_in_when_the_wheels_spin():
         finally:
             env.close()
     assert sinkage["ishigami_lunar_simulant_slip_sinkage"] > 1.5 * sinkage["ishigami_lunar_simulant"]
+
+
+def test_sim_config_reaches_the_simulation():
+    from rover_env.sim import SimConfig
+
+    env = RoverSlopeTraverseEnv(sim_config={"soil_damping_n_s_m": 450.0})
+    try:
+        env.reset(seed=0)
+        assert env.sim.config.soil_damping_n_s_m == 450.0
+        assert env.sim.config.physics_dt_s == env.physics_dt_s
+    finally:
+        env.close()
+    assert RoverSlopeTraverseEnv(sim_config=SimConfig(gravity_m_s2=3.71)).sim_config.gravity_m_s2 == 3.71
+    for bad, match in (({"nope": 1.0}, "unknown fields"), ({"soil_damping_n_s_m": -1.0}, "sim_config"),
+                       ({"physics_dt_s": 0.001}, "differs"), ("fast", "sim_config")):
+        with pytest.raises(ValueError, match=match):
+            RoverSlopeTraverseEnv(sim_config=bad)

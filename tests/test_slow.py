@@ -15,22 +15,28 @@ pytestmark = pytest.mark.slow
 
 
 def test_full_grid_best_fixed_on_the_nominal_condition():
-    """The default 5-deg grid at both wheel speeds (242 episodes, about 90 s)."""
+    """The default 5-deg grid at both wheel speeds (242 episodes, about 100 s): the README's
+    figures (front 10 / rear 10 deg at 2.5 rad/s, 0.040 m; 12 candidates succeed)."""
     results = search_best_fixed(10.0)
     best = results[0]
-    assert (best.front_deg, best.rear_deg, best.wheel_rpm) == (5.0, 0.0, 12.0)
-    assert best.mean_cross_track_error_m == pytest.approx(0.042, abs=0.002)
-    assert sum(r.success for r in results) == 37
+    assert (best.front_deg, best.rear_deg) == (10.0, 10.0)
+    assert best.wheel_rpm == pytest.approx(2.5 * 60 / (2 * np.pi))
+    assert best.mean_cross_track_error_m == pytest.approx(0.040, abs=0.002)
+    assert sum(r.success for r in results) == 12
 
 
 def test_closed_loop_beats_best_fixed_on_randomized_conditions():
-    env = gym.make("rover_env:RoverSlopeTraverse-v0", randomize=True)
+    """The randomized condition of train.evaluate (realistic sensing, margin >= 2), 30 seeds."""
+    from train.evaluate import CONDITIONS
+
+    (kwargs,) = CONDITIONS["randomized"]
+    env = gym.make("rover_env:RoverSlopeTraverse-v0", **kwargs)
     try:
         closed = [run_episode(SlipCompensatingController(), env, seed) for seed in range(30)]
-        fixed = [run_episode(FixedSteeringAgent(5.0, 0.0, 12.0), env, seed) for seed in range(30)]
+        fixed = [run_episode(FixedSteeringAgent(10.0, 10.0, 12.0), env, seed) for seed in range(30)]
     finally:
         env.close()
     closed_rate = np.mean([o["success"] for o in closed])
     fixed_rate = np.mean([o["success"] for o in fixed])
-    assert closed_rate == pytest.approx(0.67, abs=0.01)
-    assert fixed_rate == pytest.approx(0.30, abs=0.01)
+    assert closed_rate == pytest.approx(25 / 30, abs=0.01)
+    assert fixed_rate == pytest.approx(5 / 30, abs=0.01)

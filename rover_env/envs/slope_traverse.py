@@ -20,7 +20,6 @@ from typing import Any
 
 import gymnasium as gym
 import numpy as np
-import pybullet as p
 from gymnasium import spaces
 from gymnasium.utils import EzPickle
 
@@ -32,6 +31,7 @@ from ..action_scaling import (
     PAPER_WHEEL_SPEED_RAD_S,
     ActionScaling,
 )
+from ..camera import GoalMarker, chase_camera, point_gui_camera, render_rgb
 from ..sensing import SENSOR_PRESETS, SensorNoise, Sensors
 from ..sim import RoverSim, SimConfig, quat_to_matrix
 from ..terrain import DEFAULT_HALF_EXTENT_M, MAX_SLOPE_RAD, SlopeTerrain
@@ -121,13 +121,6 @@ MAX_BOG_WINDOW_S = 60.0
 MAX_REWARD_WEIGHT = 1e6
 #: Largest "rgb_array" frame side (a 4K frame): TinyRenderer allocates width x height buffers.
 MAX_RENDER_PX = 4096
-#: Chase camera: distance behind the rover along its heading, height along the surface normal
-#: and look-ahead of the target point, in metres; vertical field of view in degrees.
-_CAMERA_BACK_M = 2.0
-_CAMERA_UP_M = 1.2
-_CAMERA_AHEAD_M = 0.6
-_CAMERA_FOV_DEG = 60.0
-_GOAL_MARKER_RGBA = (0.1, 0.8, 0.2, 1.0)
 
 
 def _finite(name: str, value: Any) -> float:
@@ -352,6 +345,7 @@ class RoverSlopeTraverseEnv(gym.Env, EzPickle):
     | `bog_arm_time_s`        | float                     | 10.0                        | Time after which the test is armed anyway, > 0 |
     | `bog_max_slip`          | float                     | 0.9                         | Maximum mean slip ratio over the window |
     | `control_period_s`      | float                     | 0.1                         | Action hold time, (0, 1] s; an integer multiple of `physics_dt_s` |
+    | `sim_config`            | SimConfig or dict or None | None (SimConfig defaults)   | The simulation's numerical settings (`rover_env.sim.SimConfig`: slip relaxation, soil damping, rest speed, gravity, torque limit); its physics_dt_s must equal `physics_dt_s` |
     | `physics_dt_s`          | float                     | 1/240                       | Physics time step, [1e-4, 0.02] s |
     | `max_steering_deg`      | float                     | 45.0                        | Steering angle at action +-1, (0, 90] deg |
     | `max_wheel_speed_rad_s` | float                     | 2.5                         | Wheel speed at action +-1, (0, 3] rad/s |
@@ -401,6 +395,7 @@ class RoverSlopeTraverseEnv(gym.Env, EzPickle):
         bog_max_slip: float = 0.9,
         control_period_s: float = 0.1,
         physics_dt_s: float = 1.0 / 240.0,
+        sim_config: SimConfig | Mapping[str, float] | None = None,
         max_steering_deg: float = DEFAULT_MAX_STEERING_DEG,
         max_wheel_speed_rad_s: float = DEFAULT_MAX_WHEEL_SPEED_RAD_S,
         nominal_wheel_speed_rad_s: float = DEFAULT_NOMINAL_WHEEL_SPEED_RAD_S,
@@ -529,10 +524,27 @@ class RoverSlopeTraverseEnv(gym.Env, EzPickle):
                              f"{MIN_PHYSICS_DT_S:g} s")
         self.control_period_s = _bounded("control_period_s", control_period_s, 0.0,
                                          MAX_CONTROL_PERIOD_S, " s", low_open=True)
+        if sim_config is None:
+            sim_config = {}
+        elif isinstance(sim_config, SimConfig):
+            sim_config = dataclasses.asdict(sim_config)
+        if not isinstance(sim_config, Mapping):
+            raise ValueError(f"sim_config={sim_config!r} is invalid: must be SimConfig or a dict "
+                             "of its fields")
+        fields = {f.name for f in dataclasses.fields(SimConfig)}
+        unknown = sorted(set(sim_config) - fields)
+        if unknown:
+            raise ValueError(f"sim_config={dict(sim_config)!r} is invalid: unknown fields "
+                             f"{unknown} (known: {sorted(fields)})")
+        if "physics_dt_s" in sim_config and sim_config["physics_dt_s"] != self.physics_dt_s:
+            raise ValueError(f"sim_config={dict(sim_config)!r} is invalid: its physics_dt_s "
+                             f"differs from physics_dt_s={physics_dt_s!r}")
         try:
-            self._sim_config = SimConfig(physics_dt_s=self.physics_dt_s)
-        except ValueError as e:
-            raise ValueError(f"physics_dt_s={physics_dt_s!r} is invalid: {e}") from None
+            #: The simulation's numerical settings (frozen, validated by SimConfig).
+            self.sim_config = SimConfig(**{**sim_config, "physics_dt_s": self.physics_dt_s})
+        except (TypeError, ValueError) as e:
+            raise ValueError(f"sim_config={dict(sim_config)!r} is invalid: {e}") from None
+        self._sim_config = self.sim_config
         n_sub = round(self.control_period_s / self.physics_dt_s)
         # relative to float32's resolution (6e-8), so that np.float32 periods and steps pass
         if n_sub < 1 or not math.isclose(n_sub * self.physics_dt_s, self.control_period_s,
@@ -632,7 +644,7 @@ class RoverSlopeTraverseEnv(gym.Env, EzPickle):
         # ---------------------------------------------------------------- state
         self.sim: RoverSim | None = None
         self._sim_slope_deg: float | None = None
-        self._goal_marker_id: int | None = None
+        self._goal_marker: GoalMarker | None = None
         self.episode_slope_deg = self.slope_deg
         self.episode_soil = self.soil
         self.goal_x_m = self.goal_distance_m
@@ -770,7 +782,7 @@ class RoverSlopeTraverseEnv(gym.Env, EzPickle):
                                 gui=self.render_mode == "human", wheel=self.wheel)
             self._sim_slope_deg = slope_deg
             if self.render_mode is not None:
-                self._add_goal_marker()
+                self._goal_marker = GoalMarker(self.sim.client_id, self.goal_tolerance_m)
         else:
             if self._sim_slope_deg != slope_deg:
                 # same PyBullet client (and GUI window) and the same ground body, re-posed:
@@ -783,8 +795,8 @@ class RoverSlopeTraverseEnv(gym.Env, EzPickle):
         # The slope frame's y is measured along the surface; the sim places the rover at world
         # (x, y) with y horizontal, hence the cosine.
         self.sim.reset(x0, y0 * math.cos(math.radians(slope_deg)), yaw0)
-        if self._goal_marker_id is not None:
-            self._place_goal_marker()
+        if self._goal_marker is not None:
+            self._goal_marker.place(self.goal_x_m, self.goal_y_m, self.sim.terrain)
 
         pose, frame, tel = self._read_state()
         self.sensors.reset(quat_to_matrix(pose.orientation_xyzw).T @ pose.linear_velocity_m_s,
@@ -859,26 +871,14 @@ class RoverSlopeTraverseEnv(gym.Env, EzPickle):
         eye, target, up = self._camera()
         cid = self.sim.client_id
         if self.render_mode == "human":
-            back = np.asarray(eye) - np.asarray(target)
-            dist = float(np.linalg.norm(back))
-            yaw_deg = math.degrees(math.atan2(-back[1], -back[0])) - 90.0
-            pitch_deg = -math.degrees(math.asin(back[2] / dist))
-            p.resetDebugVisualizerCamera(dist, yaw_deg, pitch_deg, list(target), physicsClientId=cid)
+            point_gui_camera(cid, eye, target)
             now = time.perf_counter()
             delay = self.control_period_s - (now - self._wall_time_s)
             if delay > 0:
                 time.sleep(delay)
             self._wall_time_s = time.perf_counter()
             return None
-        width, height = self.render_width, self.render_height
-        view = p.computeViewMatrix(list(eye), list(target), list(up), physicsClientId=cid)
-        proj = p.computeProjectionMatrixFOV(
-            _CAMERA_FOV_DEG, width / height, 0.05, 50.0, physicsClientId=cid
-        )
-        _, _, rgba, _, _ = p.getCameraImage(
-            width, height, view, proj, renderer=p.ER_TINY_RENDERER, physicsClientId=cid
-        )
-        return np.asarray(rgba, dtype=np.uint8).reshape(height, width, 4)[:, :, :3].copy()
+        return render_rgb(cid, eye, target, up, self.render_width, self.render_height)
 
     def close(self) -> None:
         """Disconnect the PyBullet client."""
@@ -896,7 +896,7 @@ class RoverSlopeTraverseEnv(gym.Env, EzPickle):
             self.sim.close()
         self.sim = None
         self._sim_slope_deg = None
-        self._goal_marker_id = None
+        self._goal_marker = None
 
     def _termination_reason(self, frame: dict) -> str | None:
         """The first end condition that holds (see "Episode End"), or None."""
@@ -979,32 +979,5 @@ class RoverSlopeTraverseEnv(gym.Env, EzPickle):
     def _camera(self) -> tuple[Sequence[float], Sequence[float], Sequence[float]]:
         """Chase camera eye, target and up vector (world frame) behind and above the rover."""
         pose = self.sim.pose()
-        normal = self.sim.terrain.surface_normal
         heading = quat_to_matrix(pose.orientation_xyzw)[:, 0]
-        heading = heading - heading.dot(normal) * normal
-        heading /= max(np.linalg.norm(heading), 1e-9)
-        base = pose.position_m
-        eye = base - _CAMERA_BACK_M * heading + _CAMERA_UP_M * normal
-        target = base + _CAMERA_AHEAD_M * heading
-        return eye.tolist(), target.tolist(), normal.tolist()
-
-    def _add_goal_marker(self) -> None:
-        """A visual-only disc (no collision, no mass) of radius ``goal_tolerance_m`` at the goal,
-        created only when rendering so that the physics world is the same in every mode."""
-        cid = self.sim.client_id
-        vis = p.createVisualShape(
-            p.GEOM_CYLINDER, radius=self.goal_tolerance_m, length=0.01,
-            rgbaColor=list(_GOAL_MARKER_RGBA), physicsClientId=cid,
-        )
-        self._goal_marker_id = p.createMultiBody(
-            baseMass=0.0, baseVisualShapeIndex=vis, baseCollisionShapeIndex=-1,
-            physicsClientId=cid,
-        )
-
-    def _place_goal_marker(self) -> None:
-        terrain = self.sim.terrain
-        pos = np.array([self.goal_x_m, 0.0, 0.0]) + self.goal_y_m * terrain.uphill
-        orn = p.getQuaternionFromEuler([terrain.slope_rad, 0.0, 0.0])
-        p.resetBasePositionAndOrientation(
-            self._goal_marker_id, pos.tolist(), orn, physicsClientId=self.sim.client_id
-        )
+        return chase_camera(pose.position_m, heading, self.sim.terrain.surface_normal)
