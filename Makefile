@@ -7,7 +7,7 @@ PIP := $(VENV)/bin/pip
 INSTALL := $(PIP) install -q -c constraints.txt
 RESULTS ?= results
 
-.PHONY: demo test test-slow lint bench clean
+.PHONY: demo test test-slow lint bench soak clean
 
 $(VENV)/.installed: pyproject.toml constraints.txt
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
@@ -29,6 +29,10 @@ lint: $(VENV)/.installed
 bench: $(VENV)/.installed
 	$(PY) -m rover_env.terramechanics.benchmark
 	$(PY) -m rover_env.benchmark
+
+# 1,000,000 env steps over slopes, soils, action modes and randomize on/off (~35 min, one core)
+soak: $(VENV)/.installed
+	$(PY) -m rover_env.soak --steps 1000000 --out $(RESULTS)/soak.json
 
 clean:
 	rm -rf $(VENV) $(RESULTS) build *.egg-info

@@ -1,0 +1,90 @@
+"""rover_env.soak: the report's counts, reproducibility, skipped conditions, and that a NaN or an
+exception in the env is counted (a soak that could not see them would prove nothing)."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from rover_env import soak
+from rover_env.envs.slope_traverse import TERMINATION_REASONS, RoverSlopeTraverseEnv
+
+_VARIABLE = ("wall_time_s", "steps_per_s")
+_ENDS = set(TERMINATION_REASONS) | {"time_limit", "unfinished"}
+
+
+def _fixed(report):
+    return {k: v for k, v in report.items() if k not in _VARIABLE}
+
+
+def test_tiny_soak_counts_every_step_and_is_reproducible():
+    a = soak.run_soak(150, seed=3, episodes_per_env=2, max_episode_steps=10)
+    assert a["steps"] == 150 and a["non_finite"] == a["exceptions"] == a["out_of_space"] == 0
+    assert sum(a["steps_by_mode"].values()) == 150
+    assert set(a["steps_by_mode"]) == set(soak.ACTION_MODES)  # 15+ episodes cover all 7 modes
+    assert sum(sum(c.values()) for c in a["end_reasons"].values()) == a["episodes"]
+    assert set().union(*a["end_reasons"].values()) <= _ENDS
+    assert sum(a["steps_by_randomize"].values()) == 150 and 0 < a["max_speed_m_s"] < 20
+    b = soak.run_soak(150, seed=3, episodes_per_env=2, max_episode_steps=10)
+    assert _fixed(a) == _fixed(b)
+    c = soak.run_soak(150, seed=4, episodes_per_env=2, max_episode_steps=10)
+    assert _fixed(c) != _fixed(a)
+
+
+def test_a_soil_that_cannot_carry_the_rover_is_skipped_not_an_exception():
+    r = soak.run_soak(100, seed=0, episodes_per_env=1, max_episode_steps=10,
+                      soils=("snow_us", "lunar_nominal"))
+    assert r["skipped_combinations"] >= 1 and r["exceptions"] == 0
+    assert all(key.startswith("snow_us|") for key in r["skipped"])
+    assert "cannot carry the rover" in next(iter(r["skipped"].values()))["error"]
+    assert set(r["steps_by_soil"]) == {"lunar_nominal"}
+
+
+def test_exceptions_and_non_finite_values_are_counted(monkeypatch):
+    original = RoverSlopeTraverseEnv.step
+    calls = {"n": 0}
+
+    def faulty(self, action):
+        calls["n"] += 1
+        obs, reward, terminated, truncated, info = original(self, action)
+        if calls["n"] == 5:
+            raise RuntimeError("injected")
+        if calls["n"] == 8:
+            obs = obs.copy()
+            obs[0] = np.nan
+        if calls["n"] == 9:
+            reward = float("inf")
+        return obs, reward, terminated, truncated, info
+
+    monkeypatch.setattr(RoverSlopeTraverseEnv, "step", faulty)
+    r = soak.run_soak(30, seed=0, max_episode_steps=10, soils=("lunar_nominal",))
+    assert r["exceptions"] == 1 and "RuntimeError: injected" in r["exception_samples"][0]["error"]
+    assert r["non_finite"] == 2 and r["out_of_space"] == 1  # NaN is outside the Box
+    assert [s["keys"] for s in r["non_finite_samples"]] == [["observation"], ["reward"]]
+    assert r["steps"] == 30  # the soak went on with the next condition
+
+
+def test_unknown_mode_and_bad_budget_are_value_errors():
+    with pytest.raises(ValueError, match="mode='spin'"):
+        soak.run_soak(10, modes=("spin",))
+    with pytest.raises(ValueError, match="steps=0"):
+        soak.run_soak(0)
+
+
+@pytest.mark.slow
+def test_short_soak_from_the_command_line(tmp_path):
+    out = tmp_path / "soak.json"
+    proc = subprocess.run(
+        [sys.executable, "-m", "rover_env.soak", "--steps", "2000", "--out", str(out),
+         "--max-episode-steps", "100"], capture_output=True, text=True, timeout=600)
+    assert proc.returncode == 0, proc.stderr
+    r = json.loads(out.read_text())
+    assert r["steps"] == 2000 and r["seed"] == 0
+    assert r["non_finite"] == r["exceptions"] == r["out_of_space"] == 0
+    assert set(r["steps_by_mode"]) == set(soak.ACTION_MODES)
+    assert set(r["steps_by_randomize"]) == {"False", "True"}
+    assert len(r["steps_by_soil"]) >= 5 and r["max_speed_m_s"] < 20
