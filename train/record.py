@@ -1,0 +1,168 @@
+"""Record one episode of a policy as a video, through the env's ``rgb_array`` chase camera.
+
+    python -m train.record --policy shipped --condition nominal --seed 0 --out shipped.mp4
+    python -m train.record --policy best_fixed_12rpm --seed 0 --out fixed.gif --speed 4
+
+``--policy`` takes what :mod:`train.evaluate` takes (a baseline name, ``shipped`` or a model
+``.zip``), ``--condition`` one of its ``CONDITIONS`` (the seed picks the entry of a condition
+that has several, as in the evaluation, and seeds the episode). ``.mp4`` is written with
+imageio's ffmpeg plugin (H.264, the binary shipped by imageio-ffmpeg), ``.gif`` with Pillow. One
+frame is taken at the reset and one per control step; played at ``--speed`` x real time (the
+env's ``render_fps`` is 1 / control period, 10 fps by default).
+
+Needs the ``video`` extra (``pip install -e .[video]``; it is in ``dev`` too).
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .cli import int_at_least
+
+__all__ = ["record_episode", "main", "VIDEO_SUFFIXES"]
+
+ENV_ID = "rover_env:RoverSlopeTraverse-v0"
+VIDEO_SUFFIXES = (".mp4", ".gif")
+
+
+def _positive_float(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+    if not (math.isfinite(value) and value > 0.0):
+        raise argparse.ArgumentTypeError(f"must be finite and > 0, got {value!r}")
+    return value
+
+
+class _Writer:
+    """Frames appended one at a time: streamed to ffmpeg for .mp4, gathered for .gif."""
+
+    def __init__(self, out: Path, fps: float) -> None:
+        import imageio.v2 as iio2
+
+        self.out, self.fps, self.frames = out, fps, []
+        self.count = 0
+        self._mp4 = None
+        if out.suffix == ".mp4":
+            # even sizes for yuv420p; imageio pads other sizes up with a warning
+            self._mp4 = iio2.get_writer(str(out), format="FFMPEG", mode="I", fps=fps,
+                                        codec="libx264", macro_block_size=2,
+                                        ffmpeg_log_level="error")
+
+    def append(self, frame: np.ndarray) -> None:
+        self.count += 1
+        if self._mp4 is not None:
+            self._mp4.append_data(frame)
+        else:
+            self.frames.append(frame)
+
+    def close(self) -> None:
+        if self._mp4 is not None:
+            self._mp4.close()
+            return
+        import imageio.v3 as iio3
+
+        # Pillow's GIF frame duration is in milliseconds (multiples of 10 in most viewers)
+        iio3.imwrite(self.out, np.stack(self.frames), plugin="pillow",
+                     duration=max(10, round(1000.0 / self.fps / 10) * 10), loop=0)
+
+
+def record_episode(policy: str, out: str | Path, condition: str = "nominal", seed: int = 0, *,
+                   speed: float = 1.0, max_steps: int | None = None, width: int = 320,
+                   height: int = 240) -> dict[str, Any]:
+    """Drive one deterministic episode of ``policy`` on ``condition`` and write it to ``out``
+    (.mp4 or .gif). Returns frames, fps, steps, the end reason and the output path."""
+    import gymnasium as gym
+
+    import rover_env  # noqa: F401  (registers the env)
+    from train.evaluate import CONDITIONS, make_agent  # lazily: the module is large
+
+    out = Path(out)
+    if out.suffix not in VIDEO_SUFFIXES:
+        raise ValueError(f"out={str(out)!r} is invalid: must end in one of {VIDEO_SUFFIXES}")
+    if condition not in CONDITIONS:
+        raise ValueError(f"condition={condition!r} is invalid: must be one of {list(CONDITIONS)}")
+    if not (math.isfinite(speed) and speed > 0):
+        raise ValueError(f"speed={speed!r} is invalid: must be finite and > 0")
+    entries = CONDITIONS[condition]
+    kwargs = dict(entries[seed % len(entries)], render_mode="rgb_array", render_width=width,
+                  render_height=height)
+    env = gym.make(ENV_ID, **kwargs)
+    try:
+        agent = make_agent(policy, env)
+        fps = env.metadata["render_fps"] * speed
+        out.parent.mkdir(parents=True, exist_ok=True)
+        writer = _Writer(out, fps)
+        try:
+            obs, info = env.reset(seed=seed)
+            writer.append(env.render())
+            episode_start = np.array([True])
+            steps, reason = 0, "unfinished"
+            while max_steps is None or steps < max_steps:
+                action, _ = agent.predict(obs, state=None, episode_start=episode_start,
+                                          deterministic=True)
+                episode_start = np.array([False])
+                obs, _, terminated, truncated, info = env.step(action)
+                steps += 1
+                writer.append(env.render())
+                if terminated or truncated:
+                    reason = info["termination_reason"] or "time_limit"
+                    break
+        finally:
+            writer.close()
+    finally:
+        env.close()
+    return {"out": str(out), "frames": writer.count, "fps": fps, "steps": steps,
+            "end_reason": reason, "policy": policy, "condition": condition, "seed": seed}
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="python -m train.record",
+                                     description=__doc__.split("\n\n")[0])
+    parser.add_argument("--policy", required=True,
+                        help="baseline name, 'shipped' or a model .zip (as train.evaluate)")
+    parser.add_argument("--condition", default="nominal",
+                        help="one of train.evaluate.CONDITIONS (default nominal)")
+    parser.add_argument("--seed", type=int_at_least(0), default=0)
+    parser.add_argument("--out", type=Path, required=True, help="output .mp4 or .gif")
+    parser.add_argument("--speed", type=_positive_float, default=1.0,
+                        help="playback speed-up over real time (default 1)")
+    parser.add_argument("--max-steps", type=int_at_least(1), default=None,
+                        help="stop after this many control steps (default: the episode's end)")
+    parser.add_argument("--width", type=int_at_least(16), default=320)
+    parser.add_argument("--height", type=int_at_least(16), default=240)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if args.out.suffix not in VIDEO_SUFFIXES:
+        parser.error(f"argument --out: must end in one of {VIDEO_SUFFIXES}, got {str(args.out)!r}")
+    from train.evaluate import CONDITIONS
+
+    if args.condition not in CONDITIONS:
+        parser.error(f"argument --condition: must be one of {list(CONDITIONS)}, got "
+                     f"{args.condition!r}")
+    try:
+        result = record_episode(args.policy, args.out, args.condition, args.seed,
+                                speed=args.speed, max_steps=args.max_steps, width=args.width,
+                                height=args.height)
+    except ValueError as e:  # e.g. an unknown policy name
+        parser.error(str(e))
+    print(f"record: {result['policy']} on {result['condition']} (seed {result['seed']}): "
+          f"{result['steps']} steps, {result['end_reason']}; {result['frames']} frames at "
+          f"{result['fps']:g} fps -> {result['out']}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
