@@ -1,0 +1,83 @@
+"""rl-zoo3: train/hyperparams/zoo_ppo.yml is the zoo's format with train.train's PPO settings
+(fast, no zoo needed), and ``python -m rl_zoo3.train`` trains on it (slow, skipped without the
+``zoo`` extra)."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+import pytest
+import yaml
+
+import rover_env  # noqa: F401
+
+REPO = Path(__file__).resolve().parent.parent
+ZOO_YAML = REPO / "train" / "hyperparams" / "zoo_ppo.yml"
+ENV = "RoverSlopeTraverse-v0"
+
+
+def _zoo_train(tmp_path, env_id: str, budget: int = 2000):
+    return subprocess.run(
+        [sys.executable, "-m", "rl_zoo3.train", "--algo", "ppo", "--env", env_id,
+         "--gym-packages", "rover_env", "-conf", str(ZOO_YAML), "-f", str(tmp_path / "logs"),
+         "-n", str(budget), "--seed", "0", "--num-threads", "1"],
+        cwd=REPO, capture_output=True, text=True, timeout=900,
+        env={**os.environ, "PYTHONHASHSEED": "0"})
+
+
+def test_zoo_yaml_has_train_py_ppo_settings_and_a_valid_env():
+    zoo = yaml.safe_load(ZOO_YAML.read_text())[ENV]
+    ours = yaml.safe_load((REPO / "train" / "hyperparams" / "ppo.yml").read_text())[ENV]
+    for key in ("policy", "n_envs", "env_kwargs", "n_steps", "batch_size", "n_epochs", "gamma",
+                "gae_lambda", "learning_rate", "ent_coef", "clip_range", "max_grad_norm",
+                "policy_kwargs"):
+        assert zoo[key] == ours[key], key
+    assert zoo["n_timesteps"] == ours["n_timesteps"]
+    assert {k: v for k, v in ours["normalize"].items() if k != "gamma"} == zoo["normalize"]
+    # only keys the zoo's ExperimentManager consumes or PPO accepts
+    assert "eval_env_kwargs" not in zoo
+    env = gym.make(ENV, **zoo["env_kwargs"])
+    try:
+        obs, _ = env.reset(seed=0)
+        assert env.observation_space.contains(obs)
+    finally:
+        env.close()
+
+
+@pytest.mark.slow
+def test_rl_zoo3_trains_a_tiny_budget(tmp_path):
+    pytest.importorskip("rl_zoo3")
+    from stable_baselines3 import PPO
+    from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
+
+    proc = _zoo_train(tmp_path, ENV)
+    assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
+    run = tmp_path / "logs" / "ppo" / f"{ENV}_1"
+    # the zoo saves the hyperparameters it used as an OrderedDict (a python/object YAML tag)
+    saved = dict(yaml.unsafe_load((run / ENV / "config.yml").read_text()))
+    assert saved["n_envs"] == 4 and saved["env_kwargs"]["traction_margin_range"][0] == 2.0
+    model = PPO.load(run / f"{ENV}.zip", device="cpu")
+    assert model.num_timesteps == 2048  # one rollout of 4 envs x 512 steps covers -n 2000
+    venv = VecNormalize.load(str(run / ENV / "vecnormalize.pkl"),
+                             DummyVecEnv([lambda: gym.make(ENV)]))
+    venv.training = False
+    try:
+        venv.seed(0)
+        action, _ = model.predict(venv.reset(), deterministic=True)
+        assert action.shape == (1, 8) and np.all(np.isfinite(action))
+    finally:
+        venv.close()
+
+
+@pytest.mark.slow
+def test_rl_zoo3_needs_the_plain_env_id(tmp_path):
+    """The zoo checks --env against Gymnasium's registry keys itself, so the module-prefixed
+    id that gym.make accepts is refused; --gym-packages rover_env registers the plain id."""
+    pytest.importorskip("rl_zoo3")
+    proc = _zoo_train(tmp_path, f"rover_env:{ENV}", budget=1)
+    assert proc.returncode != 0 and "not found in gym registry" in proc.stderr
