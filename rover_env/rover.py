@@ -152,7 +152,6 @@ class Rover:
             info = p.getJointInfo(self.body_id, j, physicsClientId=self.client_id)
             joints[info[1].decode()] = j
             links[info[12].decode()] = j
-        self._joint_index = joints
         self._link_index = links
 
         def joint(name: str) -> int:
@@ -337,10 +336,6 @@ class Rover:
     def link_index(self, name: str) -> int:
         """PyBullet link index of a named link (-1 for the base ``body``)."""
         return self._link_index[name]
-
-    def joint_index(self, name: str) -> int:
-        """PyBullet joint index of a named joint."""
-        return self._joint_index[name]
 
     # ------------------------------------------------------------------ reset
     def reset(
