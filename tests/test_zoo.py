@@ -15,6 +15,7 @@ import pytest
 import yaml
 
 import rover_env  # noqa: F401
+from rover_env.envs.slope_traverse import TERMINATION_REASONS
 
 REPO = Path(__file__).resolve().parent.parent
 ZOO_YAML = REPO / "train" / "hyperparams" / "zoo_ppo.yml"
@@ -53,7 +54,9 @@ def test_zoo_yaml_has_train_py_ppo_settings_and_a_valid_env():
 def test_rl_zoo3_trains_a_tiny_budget(tmp_path):
     pytest.importorskip("rl_zoo3")
     from stable_baselines3 import PPO
-    from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
+
+    from agents.rollout import run_episode
+    from agents.sb3_policy import load_policy
 
     proc = _zoo_train(tmp_path, ENV)
     assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
@@ -63,15 +66,17 @@ def test_rl_zoo3_trains_a_tiny_budget(tmp_path):
     assert saved["n_envs"] == 4 and saved["env_kwargs"]["traction_margin_range"][0] == 2.0
     model = PPO.load(run / f"{ENV}.zip", device="cpu")
     assert model.num_timesteps == 2048  # one rollout of 4 envs x 512 steps covers -n 2000
-    venv = VecNormalize.load(str(run / ENV / "vecnormalize.pkl"),
-                             DummyVecEnv([lambda: gym.make(ENV)]))
-    venv.training = False
+    # the project's agents load it with its statistics (README "rl-zoo3")
+    agent = load_policy(run / f"{ENV}.zip", vecnormalize_path=run / ENV / "vecnormalize.pkl",
+                        algo="ppo")
+    assert agent.vec_normalize is not None and agent.vec_normalize.obs_rms.count > 2000
+    env = gym.make(ENV, max_episode_steps=20)
     try:
-        venv.seed(0)
-        action, _ = model.predict(venv.reset(), deterministic=True)
-        assert action.shape == (1, 8) and np.all(np.isfinite(action))
+        out = run_episode(agent, env, seed=0)
+        assert out["termination_reason"] in (*TERMINATION_REASONS, "time_limit")
+        assert np.isfinite(out["return"])
     finally:
-        venv.close()
+        env.close()
 
 
 @pytest.mark.slow
