@@ -63,7 +63,7 @@ def test_gymnasium_record_video_wrapper(tmp_path):
 
     env = gym.make("rover_env:RoverSlopeTraverse-v0", render_mode="rgb_array", render_width=64,
                    render_height=48)
-    env = RecordVideo(env, str(tmp_path), episode_trigger=lambda episode: True,
+    env = RecordVideo(env, str(tmp_path / "videos"), episode_trigger=lambda episode: True,
                       name_prefix="rover", disable_logger=True)
     try:
         env.reset(seed=0)
@@ -71,5 +71,5 @@ def test_gymnasium_record_video_wrapper(tmp_path):
             env.step(np.zeros(8, dtype=np.float32))
     finally:
         env.close()
-    (video,) = tmp_path.glob("rover-episode-0.mp4")
+    (video,) = (tmp_path / "videos").glob("rover-episode-0.mp4")
     assert iio.imread(video, index=None).shape[1:] == (48, 64, 3)
