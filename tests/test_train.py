@@ -52,7 +52,13 @@ def test_training_writes_a_loadable_model_and_its_config(tiny_run):
     assert list((tiny_run / "tb").iterdir())
     config = yaml.safe_load((tiny_run / "config.yml").read_text())
     assert config["flags"]["seed"] == 3 and config["resolved"]["total_timesteps"] == 256
-    assert config["hyperparams"]["env_kwargs"] == {"randomize": True}
+    # the training distribution is train.evaluate's "randomized" condition
+    from train.evaluate import CONDITIONS
+
+    (randomized,) = CONDITIONS["randomized"]
+    trained_on = dict(config["hyperparams"]["env_kwargs"])
+    trained_on["traction_margin_range"] = tuple(trained_on["traction_margin_range"])
+    assert trained_on == randomized
     evals = np.load(tiny_run / "evaluations.npz")
     assert "successes" in evals.files
     policy = load_policy(tiny_run / "model.zip")
