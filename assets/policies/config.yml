@@ -2,10 +2,10 @@ flags:
   algo: ppo
   env_id: RoverSlopeTraverse-v0
   seed: 1
-  total_timesteps: 1000000
-  n_envs: null
-  out: /work/runs
-  run_name: ppo_residual_s1
+  total_timesteps: 600000
+  n_envs: 2
+  out: runs
+  run_name: ppo_residual_r2_s1
   hyperparams: train/hyperparams/ppo_residual.yml
   eval_freq: 50000
   eval_episodes: 20
@@ -23,6 +23,10 @@ hyperparams:
     gamma: 0.99
   env_kwargs:
     randomize: true
+    sensing: realistic
+    traction_margin_range:
+    - 2.0
+    - .inf
   env_wrapper:
     agents.residual.ResidualActionWrapper:
       base: closed_loop
@@ -42,11 +46,11 @@ hyperparams:
     - 128
     log_std_init: -1.0
 resolved:
-  total_timesteps: 1000000
-  n_envs: 4
-command: /work/main/train/train.py --algo ppo --hyperparams train/hyperparams/ppo_residual.yml
-  --seed 1 --total-timesteps 1000000 --eval-freq 50000 --eval-episodes 20 --out /work/runs
-  --run-name ppo_residual_s1 --no-progress-bar
+  total_timesteps: 600000
+  n_envs: 2
+command: python -m train.train --algo ppo --hyperparams train/hyperparams/ppo_residual.yml
+  --seed 1 --total-timesteps 600000 --n-envs 2 --eval-freq 50000 --eval-episodes 20
+  --out runs --run-name ppo_residual_r2_s1 --no-progress-bar
 versions:
   python: 3.11.7
   stable_baselines3: 2.9.2
