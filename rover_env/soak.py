@@ -52,6 +52,7 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
+from .cli import int_at_least
 from .terramechanics import SOIL_PRESETS  # importing the package registered the env
 
 __all__ = ["ACTION_MODES", "MAX_SOAK_SLOPE_DEG", "run_soak", "main"]
@@ -271,18 +272,6 @@ def run_soak(steps: int, seed: int = 0, *, episodes_per_env: int = 4,
     return snapshot()
 
 
-def _int_at_least(low: int):
-    def parse(text: str) -> int:
-        try:
-            value = int(text)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
-        if value < low:
-            raise argparse.ArgumentTypeError(f"{value} must be >= {low}")
-        return value
-    return parse
-
-
 def _write(path: Path, report: dict[str, Any]) -> None:
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_suffix(path.suffix + ".tmp")
@@ -293,11 +282,11 @@ def _write(path: Path, report: dict[str, Any]) -> None:
 def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m rover_env.soak", description=__doc__.split(
         "\n\n")[0], formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--steps", type=_int_at_least(1), required=True, help="env steps")
+    parser.add_argument("--steps", type=int_at_least(1), required=True, help="env steps")
     parser.add_argument("--out", type=Path, required=True, help="JSON report")
     parser.add_argument("--seed", type=int, default=0, help="seed of the matrix (default 0)")
-    parser.add_argument("--episodes-per-env", type=_int_at_least(1), default=4)
-    parser.add_argument("--max-episode-steps", type=_int_at_least(1), default=None,
+    parser.add_argument("--episodes-per-env", type=int_at_least(1), default=4)
+    parser.add_argument("--max-episode-steps", type=int_at_least(1), default=None,
                         help="time limit in steps (default: the registered 600)")
     args = parser.parse_args(argv)
 

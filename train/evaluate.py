@@ -55,9 +55,9 @@ from pathlib import Path
 import numpy as np
 
 from agents.best_fixed import ENV_MAX_WHEEL_RPM
+from rover_env.cli import int_at_least
 
 from . import stats
-from .cli import int_at_least
 
 log = logging.getLogger(__name__)
 

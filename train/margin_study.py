@@ -19,7 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .cli import int_at_least
+from rover_env.cli import int_at_least
 
 #: Margin band edges of the printed table.
 BANDS = (0.0, 1.0, 1.5, 2.0, 2.5, 3.0, 4.0, np.inf)

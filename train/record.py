@@ -24,7 +24,7 @@ from typing import Any
 
 import numpy as np
 
-from .cli import int_at_least
+from rover_env.cli import int_at_least
 
 __all__ = ["record_episode", "main", "VIDEO_SUFFIXES"]
 

@@ -59,7 +59,7 @@ import gymnasium as gym
 import numpy as np
 import yaml
 
-from .cli import int_at_least
+from rover_env.cli import int_at_least
 
 log = logging.getLogger(__name__)
 

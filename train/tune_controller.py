@@ -19,7 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .cli import int_at_least
+from rover_env.cli import int_at_least
 
 #: The grid: yaw-hold gain and its integral, course gain, wheel speed [rad/s].
 GRID = {

@@ -1,6 +1,6 @@
-"""argparse value types shared by the command lines of :mod:`train`: each rejects a bad value
-with argparse's usage error, which names the flag (``argument --episodes: must be >= 1, got
-0``) before any work is done."""
+"""argparse value types shared by the command lines (``rover_env.soak`` and :mod:`train`):
+each rejects a bad value with argparse's usage error, which names the flag (``argument
+--episodes: must be >= 1, got 0``) before any work is done."""
 
 from __future__ import annotations
 
