@@ -1,8 +1,8 @@
 """A privileged sampling-based planner: an upper bound on what the physics allows.
 
 It knows everything a policy does not: the true soil, the slope, the exact state. Every
-``replan_steps`` control steps it saves the simulator (PyBullet ``saveState`` plus the wheels'
-slip states), rolls each candidate behaviour ``horizon_steps`` control steps ahead in the *same*
+``replan_steps`` control steps it saves the simulator (``RoverSim.save_state``: PyBullet state,
+slip states, clock, motor targets), rolls each candidate behaviour ``horizon_steps`` control steps ahead in the *same*
 simulator, restores it, and commits to the best candidate until the next replan (receding
 horizon, i.e. sampling-based model-predictive control with a perfect model).
 
@@ -25,7 +25,6 @@ import itertools
 import math
 
 import numpy as np
-import pybullet as p
 
 from rover_env.action_scaling import ActionScaling
 
@@ -95,23 +94,15 @@ class PrivilegedPlanner:
 
     def _replan(self):
         sim = self.env.sim
-        cid = sim.client_id
-        state_id = p.saveState(physicsClientId=cid)
-        contact = sim.contact.get_state()
-        clock = (sim.time_s, sim.energy_j, sim._last_joints)
-        targets = (sim.rover._steer_target_rad.copy(), sim.rover._wheel_target_rad_s.copy())
+        snapshot = sim.save_state()
         scores = []
         try:
             for candidate in self.candidates:
                 scores.append(self._rollout_score(candidate))
-                p.restoreState(state_id, physicsClientId=cid)
-                sim.contact.set_state(contact)
+                sim.restore_state(snapshot)
         finally:
-            p.restoreState(state_id, physicsClientId=cid)
-            p.removeState(state_id, physicsClientId=cid)
-            sim.contact.set_state(contact)
-            sim.time_s, sim.energy_j, sim._last_joints = clock
-            sim.set_commands(*targets)
+            sim.restore_state(snapshot)
+            sim.remove_state(snapshot)
         return self.candidates[int(np.argmax(scores))]
 
     # ------------------------------------------------------------------ SB3 interface

@@ -29,12 +29,11 @@ from .terramechanics import SOIL_PRESETS
 BLOCK = 20
 
 
-def _median_us(fn, sim: RoverSim, state_id: int, slip_states, steps: int) -> float:
+def _median_us(fn, sim: RoverSim, snapshot: tuple, steps: int) -> float:
     times = np.empty(steps)
     for i in range(steps):
         if i % BLOCK == 0:
-            p.restoreState(state_id, physicsClientId=sim.client_id)
-            sim.contact.set_state(slip_states)
+            sim.restore_state(snapshot)
         t0 = time.perf_counter()
         fn()
         times[i] = time.perf_counter() - t0
@@ -48,16 +47,15 @@ def run(steps: int = 4000) -> dict:
         sim.set_commands(np.zeros(4), np.full(4, 12 * 2 * math.pi / 60))
         sim.step(240)
         cid = sim.client_id
-        state_id = p.saveState(physicsClientId=cid)
-        slips = sim.contact.get_state()
+        snapshot = sim.save_state()
         coupled, bare, contact = [], [], []
         n = steps // 5
         for _ in range(5):  # interleave so that machine noise hits all alike
-            coupled.append(_median_us(lambda: sim.step(1), sim, state_id, slips, n))
-            bare.append(_median_us(lambda: p.stepSimulation(physicsClientId=cid), sim, state_id,
-                                   slips, n))
-            contact.append(_median_us(sim.wheel_forces, sim, state_id, slips, n))
-        p.removeState(state_id, physicsClientId=cid)
+            coupled.append(_median_us(lambda: sim.step(1), sim, snapshot, n))
+            bare.append(_median_us(lambda: p.stepSimulation(physicsClientId=cid), sim, snapshot,
+                                   n))
+            contact.append(_median_us(sim.wheel_forces, sim, snapshot, n))
+        sim.remove_state(snapshot)
         coupled_us = float(np.median(coupled))
         bare_us = float(np.median(bare))
         return {

@@ -268,6 +268,27 @@ class RoverSim:
         self.rover.set_steering_rad(steering_rad)
         self.rover.set_wheel_speeds_rad_s(wheel_speed_rad_s)
 
+    # ------------------------------------------------------------------ snapshots
+    def save_state(self) -> tuple:
+        """A snapshot of everything a step depends on: the PyBullet state (``saveState``), the
+        slip states, the clock and energy, the last joint readings and the motor targets.
+        Restore it with :meth:`restore_state`, free it with :meth:`remove_state`."""
+        rover = self.rover
+        return (p.saveState(physicsClientId=self.client_id), self.contact.get_state(),
+                self.time_s, self.energy_j, self._last_joints,
+                rover._steer_target_rad.copy(), rover._wheel_target_rad_s.copy())
+
+    def restore_state(self, snapshot: tuple) -> None:
+        """Put the simulation back to a :meth:`save_state` snapshot (which stays valid)."""
+        state_id, contact, self.time_s, self.energy_j, self._last_joints, steer, wheels = snapshot
+        p.restoreState(state_id, physicsClientId=self.client_id)
+        self.contact.set_state(contact)
+        self.set_commands(steer, wheels)
+
+    def remove_state(self, snapshot: tuple) -> None:
+        """Free a snapshot's PyBullet state."""
+        p.removeState(snapshot[0], physicsClientId=self.client_id)
+
     # ------------------------------------------------------------------ the loop
     def wheel_forces(self):
         """Compute (without applying) the soil's wrench on the wheels from the current state and
