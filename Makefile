@@ -11,7 +11,7 @@ RESULTS ?= results
 
 $(VENV)/.installed: pyproject.toml constraints.txt
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
-	$(INSTALL) -e ".[train,dev,fast]"
+	$(INSTALL) -e ".[train,dev,fast,ray]"
 	touch $@
 
 demo: $(VENV)/.installed

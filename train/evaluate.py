@@ -2,6 +2,7 @@
 
     python -m train.evaluate --episodes 100 --out DIR                # shipped policy + baselines
     python -m train.evaluate --policy runs/ppo_s1/best_model.zip closed_loop --episodes 20 --out DIR
+    python -m train.evaluate ... --backend ray [--address HEAD:6379]  # Ray tasks (train.ray_backend)
 
 A policy is a trained model (a ``.zip`` path; its VecNormalize pickle is found beside it) or a
 baseline name: ``shipped`` (the policy in ``assets/policies/``), ``closed_loop``,
@@ -142,8 +143,11 @@ def policy_label(spec: str) -> str:
     return f"{path.parent.name}/{path.stem}" if path.suffix == ".zip" else spec
 
 
-def _evaluate_one(job: tuple[str, str, list[int]]) -> list[dict]:
-    """Worker: one policy on one condition for the given seeds."""
+def _evaluate_one(job: tuple[str, str, list[int], str]) -> list[dict]:
+    """Worker: one policy on one condition for the given seeds; ``job`` is (policy spec,
+    condition, seeds, label). The label is computed by the caller from the spec as given, and a
+    model path is absolute, so that a worker whose working folder is another (a Ray worker)
+    loads the same file and writes the same rows."""
     import gymnasium as gym
     import torch
 
@@ -151,7 +155,7 @@ def _evaluate_one(job: tuple[str, str, list[int]]) -> list[dict]:
     from agents.rollout import run_episode
 
     torch.set_num_threads(1)
-    spec, condition, seeds = job
+    spec, condition, seeds, label = job
     envs = [gym.make(ENV_ID, **kwargs) for kwargs in CONDITIONS[condition]]
     agents = [make_agent(spec, env) for env in envs]
     rows = []
@@ -160,7 +164,7 @@ def _evaluate_one(job: tuple[str, str, list[int]]) -> list[dict]:
             record = condition == "nominal" and k < TRAJECTORIES_PER_POLICY
             env, agent = envs[seed % len(envs)], agents[seed % len(envs)]
             out = run_episode(agent, env, seed=seed, record_trajectory=record)
-            row = {"policy": policy_label(spec), "condition": condition, "seed": seed,
+            row = {"policy": label, "condition": condition, "seed": seed,
                    "success": int(out["success"]),
                    "termination_reason": out["termination_reason"],
                    "traction_margin": env.unwrapped.episode_traction_margin,
@@ -417,7 +421,15 @@ def build_parser() -> argparse.ArgumentParser:
                         help="episodes per condition")
     parser.add_argument("--conditions", nargs="+", default=list(CONDITIONS),
                         choices=list(CONDITIONS))
-    parser.add_argument("--workers", type=int_at_least(1), default=2, help="parallel processes")
+    parser.add_argument("--workers", type=int_at_least(1), default=2,
+                        help="parallel processes of the local backend")
+    parser.add_argument("--backend", choices=("local", "ray"), default="local",
+                        help="local: a process pool of --workers; ray: each (policy, condition) "
+                             "job a Ray task with one CPU (needs the ray extra)")
+    parser.add_argument("--address", default=None,
+                        help="with --backend ray: the Ray cluster to join (e.g. HEAD_IP:6379, "
+                             "as printed by `ray start --head`); default: start a local Ray "
+                             "with this machine's cores")
     parser.add_argument("--first-seed", type=int_at_least(0), default=0,
                         help="seeds are first_seed .. first_seed + episodes - 1 (use another range "
                              "than the report's to select among trained models)")
@@ -434,6 +446,17 @@ def main(argv=None) -> dict:
         repeated = sorted({v for v in values if values.count(v) > 1})
         if repeated:
             parser.error(f"argument {flag}: {', '.join(repeated)} given more than once")
+    if args.address is not None and args.backend != "ray":
+        parser.error(f"argument --address: {args.address!r} needs --backend ray "
+                     f"(got --backend {args.backend})")
+    if args.address is not None and not args.address.strip():
+        parser.error("argument --address: must not be empty")
+    if args.backend == "ray":
+        from . import ray_backend
+
+        if not ray_backend.ray_available():
+            parser.error("argument --backend: 'ray' needs Ray, which is not installed "
+                         f"(install the ray extra: {ray_backend.INSTALL_HINT})")
     for spec in specs:  # fail early on a bad name or path
         if spec not in ("shipped", PLANNER, *BASELINES) and not (Path(spec).suffix == ".zip"
                                                          and Path(spec).is_file()):
@@ -443,9 +466,14 @@ def main(argv=None) -> dict:
             raise FileNotFoundError(f"policy='shipped': {SHIPPED_MODEL} is missing")
     args.out.mkdir(parents=True, exist_ok=True)
     seeds = list(range(args.first_seed, args.first_seed + args.episodes))
-    jobs = [(spec, c, seeds) for spec in specs for c in args.conditions]
+    jobs = [(str(Path(spec).resolve()) if Path(spec).suffix == ".zip" else spec, c, seeds,
+             policy_label(spec)) for spec in specs for c in args.conditions]
     t0 = time.perf_counter()
-    if args.workers > 1:
+    if args.backend == "ray":
+        from . import ray_backend
+
+        results = ray_backend.map_jobs(_evaluate_one, jobs, address=args.address)
+    elif args.workers > 1:
         with mp.get_context("forkserver").Pool(args.workers) as pool:
             results = pool.map(_evaluate_one, jobs, chunksize=1)
     else:

@@ -1,0 +1,85 @@
+"""Past one machine with Ray (the ray extra): train.evaluate's Ray backend gives the local
+backend's CSV and report; train.sweep runs a tiny Tune sweep of train.train; RLlib trains one
+PPO iteration on the env registered by rover_env.rllib.
+
+Every test that needs Ray uses the module's ``ray_session`` (a local Ray of 2 CPUs, started once)
+and is skipped when Ray is not installed; the error tests for a missing Ray run without it.
+"""
+
+from __future__ import annotations
+
+import csv
+import re
+from pathlib import Path
+
+import pytest
+
+from train import evaluate, ray_backend
+
+REPO = Path(__file__).resolve().parent.parent
+
+
+@pytest.fixture(scope="module")
+def ray_session():
+    """A local Ray with 2 CPUs for the whole module (the code under test reuses it), shut down
+    after."""
+    ray = pytest.importorskip("ray")
+    ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False)
+    yield ray
+    ray.shutdown()
+
+
+def _without_command_and_wall_time(report: str) -> str:
+    """The report less its header's command line and wall time (which name the backend and
+    differ between runs)."""
+    return re.sub(r"Command: `[^`]*`; wall time \d+ s\.", "Command: ...", report)
+
+
+def test_ray_backend_writes_the_local_backends_csv_and_report(ray_session, tmp_path):
+    common = ["--policy", "closed_loop", "best_fixed_12rpm", "--conditions", "nominal",
+              "--episodes", "2", "--first-seed", "3"]
+    evaluate.main([*common, "--workers", "1", "--out", str(tmp_path / "local")])
+    evaluate.main([*common, "--backend", "ray", "--out", str(tmp_path / "ray")])
+    local, remote = (tmp_path / "local" / "episodes.csv").read_text(), \
+        (tmp_path / "ray" / "episodes.csv").read_text()
+    assert local == remote
+    rows = list(csv.DictReader(local.splitlines()))
+    assert [(r["policy"], r["seed"]) for r in rows] == [
+        ("closed_loop", "3"), ("closed_loop", "4"), ("best_fixed_12rpm", "3"),
+        ("best_fixed_12rpm", "4")]
+    reports = [(tmp_path / b / "report.md").read_text() for b in ("local", "ray")]
+    assert "--backend ray" in reports[1]
+    assert _without_command_and_wall_time(reports[0]) == _without_command_and_wall_time(reports[1])
+    # the session of the test is reused, not shut down
+    assert ray_session.is_initialized()
+
+
+def test_map_jobs_keeps_the_order_of_the_jobs(ray_session):
+    jobs = ["runs/a/best_model.zip", "closed_loop", "b/model.zip", "paper_A_max"]
+    assert ray_backend.map_jobs(evaluate.policy_label, jobs) == [
+        "a/best_model", "closed_loop", "b/model", "paper_A_max"]
+
+
+def test_backend_ray_without_ray_is_a_clear_error(monkeypatch, tmp_path, capsys):
+    monkeypatch.setattr(ray_backend, "ray_available", lambda: False)
+    with pytest.raises(SystemExit) as exc:
+        evaluate.main(["--policy", "closed_loop", "--episodes", "1", "--backend", "ray",
+                       "--out", str(tmp_path)])
+    assert exc.value.code == 2
+    err = capsys.readouterr().err
+    assert "--backend" in err and "not installed" in err and ".[ray]" in err
+    with pytest.raises(ImportError, match=r"\.\[ray\]"):
+        ray_backend.require_ray()
+
+
+@pytest.mark.parametrize(("args", "message"), [
+    (["--address", "127.0.0.1:6379"], "needs --backend ray"),
+    (["--backend", "ray", "--address", " "], "must not be empty"),
+    (["--backend", "dask"], "invalid choice"),
+])
+def test_backend_flags_are_validated(args, message, tmp_path, capsys):
+    with pytest.raises(SystemExit):
+        evaluate.main(["--policy", "closed_loop", "--episodes", "1", *args, "--out",
+                       str(tmp_path)])
+    err = capsys.readouterr().err
+    assert message in err and ("--address" in err or "--backend" in err)

@@ -1,0 +1,73 @@
+"""Ray as a backend for the job lists of ``train.evaluate``: each job one Ray task.
+
+    python -m train.evaluate --policy closed_loop best_fixed_12rpm --backend ray --out DIR
+    python -m train.evaluate ... --backend ray --address HEAD_IP:6379     # an existing cluster
+
+Why a separate module: Ray is an optional extra (``pip install -e ".[ray]"``); ``train.evaluate``
+only dispatches to :func:`map_jobs`, and imports this module (and so Ray) only when
+``--backend ray`` is asked for. The results come back in the order of the jobs, so the CSV and
+the report are those of the local backend for the same seeds.
+
+On a cluster every node needs the project installed (the tasks import ``train.evaluate`` by
+name) and any model ``.zip`` at the same absolute path (a shared file system).
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import logging
+import os
+from collections.abc import Callable, Sequence
+from typing import Any
+
+log = logging.getLogger(__name__)
+
+#: What to run to get Ray, in the error raised when it is missing.
+INSTALL_HINT = 'pip install -c constraints.txt -e ".[ray]"'
+
+
+def ray_available() -> bool:
+    """Whether Ray can be imported (checked without importing it: that takes seconds)."""
+    return importlib.util.find_spec("ray") is not None
+
+
+def require_ray() -> None:
+    """Raise ImportError with the install command when Ray is not installed."""
+    if not ray_available():
+        raise ImportError(f"Ray is not installed; install the ray extra: {INSTALL_HINT}")
+
+
+def init(address: str | None = None) -> bool:
+    """Connect to Ray: reuse a running session (e.g. a test's), else join the cluster at
+    ``address``, else start a local Ray with this machine's cores. Returns whether this call
+    started the session (and so should shut it down)."""
+    import ray
+
+    if ray.is_initialized():
+        if address is not None:
+            log.info("Ray is already initialized: using it, not address=%r", address)
+        return False
+    if address is None:
+        ray.init(num_cpus=os.cpu_count())
+    else:
+        ray.init(address=address)
+    return True
+
+
+def map_jobs(fn: Callable[[Any], Any], jobs: Sequence[Any], address: str | None = None,
+             num_cpus: float = 1) -> list[Any]:
+    """``[fn(job) for job in jobs]``, each call a Ray task reserving ``num_cpus`` CPUs; in the
+    order of ``jobs``. ``fn`` must be importable by name on the workers (a module-level
+    function). A Ray session started here is shut down at the end."""
+    require_ray()
+    import ray
+
+    started = init(address)
+    try:
+        task = ray.remote(num_cpus=num_cpus)(fn)
+        resources = ray.cluster_resources().get("CPU", 0)
+        log.info("Ray: %d jobs on %g CPUs", len(jobs), resources)
+        return ray.get([task.remote(job) for job in jobs])
+    finally:
+        if started:
+            ray.shutdown()
