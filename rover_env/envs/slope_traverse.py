@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import collections
 import dataclasses
+import inspect
 import logging
 import math
 import os
@@ -24,18 +25,25 @@ from gymnasium import spaces
 from gymnasium.utils import EzPickle
 
 from .. import rover as rover_mod
-from ..action_scaling import (
-    DEFAULT_MAX_STEERING_DEG,
-    DEFAULT_MAX_WHEEL_SPEED_RAD_S,
-    DEFAULT_NOMINAL_WHEEL_SPEED_RAD_S,
-    PAPER_WHEEL_SPEED_RAD_S,
-    ActionScaling,
-)
+from ..action_scaling import PAPER_WHEEL_SPEED_RAD_S, ActionScaling
 from ..camera import GoalMarker, chase_camera, point_gui_camera, render_rgb
-from ..sensing import SENSOR_PRESETS, SensorNoise, Sensors
-from ..sim import RoverSim, SimConfig, quat_to_matrix
-from ..terrain import DEFAULT_HALF_EXTENT_M, MAX_SLOPE_RAD, SlopeTerrain
-from ..terramechanics import SOIL_PRESETS, SoilParameters, WheelGeometry, static_sinkage
+from ..config import (
+    DEFAULT_REWARD_WEIGHTS,
+    DEFAULT_SOIL_RANGES,
+    MAX_ARENA_M,
+    MAX_BOG_WINDOW_S,
+    MAX_CONTROL_PERIOD_S,
+    MAX_RENDER_PX,
+    MAX_REWARD_WEIGHT,
+    MIN_PHYSICS_DT_S,
+    EnvConfig,
+    FrozenMapping,
+    scaled_soil,
+)
+from ..sensing import Sensors
+from ..sim import RoverSim, quat_to_matrix
+from ..terrain import SlopeTerrain
+from ..terramechanics import SoilParameters, WheelGeometry
 from ..traction import traction_margin
 from ..undulating_terrain import UndulatingSlopeTerrain
 
@@ -43,39 +51,23 @@ log = logging.getLogger(__name__)
 
 __all__ = [
     "RoverSlopeTraverseEnv",
+    "EnvConfig",
     "PAPER_WHEEL_SPEED_RAD_S",
     "DEFAULT_REWARD_WEIGHTS",
     "DEFAULT_SOIL_RANGES",
     "OBSERVATION_LAYOUT",
     "TERMINATION_REASONS",
+    # the bounds of the arguments (defined, with the validation, in rover_env.config)
+    "MIN_PHYSICS_DT_S",
+    "MAX_CONTROL_PERIOD_S",
+    "MAX_ARENA_M",
+    "MAX_BOG_WINDOW_S",
+    "MAX_REWARD_WEIGHT",
+    "MAX_RENDER_PX",
 ]
 
 #: Most draws rejection sampling may take to meet ``traction_margin_range``.
 MAX_CONDITION_DRAWS = 1000
-
-#: Reward weights (see the class docstring, "Rewards"): progress per metre along x,
-#: cross-track per metre-second, energy per joule, success bonus and failure penalty.
-DEFAULT_REWARD_WEIGHTS: dict[str, float] = {
-    "progress": 10.0,
-    "cross_track": 1.0,
-    "energy": 0.01,
-    "success": 20.0,
-    "failure": 20.0,
-}
-
-#: Default randomization of the soil: multiplicative factor ranges (low, high) applied to the
-#: nominal soil's fields. The moduli and cohesion of one lunar simulant vary by tens of percent
-#: between batches and compaction states; the friction angle by a few degrees (x0.85-1.1 on
-#: 37.2 deg gives 31.6-40.9 deg). The sinkage exponent n is left fixed because the units of
-#: k_c and k_phi depend on it.
-DEFAULT_SOIL_RANGES: dict[str, tuple[float, float]] = {
-    "cohesion_pa": (0.5, 1.5),
-    "friction_angle_rad": (0.85, 1.1),
-    "k_c": (0.5, 1.5),
-    "k_phi": (0.5, 1.5),
-    "k_x_m": (0.75, 1.3),
-    "k_y_m": (0.75, 1.3),
-}
 
 #: Name and index range [start, stop) of each observation block.
 OBSERVATION_LAYOUT: dict[str, tuple[int, int]] = {
@@ -102,94 +94,11 @@ TERMINATION_REASONS: tuple[str, ...] = (
     "bogged_down",
 )
 
-_RENDER_MODES = (None, "human", "rgb_array")
 
-# Bounds of the task and loop arguments (the Arguments table). Beyond them the env would hang,
-# overflow or leave the simulated ground, rather than fail: each is a ValueError instead.
-#: Finest physics step: 10 kHz, 42 x the default 240 Hz. With MAX_CONTROL_PERIOD_S it keeps a
-#: control step to at most 10^4 physics steps (~0.5 s of wall time); finer steps hang the env.
-MIN_PHYSICS_DT_S = 1e-4
-#: Longest action hold: 1 s (a 1 Hz controller; rover steering loops run at 1-100 Hz).
-MAX_CONTROL_PERIOD_S = 1.0
-#: Farthest goal and widest corridor: 5 m inside the edge of the ground body (its half size,
-#: ``DEFAULT_HALF_EXTENT_M`` = 50 m), where the chassis would fall off.
-MAX_ARENA_M = DEFAULT_HALF_EXTENT_M - 5.0
-#: Longest bogged-down window: 60 s, the registered time limit at the default control period.
-MAX_BOG_WINDOW_S = 60.0
-#: Largest reward weight: 1e6 x the per-step terms (|progress| ~ 0.01 m, energy ~ 1 J, a
-#: cross-track of at most 45 m s) keeps every reward finite even in float32.
-MAX_REWARD_WEIGHT = 1e6
-#: Largest "rgb_array" frame side (a 4K frame): TinyRenderer allocates width x height buffers.
-MAX_RENDER_PX = 4096
-
-
-def _finite(name: str, value: Any) -> float:
-    """``value`` as a float, or ValueError naming the argument if it is not a finite number."""
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)):
-        raise ValueError(f"{name}={value!r} is invalid: must be a real number")
-    number = float(value)
-    if not math.isfinite(number):
-        raise ValueError(f"{name}={value!r} is invalid: must be finite")
-    return number
-
-
-def _positive(name: str, value: Any) -> float:
-    number = _finite(name, value)
-    if number <= 0.0:
-        raise ValueError(f"{name}={value!r} is invalid: must be > 0")
-    return number
-
-
-def _non_negative(name: str, value: Any) -> float:
-    number = _finite(name, value)
-    if number < 0.0:
-        raise ValueError(f"{name}={value!r} is invalid: must be >= 0")
-    return number
-
-
-def _bounded(name: str, value: Any, low: float, high: float, unit: str = "",
-             low_open: bool = False) -> float:
-    """``value`` as a float in [low, high] (``(low, high]`` with ``low_open``), or ValueError
-    naming the argument and the value."""
-    number = _finite(name, value)
-    if not ((low < number if low_open else low <= number) and number <= high):
-        interval = f"{'(' if low_open else '['}{low:g}, {high:g}]"
-        raise ValueError(f"{name}={value!r} is invalid: must be in {interval}{unit}")
-    return number
-
-
-def _pair(name: str, value: Any) -> tuple[float, float]:
-    """A (low, high) pair of finite floats with low <= high."""
-    try:
-        low, high = value
-    except (TypeError, ValueError):
-        raise ValueError(f"{name}={value!r} is invalid: must be a pair (low, high)") from None
-    low, high = _finite(name, low), _finite(name, high)
-    if low > high:
-        raise ValueError(f"{name}={value!r} is invalid: low must be <= high")
-    return low, high
-
-
-def _slope_deg(name: str, value: Any) -> float:
-    number = _finite(name, value)
-    max_deg = math.degrees(MAX_SLOPE_RAD)
-    if not 0.0 <= number < max_deg:
-        raise ValueError(f"{name}={value!r} is invalid: must be in [0, {max_deg:g}) deg")
-    return number
-
-
-#: Wheel load the soil must carry: 1.5 x a quarter of the rover's 35 kg (the downhill wheels on
-#: a slope carry up to about 1.4 x their share).
-_BEARING_LOAD_N = 1.5 * rover_mod.ROVER_MASS_KG * 9.81 / 4
-
-
-def _check_bearing(name: str, value: Any, soil: SoilParameters, wheel: WheelGeometry) -> None:
-    """ValueError naming the argument if ``soil`` cannot carry the rover's wheels."""
-    try:
-        static_sinkage(soil, wheel, _BEARING_LOAD_N)
-    except ValueError as e:
-        raise ValueError(f"{name}={value!r} is invalid: the soil cannot carry the rover "
-                         f"({e})") from None
+def _from_config(name: str, doc: str | None = None) -> property:
+    """A read-only env attribute that is the config field ``name``."""
+    return property(lambda self: getattr(self._config, name),
+                    doc=doc or f"``config.{name}`` (read-only).")
 
 
 class RoverSlopeTraverseEnv(gym.Env, EzPickle):
@@ -321,6 +230,17 @@ class RoverSlopeTraverseEnv(gym.Env, EzPickle):
     ``corridor_half_width_m``); the constants are ``MIN_PHYSICS_DT_S``, ``MAX_CONTROL_PERIOD_S``,
     ``MAX_ARENA_M``, ``MAX_BOG_WINDOW_S``, ``MAX_REWARD_WEIGHT`` and ``MAX_RENDER_PX``.
 
+    The arguments can also come as one object: ``gym.make(..., config=EnvConfig(...))``
+    (:class:`rover_env.config.EnvConfig`, also importable from this module), a frozen,
+    hashable dataclass with one field per argument below (same name and default; ``sim`` is
+    ``sim_config``), validated and normalized when it is built. Pass either ``config`` or
+    keyword arguments: both is a ``ValueError``. Variations: ``dataclasses.replace(cfg, ...)``
+    or ``cfg.with_kwargs(...)``; ``cfg.to_kwargs()`` gives the keyword arguments back (for run
+    configs; ``EnvConfig.from_kwargs(**cfg.to_kwargs()) == cfg``). The env's settings are
+    ``env.unwrapped.config``; its attributes of the same names (``slope_deg``, ``soil``,
+    ``goal_tolerance_m``, ``control_period_s``, ``sim_config``, ``action_scaling``, ...) are
+    read-only views of it.
+
     | Parameter               | Type                      | Default                     | Description |
     |-------------------------|---------------------------|-----------------------------|-------------|
     | `slope_deg`             | float                     | 10.0                        | Nominal slope inclination, [0, 60) deg |
@@ -360,7 +280,7 @@ class RoverSlopeTraverseEnv(gym.Env, EzPickle):
     ## Copies
 
     ``pickle``, ``copy.copy`` and ``copy.deepcopy`` give a new env built from the same
-    arguments (``gymnasium.utils.EzPickle``) and spec, with its own PyBullet client, before its
+    arguments (``config.to_kwargs()``, through ``gymnasium.utils.EzPickle``) and spec, with its own PyBullet client, before its
     first ``reset()``: a PyBullet client cannot be shared or serialized.
 
     ## Version History
@@ -370,256 +290,40 @@ class RoverSlopeTraverseEnv(gym.Env, EzPickle):
 
     metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 10}
 
-    def __init__(
-        self,
-        slope_deg: float = 10.0,
-        soil: str | SoilParameters = "ishigami_lunar_simulant",
-        randomize: bool = False,
-        slope_deg_range: tuple[float, float] | None = (5.0, 20.0),
-        soil_ranges: Mapping[str, tuple[float, float]] | None = None,
-        n1_range: tuple[float, float] | None = None,
-        slope_undulation_deg: float = 0.0,
-        slope_undulation_wavelength_m: float = 1.5,
-        grouser_height_m: float = 0.0,
-        grouser_count: int = 0,
-        start_pose_noise: tuple[float, float] = (0.05, 5.0),
-        goal_offset_range_m: float = 0.5,
-        goal_distance_m: float = 3.0,
-        goal_tolerance_m: float = 0.2,
-        corridor_half_width_m: float = 1.0,
-        max_tilt_deg: float = 45.0,
-        bog_window_s: float = 3.0,
-        bog_min_speed_m_s: float = 0.01,
-        bog_arm_distance_m: float = 0.05,
-        bog_arm_time_s: float = 10.0,
-        bog_max_slip: float = 0.9,
-        control_period_s: float = 0.1,
-        physics_dt_s: float = 1.0 / 240.0,
-        sim_config: SimConfig | Mapping[str, float] | None = None,
-        max_steering_deg: float = DEFAULT_MAX_STEERING_DEG,
-        max_wheel_speed_rad_s: float = DEFAULT_MAX_WHEEL_SPEED_RAD_S,
-        nominal_wheel_speed_rad_s: float = DEFAULT_NOMINAL_WHEEL_SPEED_RAD_S,
-        traction_margin_range: tuple[float, float] | None = None,
-        sensing: str | SensorNoise = "ideal",
-        reward_weights: Mapping[str, float] | None = None,
-        render_mode: str | None = None,
-        render_width: int = 320,
-        render_height: int = 240,
-    ) -> None:
+    def __init__(self, config: EnvConfig | None = None, **kwargs: Any) -> None:
+        # (its signature, with the keyword arguments and their defaults, is set below the class)
+        if config is not None:
+            if kwargs:
+                raise ValueError(
+                    f"RoverSlopeTraverseEnv takes either config= or keyword arguments, not "
+                    f"both (got config and {sorted(kwargs)}); for a variation of a config use "
+                    "config.with_kwargs(...) or dataclasses.replace(config, ...)"
+                )
+            if not isinstance(config, EnvConfig):
+                raise ValueError(f"config={config!r} is invalid: must be an EnvConfig "
+                                 "(rover_env.config)")
+        else:
+            config = EnvConfig.from_kwargs(**kwargs)
+        self._config = config
+        super().__init__()
         # the arguments, so that a pickled or copied env is rebuilt with its own PyBullet client
         # (after super().__init__(), which reaches EzPickle.__init__ without them)
-        arguments = {k: v for k, v in locals().items() if k not in ("self", "__class__")}
-        super().__init__()
-        EzPickle.__init__(self, **arguments)
-        # ---------------------------------------------------------------- validation
-        self.slope_deg = _slope_deg("slope_deg", slope_deg)
-        if isinstance(soil, str):
-            if soil not in SOIL_PRESETS:
-                raise ValueError(
-                    f"soil={soil!r} is invalid: must be SoilParameters or one of "
-                    f"{sorted(SOIL_PRESETS)}"
-                )
-            self.soil_name: str | None = soil
-            self.soil = SOIL_PRESETS[soil]
-        elif isinstance(soil, SoilParameters):
-            self.soil_name = None
-            self.soil = soil
-        else:
-            raise ValueError(f"soil={soil!r} is invalid: must be a preset name or SoilParameters")
-        if not isinstance(randomize, (bool, np.bool_)):
-            raise ValueError(f"randomize={randomize!r} is invalid: must be a bool")
-        self.randomize = bool(randomize)
-        if slope_deg_range is None:
-            self.slope_deg_range = None
-        else:
-            low, high = _pair("slope_deg_range", slope_deg_range)
-            for v in (low, high):
-                try:
-                    _slope_deg("slope_deg_range", v)
-                except ValueError:
-                    raise ValueError(
-                        f"slope_deg_range={slope_deg_range!r} is invalid: bounds must be in "
-                        f"[0, {math.degrees(MAX_SLOPE_RAD):g}) deg"
-                    ) from None
-            self.slope_deg_range = (low, high)
-        self.soil_ranges = self._validate_soil_ranges(
-            DEFAULT_SOIL_RANGES if soil_ranges is None else soil_ranges
-        )
-        try:
-            #: Wheel geometry of the soil model (rim and paddles).
-            self.wheel = WheelGeometry(rover_mod.WHEEL_RADIUS_M, rover_mod.WHEEL_WIDTH_M,
-                                       grouser_height_m, grouser_count)
-        except ValueError as e:
-            raise ValueError(str(e)) from None
-        if n1_range is None:
-            self.n1_range = None
-        else:
-            self.n1_range = _pair("n1_range", n1_range)
-            for v in self.n1_range:
-                try:
-                    dataclasses.replace(self.soil, n1=v)
-                except ValueError as e:
-                    raise ValueError(f"n1_range={n1_range!r} is invalid: {e}") from None
-        _check_bearing("soil", soil, self.soil, self.wheel)
-        # Each field is validated on its own, so the all-low and all-high soils bound them all.
-        # The default ranges are checked only when they are used (randomize=True): a valid soil
-        # near a physical bound (SOIL_BOUNDS) must not be rejected for factors never applied.
-        # Ranges the caller passed are always checked (an argument error either way).
-        for end in (0, 1) if self.randomize or soil_ranges is not None else ():
-            try:
-                scaled = self._scaled_soil({k: r[end] for k, r in self.soil_ranges.items()})
-            except ValueError as e:
-                raise ValueError(f"soil_ranges={self.soil_ranges!r} is invalid: {e}") from None
-            if self.randomize:
-                _check_bearing("soil_ranges", self.soil_ranges, scaled, self.wheel)
-        try:
-            xy_noise, yaw_noise = start_pose_noise
-        except (TypeError, ValueError):
-            raise ValueError(
-                f"start_pose_noise={start_pose_noise!r} is invalid: must be a pair "
-                "(xy_m, yaw_deg)"
-            ) from None
-        self.start_xy_noise_m = _non_negative("start_pose_noise", xy_noise)
-        self.start_yaw_noise_deg = _non_negative("start_pose_noise", yaw_noise)
-        if self.start_yaw_noise_deg > 90.0:
-            raise ValueError(
-                f"start_pose_noise={start_pose_noise!r} is invalid: yaw half-range must be "
-                "<= 90 deg"
-            )
-        self.goal_offset_range_m = _non_negative("goal_offset_range_m", goal_offset_range_m)
-        self.goal_distance_m = _bounded("goal_distance_m", goal_distance_m, 0.0, MAX_ARENA_M,
-                                        " m", low_open=True)
-        self.goal_tolerance_m = _positive("goal_tolerance_m", goal_tolerance_m)
-        self.corridor_half_width_m = _bounded("corridor_half_width_m", corridor_half_width_m,
-                                              0.0, MAX_ARENA_M, " m", low_open=True)
-        if self.goal_tolerance_m > self.corridor_half_width_m:
-            raise ValueError(
-                f"goal_tolerance_m={goal_tolerance_m!r} is invalid: must be <= "
-                f"corridor_half_width_m={corridor_half_width_m!r}"
-            )
-        if self.randomize and (
-            self.goal_offset_range_m + self.start_xy_noise_m >= self.corridor_half_width_m
-        ):
-            raise ValueError(
-                f"corridor_half_width_m={corridor_half_width_m!r} is invalid: must exceed "
-                "goal_offset_range_m + start_pose_noise[0] so the rover starts inside it"
-            )
-        if self.start_xy_noise_m >= self.goal_distance_m:
-            raise ValueError(
-                f"start_pose_noise={start_pose_noise!r} is invalid: position half-range must "
-                f"be < goal_distance_m={goal_distance_m!r}"
-            )
-        self.max_tilt_deg = _positive("max_tilt_deg", max_tilt_deg)
-        if self.max_tilt_deg >= 90.0:
-            raise ValueError(f"max_tilt_deg={max_tilt_deg!r} is invalid: must be in (0, 90)")
-        self.bog_window_s = _bounded("bog_window_s", bog_window_s, 0.0, MAX_BOG_WINDOW_S, " s",
-                                     low_open=True)
-        self.bog_min_speed_m_s = _non_negative("bog_min_speed_m_s", bog_min_speed_m_s)
-        self.bog_arm_distance_m = _non_negative("bog_arm_distance_m", bog_arm_distance_m)
-        self.bog_arm_time_s = _positive("bog_arm_time_s", bog_arm_time_s)
-        self.bog_max_slip = _positive("bog_max_slip", bog_max_slip)
-        self.physics_dt_s = _positive("physics_dt_s", physics_dt_s)
-        if self.physics_dt_s < MIN_PHYSICS_DT_S:
-            raise ValueError(f"physics_dt_s={physics_dt_s!r} is invalid: must be >= "
-                             f"{MIN_PHYSICS_DT_S:g} s")
-        self.control_period_s = _bounded("control_period_s", control_period_s, 0.0,
-                                         MAX_CONTROL_PERIOD_S, " s", low_open=True)
-        if sim_config is None:
-            sim_config = {}
-        elif isinstance(sim_config, SimConfig):
-            sim_config = dataclasses.asdict(sim_config)
-        if not isinstance(sim_config, Mapping):
-            raise ValueError(f"sim_config={sim_config!r} is invalid: must be SimConfig or a dict "
-                             "of its fields")
-        fields = {f.name for f in dataclasses.fields(SimConfig)}
-        unknown = sorted(set(sim_config) - fields)
-        if unknown:
-            raise ValueError(f"sim_config={dict(sim_config)!r} is invalid: unknown fields "
-                             f"{unknown} (known: {sorted(fields)})")
-        if "physics_dt_s" in sim_config and sim_config["physics_dt_s"] != self.physics_dt_s:
-            raise ValueError(f"sim_config={dict(sim_config)!r} is invalid: its physics_dt_s "
-                             f"differs from physics_dt_s={physics_dt_s!r}")
-        try:
-            #: The simulation's numerical settings (frozen, validated by SimConfig).
-            self.sim_config = SimConfig(**{**sim_config, "physics_dt_s": self.physics_dt_s})
-        except (TypeError, ValueError) as e:
-            raise ValueError(f"sim_config={dict(sim_config)!r} is invalid: {e}") from None
-        self._sim_config = self.sim_config
-        n_sub = round(self.control_period_s / self.physics_dt_s)
-        # relative to float32's resolution (6e-8), so that np.float32 periods and steps pass
-        if n_sub < 1 or not math.isclose(n_sub * self.physics_dt_s, self.control_period_s,
-                                         rel_tol=1e-6):
-            raise ValueError(
-                f"control_period_s={control_period_s!r} is invalid: must be an integer multiple "
-                f"of physics_dt_s={physics_dt_s!r}"
-            )
-        #: Physics steps per control step.
-        self.physics_steps_per_control = int(n_sub)
-        self.bog_window_steps = max(1, round(self.bog_window_s / self.control_period_s))
-        self.max_steering_deg = _positive("max_steering_deg", max_steering_deg)
-        limit_deg = math.degrees(rover_mod.STEER_LIMIT_RAD)
-        if self.max_steering_deg > limit_deg:
-            raise ValueError(
-                f"max_steering_deg={max_steering_deg!r} is invalid: must be <= the steering "
-                f"joint limit {limit_deg:g} deg"
-            )
-        self.max_steering_rad = math.radians(self.max_steering_deg)
-        self.max_wheel_speed_rad_s = _positive("max_wheel_speed_rad_s", max_wheel_speed_rad_s)
-        if self.max_wheel_speed_rad_s > rover_mod.WHEEL_MAX_SPEED_RAD_S:
-            raise ValueError(
-                f"max_wheel_speed_rad_s={max_wheel_speed_rad_s!r} is invalid: must be <= the "
-                f"motor limit {rover_mod.WHEEL_MAX_SPEED_RAD_S:g} rad/s"
-            )
-        #: The action <-> command mapping, shared with the agents (ActionScaling.from_env).
-        self.action_scaling = ActionScaling(self.max_steering_deg, self.max_wheel_speed_rad_s,
-                                            nominal_wheel_speed_rad_s)
-        self.slope_undulation_deg = _bounded("slope_undulation_deg", slope_undulation_deg,
-                                             0.0, 29.9, " deg")
-        self.slope_undulation_wavelength_m = _positive("slope_undulation_wavelength_m",
-                                                       slope_undulation_wavelength_m)
-        if isinstance(sensing, SensorNoise):
-            self.sensor_noise = sensing
-        elif isinstance(sensing, str) and sensing in SENSOR_PRESETS:
-            self.sensor_noise = SENSOR_PRESETS[sensing]
-        else:
-            raise ValueError(f"sensing={sensing!r} is invalid: must be SensorNoise or one of "
-                             f"{sorted(SENSOR_PRESETS)}")
-        self.sensors = Sensors(self.sensor_noise, self.control_period_s)
-        if traction_margin_range is None:
-            self.traction_margin_range = None
-        else:
-            try:
-                low, high = (float(v) for v in traction_margin_range)
-            except (TypeError, ValueError):
-                raise ValueError(f"traction_margin_range={traction_margin_range!r} is invalid: "
-                                 "must be a pair (low, high)") from None
-            if not (math.isfinite(low) and low <= high) or math.isnan(high):
-                raise ValueError(f"traction_margin_range={traction_margin_range!r} is invalid: "
-                                 "low must be finite and <= high (high may be inf)")
-            if low < 0.0:
-                raise ValueError(f"traction_margin_range={traction_margin_range!r} is invalid: "
-                                 "margins are >= 0")
-            self.traction_margin_range = (low, high)
-        self.reward_weights = self._validate_reward_weights(reward_weights)
-        if render_mode not in _RENDER_MODES:
-            raise ValueError(
-                f"render_mode={render_mode!r} is invalid: must be one of {list(_RENDER_MODES)}"
-            )
-        if render_mode == "human" and sys.platform.startswith("linux") and not os.environ.get(
-                "DISPLAY"):
+        EzPickle.__init__(self, **config.to_kwargs())
+        if config.render_mode == "human" and sys.platform.startswith("linux") and not (
+                os.environ.get("DISPLAY")):
             raise RuntimeError(
                 "render_mode='human' needs a display, but DISPLAY is not set (PyBullet's GUI "
                 "would end the process); use render_mode='rgb_array', which renders headless, "
                 "or run under a display server such as xvfb-run"
             )
-        self.render_mode = render_mode
-        for name, value in (("render_width", render_width), ("render_height", render_height)):
-            if (isinstance(value, bool) or not isinstance(value, (int, np.integer))
-                    or not 1 <= value <= MAX_RENDER_PX):
-                raise ValueError(f"{name}={value!r} is invalid: must be an int in "
-                                 f"[1, {MAX_RENDER_PX}]")
-        self.render_width = int(render_width)
-        self.render_height = int(render_height)
+        # derived once: the reset and step read them
+        self._wheel = config.wheel
+        self._soil_ranges = config.effective_soil_ranges
+        self._action_scaling = config.action_scaling
+        self._physics_steps_per_control = config.physics_steps_per_control
+        self._bog_window_steps = config.bog_window_steps
+        #: The sensor model (noise and visual-odometry delay line; state of the episode).
+        self.sensors = Sensors(config.sensing, config.control_period_s)
         self.metadata = dict(self.metadata, render_fps=round(1.0 / self.control_period_s))
 
         # ---------------------------------------------------------------- spaces
@@ -670,43 +374,78 @@ class RoverSlopeTraverseEnv(gym.Env, EzPickle):
         EzPickle.__setstate__(self, state)
         self.spec = state["spec"]
 
-    # ------------------------------------------------------------------ validation helpers
-    @staticmethod
-    def _validate_soil_ranges(ranges: Any) -> dict[str, tuple[float, float]]:
-        """Factor ranges keyed by SoilParameters field, each (low, high) with 0 < low <= high."""
-        if not isinstance(ranges, Mapping):
-            raise ValueError(f"soil_ranges={ranges!r} is invalid: must be a dict field -> (low, high)")
-        names = {f.name for f in dataclasses.fields(SoilParameters)}
-        out: dict[str, tuple[float, float]] = {}
-        for key, value in ranges.items():
-            if key not in names:
-                raise ValueError(
-                    f"soil_ranges={dict(ranges)!r} is invalid: {key!r} is not a SoilParameters "
-                    f"field ({sorted(names)})"
-                )
-            low, high = _pair(f"soil_ranges[{key!r}]", value)
-            if low <= 0.0:
-                raise ValueError(
-                    f"soil_ranges[{key!r}]={value!r} is invalid: factors must be > 0"
-                )
-            out[key] = (low, high)
-        return out
+    # ------------------------------------------------------------------ settings (read-only)
+    @property
+    def config(self) -> EnvConfig:
+        """The env's validated, frozen settings (:class:`rover_env.config.EnvConfig`)."""
+        return self._config
 
-    @staticmethod
-    def _validate_reward_weights(weights: Any) -> dict[str, float]:
-        out = dict(DEFAULT_REWARD_WEIGHTS)
-        if weights is None:
-            return out
-        if not isinstance(weights, Mapping):
-            raise ValueError(f"reward_weights={weights!r} is invalid: must be a dict")
-        for key, value in weights.items():
-            if key not in DEFAULT_REWARD_WEIGHTS:
-                raise ValueError(
-                    f"reward_weights={dict(weights)!r} is invalid: unknown key {key!r} (known: "
-                    f"{list(DEFAULT_REWARD_WEIGHTS)})"
-                )
-            out[key] = _bounded(f"reward_weights[{key!r}]", value, 0.0, MAX_REWARD_WEIGHT)
-        return out
+    slope_deg = _from_config("slope_deg")
+    soil = _from_config("soil", "The nominal soil (``config.soil``, SoilParameters).")
+    soil_name = _from_config("soil_name", "The nominal soil's preset name, or None.")
+    randomize = _from_config("randomize")
+    slope_deg_range = _from_config("slope_deg_range")
+    n1_range = _from_config("n1_range")
+    slope_undulation_deg = _from_config("slope_undulation_deg")
+    slope_undulation_wavelength_m = _from_config("slope_undulation_wavelength_m")
+    goal_offset_range_m = _from_config("goal_offset_range_m")
+    goal_distance_m = _from_config("goal_distance_m")
+    goal_tolerance_m = _from_config("goal_tolerance_m")
+    corridor_half_width_m = _from_config("corridor_half_width_m")
+    max_tilt_deg = _from_config("max_tilt_deg")
+    bog_window_s = _from_config("bog_window_s")
+    bog_min_speed_m_s = _from_config("bog_min_speed_m_s")
+    bog_arm_distance_m = _from_config("bog_arm_distance_m")
+    bog_arm_time_s = _from_config("bog_arm_time_s")
+    bog_max_slip = _from_config("bog_max_slip")
+    control_period_s = _from_config("control_period_s")
+    physics_dt_s = _from_config("physics_dt_s")
+    max_steering_deg = _from_config("max_steering_deg")
+    max_wheel_speed_rad_s = _from_config("max_wheel_speed_rad_s")
+    traction_margin_range = _from_config("traction_margin_range")
+    reward_weights = _from_config("reward_weights", "All five reward weights (read-only mapping).")
+    render_mode = _from_config("render_mode")
+    render_width = _from_config("render_width")
+    render_height = _from_config("render_height")
+    sim_config = _from_config("sim", "The simulation's numerical settings (``config.sim``).")
+    sensor_noise = _from_config("sensing", "The sensor noise (``config.sensing``, SensorNoise).")
+
+    @property
+    def soil_ranges(self) -> FrozenMapping:
+        """The soil factor ranges of randomized resets (``config.effective_soil_ranges``)."""
+        return self._soil_ranges
+
+    @property
+    def start_xy_noise_m(self) -> float:
+        return self._config.start_pose_noise[0]
+
+    @property
+    def start_yaw_noise_deg(self) -> float:
+        return self._config.start_pose_noise[1]
+
+    @property
+    def wheel(self) -> WheelGeometry:
+        """Wheel geometry of the soil model (rim and paddles)."""
+        return self._wheel
+
+    @property
+    def action_scaling(self) -> ActionScaling:
+        """The action <-> command mapping, shared with the agents (ActionScaling.from_env)."""
+        return self._action_scaling
+
+    @property
+    def max_steering_rad(self) -> float:
+        return self._action_scaling.max_steering_rad
+
+    @property
+    def physics_steps_per_control(self) -> int:
+        """Physics steps per control step."""
+        return self._physics_steps_per_control
+
+    @property
+    def bog_window_steps(self) -> int:
+        """Control steps of the bogged-down window."""
+        return self._bog_window_steps
 
     def _draw_slope_and_soil(self, rng: np.random.Generator) -> tuple[float, SoilParameters]:
         """One draw of the randomized slope [deg] and soil (uniform, in a fixed order)."""
@@ -723,13 +462,12 @@ class RoverSlopeTraverseEnv(gym.Env, EzPickle):
         return slope_deg, soil
 
     def _traction_margin(self, slope_deg: float, soil: SoilParameters) -> float:
-        return traction_margin(soil, self.wheel, math.radians(slope_deg), rover_mod.ROVER_MASS_KG,
-                               self._sim_config.gravity_m_s2)
+        return traction_margin(soil, self._wheel, math.radians(slope_deg), rover_mod.ROVER_MASS_KG,
+                               self._config.sim.gravity_m_s2)
 
     def _scaled_soil(self, factors: Mapping[str, float]) -> SoilParameters:
         """The nominal soil with each named field multiplied by its factor."""
-        base = self.soil
-        return dataclasses.replace(base, **{k: getattr(base, k) * f for k, f in factors.items()})
+        return scaled_soil(self.soil, factors)
 
     # ------------------------------------------------------------------ gymnasium API
     def reset(
@@ -778,8 +516,8 @@ class RoverSlopeTraverseEnv(gym.Env, EzPickle):
         else:
             terrain = SlopeTerrain(math.radians(slope_deg))
         if self.sim is None:
-            self.sim = RoverSim(terrain, soil, self._sim_config,
-                                gui=self.render_mode == "human", wheel=self.wheel)
+            self.sim = RoverSim(terrain, soil, self._config.sim,
+                                gui=self.render_mode == "human", wheel=self._wheel)
             self._sim_slope_deg = slope_deg
             if self.render_mode is not None:
                 self._goal_marker = GoalMarker(self.sim.client_id, self.goal_tolerance_m)
@@ -981,3 +719,12 @@ class RoverSlopeTraverseEnv(gym.Env, EzPickle):
         pose = self.sim.pose()
         heading = quat_to_matrix(pose.orientation_xyzw)[:, 0]
         return chase_camera(pose.position_m, heading, self.sim.terrain.surface_normal)
+
+
+# The env's keyword arguments, with their defaults, for inspect.signature and help().
+RoverSlopeTraverseEnv.__init__.__signature__ = inspect.Signature([
+    inspect.Parameter("self", inspect.Parameter.POSITIONAL_OR_KEYWORD),
+    inspect.Parameter("config", inspect.Parameter.POSITIONAL_OR_KEYWORD, default=None,
+                      annotation="EnvConfig | None"),
+    *EnvConfig.signature_parameters(),
+], return_annotation=None)
