@@ -453,10 +453,13 @@ class EnvConfig:
         put("control_period_s", _bounded("control_period_s", control_period_s, 0.0,
                                          MAX_CONTROL_PERIOD_S, " s", low_open=True))
         sim_config = self.sim
+        hint = ""
         if sim_config is None:
             sim_config = {}
         elif isinstance(sim_config, SimConfig):
             sim_config = dataclasses.asdict(sim_config)
+            hint = (" (to change physics_dt_s, change the SimConfig's too, or use "
+                    "EnvConfig.with_kwargs)")
         if not isinstance(sim_config, Mapping):
             raise ValueError(f"sim_config={sim_config!r} is invalid: must be SimConfig or a dict "
                              "of its fields")
@@ -467,7 +470,7 @@ class EnvConfig:
                              f"{unknown} (known: {sorted(fields)})")
         if "physics_dt_s" in sim_config and sim_config["physics_dt_s"] != self.physics_dt_s:
             raise ValueError(f"sim_config={dict(sim_config)!r} is invalid: its physics_dt_s "
-                             f"differs from physics_dt_s={physics_dt_s!r}")
+                             f"differs from physics_dt_s={physics_dt_s!r}{hint}")
         try:
             put("sim", SimConfig(**{**sim_config, "physics_dt_s": self.physics_dt_s}))
         except (TypeError, ValueError) as e:

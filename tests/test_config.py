@@ -1,0 +1,218 @@
+"""EnvConfig: one validated, frozen, hashable config of RoverSlopeTraverse-v0, given to the env
+as ``config=`` or built from its keyword arguments (``rover_env/config.py``)."""
+
+from __future__ import annotations
+
+import copy
+import dataclasses
+import inspect
+import json
+import pickle
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+from rover_env.config import DEFAULT_REWARD_WEIGHTS, EnvConfig, FrozenMapping
+from rover_env.envs.slope_traverse import RoverSlopeTraverseEnv
+from rover_env.sensing import SENSOR_PRESETS, SensorNoise
+from rover_env.sim import SimConfig
+from rover_env.terramechanics import SOIL_PRESETS
+
+ENV_ID = "rover_env:RoverSlopeTraverse-v0"
+
+pytestmark = pytest.mark.filterwarnings("ignore:.*Box observation space m.*:UserWarning")
+
+#: Configurations touching every kind of field: presets, objects, mappings, pairs, nested sim.
+KWARGS = [
+    {},
+    {"randomize": True, "sensing": "realistic"},
+    {"randomize": True, "soil": "ishigami_lunar_simulant_slip_sinkage", "n1_range": (0.5, 1.0),
+     "soil_ranges": {"k_c": (0.8, 1.2), "cohesion_pa": [0.9, 1.1]}, "slope_undulation_deg": 5.0,
+     "grouser_height_m": 0.01, "grouser_count": 12, "sim_config": {"gravity_m_s2": 3.71},
+     "reward_weights": {"energy": 0.1}, "traction_margin_range": (0.0, 5.0),
+     "physics_dt_s": 1 / 480, "control_period_s": 0.05},
+    {"soil": dataclasses.replace(SOIL_PRESETS["ishigami_lunar_simulant"], cohesion_pa=900.0),
+     "sensing": SensorNoise(velocity_std_m_s=0.01), "sim_config": SimConfig(soil_damping_n_s_m=400.0)},
+]
+
+
+def test_frozen():
+    cfg = EnvConfig(reward_weights={"energy": 0.1}, soil_ranges={"k_c": (0.5, 1.5)})
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        cfg.slope_deg = 12.0
+    with pytest.raises(TypeError):
+        cfg.reward_weights["energy"] = 1.0
+    with pytest.raises(TypeError):
+        cfg.soil_ranges["k_c"] = (0.1, 0.2)
+    with pytest.raises(AttributeError):
+        cfg.reward_weights._data = {}
+    assert isinstance(cfg.reward_weights, FrozenMapping) and cfg.soil_ranges["k_c"] == (0.5, 1.5)
+    env = RoverSlopeTraverseEnv(cfg)
+    try:
+        for name in ("config", "slope_deg", "goal_tolerance_m", "action_scaling", "sim_config"):
+            with pytest.raises(AttributeError):
+                setattr(env, name, getattr(env, name))
+    finally:
+        env.close()
+
+
+def test_normalized_configs_are_equal_and_hash_alike():
+    """Values that build the same env give equal configs with equal hashes."""
+    plain = EnvConfig(slope_deg=12.0, slope_deg_range=(5.0, 20.0), grouser_count=8,
+                      grouser_height_m=0.01, soil="ishigami_lunar_simulant", sensing="strong")
+    spelled = EnvConfig(slope_deg=np.float32(12.0), slope_deg_range=[5, np.float64(20)],
+                        grouser_count=np.int64(8), grouser_height_m=0.01,
+                        soil=SOIL_PRESETS["ishigami_lunar_simulant"],
+                        sensing=SENSOR_PRESETS["strong"], reward_weights=DEFAULT_REWARD_WEIGHTS,
+                        sim={})
+    assert plain == spelled and hash(plain) == hash(spelled) and len({plain, spelled}) == 1
+    assert plain.soil_name == "ishigami_lunar_simulant" and spelled.soil_name is None  # labels
+    assert type(spelled.slope_deg) is float and type(spelled.grouser_count) is int
+    assert spelled.slope_deg_range == (5.0, 20.0) and isinstance(spelled.slope_deg_range, tuple)
+    assert spelled.reward_weights == DEFAULT_REWARD_WEIGHTS  # all five, defaults merged
+    assert EnvConfig(reward_weights={"energy": 0.1}).reward_weights == {
+        **DEFAULT_REWARD_WEIGHTS, "energy": 0.1}
+    assert spelled.sim == SimConfig()
+    assert plain != dataclasses.replace(plain, slope_deg=13.0)
+    assert EnvConfig().soil_ranges is None  # the default ranges, checked only when randomizing
+
+
+@pytest.mark.parametrize("kwargs", KWARGS, ids=["default", "realistic", "physics", "objects"])
+def test_from_kwargs_to_kwargs_round_trip(kwargs):
+    cfg = EnvConfig.from_kwargs(**kwargs)
+    back = cfg.to_kwargs()
+    assert list(back) == list(EnvConfig.kwarg_names())
+    assert EnvConfig.from_kwargs(**back) == cfg
+    assert EnvConfig.from_kwargs(**back).to_kwargs() == back
+    assert pickle.loads(pickle.dumps(cfg)) == cfg and copy.deepcopy(cfg) == cfg
+    env = gym.make(ENV_ID, **back)
+    try:
+        assert env.unwrapped.config == cfg
+    finally:
+        env.close()
+    if not any(dataclasses.is_dataclass(v) for v in back.values()):
+        json.dumps(back)  # presets, pairs and mappings only: a plain run config
+
+
+def test_replace_keeps_preset_names_while_they_hold():
+    cfg = EnvConfig(soil="ishigami_lunar_simulant", sensing="realistic")
+    steeper = dataclasses.replace(cfg, slope_deg=15.0)
+    assert (steeper.soil_name, steeper.sensing_name) == ("ishigami_lunar_simulant", "realistic")
+    assert steeper.to_kwargs()["soil"] == "ishigami_lunar_simulant"
+    other = dataclasses.replace(cfg, soil=dataclasses.replace(cfg.soil, cohesion_pa=900.0))
+    assert other.soil_name is None and other.to_kwargs()["soil"] == other.soil
+    assert dataclasses.replace(cfg, soil="ishigami_lunar_simulant_slip_sinkage").soil_name == (
+        "ishigami_lunar_simulant_slip_sinkage")
+
+
+def test_physics_step_variations():
+    cfg = EnvConfig(sim={"gravity_m_s2": 3.71})
+    fine = cfg.with_kwargs(physics_dt_s=1 / 480)
+    assert fine.sim == SimConfig(physics_dt_s=1 / 480, gravity_m_s2=3.71)
+    assert fine.physics_steps_per_control == 48
+    with pytest.raises(ValueError, match="its physics_dt_s differs from physics_dt_s="):
+        dataclasses.replace(cfg, physics_dt_s=1 / 480)
+    assert dataclasses.replace(cfg, physics_dt_s=1 / 480,
+                               sim=dataclasses.replace(cfg.sim, physics_dt_s=1 / 480)) == fine
+
+
+def _trajectory(env, seed: int, steps: int = 60) -> bytes:
+    rng = np.random.default_rng(7)
+    chunks = []
+    for episode in range(2):
+        obs, _ = env.reset(seed=seed + episode)
+        chunks.append(obs.tobytes())
+        for _ in range(steps):
+            obs, reward, terminated, truncated, info = env.step(
+                rng.uniform(-1, 1, 8).astype(np.float32))
+            chunks += [obs.tobytes(), np.float64(reward).tobytes()]
+            if terminated or truncated:
+                break
+    return b"".join(chunks)
+
+
+def test_make_with_config_and_with_kwargs_give_identical_trajectories():
+    kwargs = {"randomize": True, "sensing": "realistic", "slope_undulation_deg": 3.0,
+              "sim_config": {"soil_damping_n_s_m": 350.0}}
+    a = gym.make(ENV_ID, **kwargs)
+    b = gym.make(ENV_ID, config=EnvConfig.from_kwargs(**kwargs))
+    try:
+        assert a.unwrapped.config == b.unwrapped.config
+        assert _trajectory(a, 11) == _trajectory(b, 11)
+    finally:
+        a.close()
+        b.close()
+
+
+def test_config_and_kwargs_together_is_an_error():
+    with pytest.raises(ValueError, match=r"either config= or keyword arguments, not both "
+                                         r"\(got config and \['slope_deg'\]\)"):
+        gym.make(ENV_ID, config=EnvConfig(), slope_deg=12.0)
+    with pytest.raises(ValueError, match=r"config=\{'slope_deg': 12.0\} is invalid: must be an "
+                                         "EnvConfig"):
+        RoverSlopeTraverseEnv(config={"slope_deg": 12.0})
+    with pytest.raises(TypeError, match=r"unexpected keyword argument\(s\) \['slope'\]"):
+        RoverSlopeTraverseEnv(slope=12.0)
+    with pytest.raises(TypeError, match="unexpected keyword argument"):
+        EnvConfig.from_kwargs(sim={})  # the gym.make name is sim_config
+
+
+@pytest.mark.parametrize(("fields", "message"), [
+    ({"goal_distance_m": 46.0}, "goal_distance_m=46.0 is invalid: must be in (0, 45] m"),
+    ({"control_period_s": 1e4}, "control_period_s=10000.0 is invalid: must be in (0, 1] s"),
+    ({"soil": "mud"}, "soil='mud' is invalid: must be SoilParameters or one of"),
+    ({"sensing": "noisy"}, "sensing='noisy' is invalid"),
+    ({"reward_weights": {"speed": 1.0}}, "unknown key 'speed'"),
+    ({"sim": {"soil_damping_n_s_m": -1.0}}, "sim_config={'soil_damping_n_s_m': -1.0} is invalid"),
+    ({"randomize": "yes"}, "randomize='yes' is invalid: must be a bool"),
+    ({"render_width": 2.5}, "render_width=2.5 is invalid: must be an int in [1, 4096]"),
+])
+def test_a_bad_field_names_field_and_value(fields, message):
+    with pytest.raises(ValueError) as direct:
+        EnvConfig(**fields)
+    assert message in str(direct.value)
+    with pytest.raises(ValueError) as replaced:
+        dataclasses.replace(EnvConfig(), **fields)
+    assert message in str(replaced.value)
+
+
+def test_sim_config_nested_through_gym_make():
+    env = gym.make(ENV_ID, config=EnvConfig(sim=SimConfig(gravity_m_s2=3.71)))
+    other = gym.make(ENV_ID, sim_config={"soil_damping_n_s_m": 450.0})
+    try:
+        env.reset(seed=0)
+        other.reset(seed=0)
+        assert env.unwrapped.sim.config == env.unwrapped.config.sim == env.unwrapped.sim_config
+        assert env.unwrapped.sim.config.gravity_m_s2 == 3.71
+        assert other.unwrapped.config.sim.soil_damping_n_s_m == 450.0
+        assert other.unwrapped.sim.config.soil_damping_n_s_m == 450.0
+    finally:
+        env.close()
+        other.close()
+
+
+def test_copies_of_a_config_env_rebuild_it_with_their_own_client():
+    env = gym.make(ENV_ID, config=EnvConfig(randomize=True, sensing="realistic"))
+    try:
+        obs, _ = env.reset(seed=5)
+        for clone in (copy.deepcopy(env), pickle.loads(pickle.dumps(env))):
+            try:
+                assert clone.unwrapped.config == env.unwrapped.config
+                assert clone.unwrapped.sim is None
+                np.testing.assert_array_equal(clone.reset(seed=5)[0], obs)
+                assert clone.unwrapped.sim.client_id != env.unwrapped.sim.client_id
+            finally:
+                clone.close()
+    finally:
+        env.close()
+
+
+def test_env_signature_lists_the_config_fields_and_defaults():
+    params = inspect.signature(RoverSlopeTraverseEnv.__init__).parameters
+    assert list(params)[:2] == ["self", "config"]
+    assert tuple(params)[2:] == EnvConfig.kwarg_names()
+    defaults = {f.name: f.default for f in dataclasses.fields(EnvConfig)}
+    assert params["sim_config"].default is defaults["sim"] is None
+    for name in ("slope_deg", "soil", "control_period_s", "render_width", "sensing"):
+        assert params[name].default == defaults[name]
