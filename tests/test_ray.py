@@ -13,6 +13,7 @@ import re
 from pathlib import Path
 
 import pytest
+import yaml
 
 from train import evaluate, ray_backend
 
@@ -83,3 +84,80 @@ def test_backend_flags_are_validated(args, message, tmp_path, capsys):
                        str(tmp_path)])
     err = capsys.readouterr().err
     assert message in err and ("--address" in err or "--backend" in err)
+
+
+# ---------------------------------------------------------------------- train.sweep
+def _sweep_config(tmp_path: Path, **overrides) -> Path:
+    config = {
+        "name": "tiny", "algo": "ppo", "metric": "last_mean_reward", "mode": "max",
+        "num_samples": 1, "sampler_seed": 0, "cpus_per_trial": 1,
+        "fixed": {"total_timesteps": 64, "n_envs": 1, "eval_freq": 64, "eval_episodes": 1,
+                  "checkpoint_freq": 100000, "n_steps": 32, "batch_size": 32, "n_epochs": 1},
+        "search": {"seed": {"grid": [0, 1]}, "learning_rate": {"choice": [1.0e-4]}},
+        **overrides,
+    }
+    path = tmp_path / "sweep.yml"
+    path.write_text(yaml.safe_dump(config))
+    return path
+
+
+def test_sweep_runs_one_train_run_per_trial_and_writes_one_table(ray_session, tmp_path,
+                                                                 capsys):
+    from train import sweep
+
+    out = sweep.main(["--config", str(_sweep_config(tmp_path)), "--storage-path",
+                      str(tmp_path / "storage")])
+    csv_path = tmp_path / "storage" / "tiny" / "results.csv"
+    assert out["csv"] == csv_path
+    with csv_path.open() as fh:
+        rows = list(csv.DictReader(fh))
+    assert sorted(r["config/seed"] for r in rows) == ["0", "1"]
+    for r in rows:
+        run = Path(r["run_dir"])
+        # each trial's run folder sits in its trial folder under the storage path
+        assert run.parent.parent == tmp_path / "storage" / "tiny"
+        assert (run / "model.zip").is_file() and (run / "evaluations.npz").is_file()
+        config = yaml.safe_load((run / "config.yml").read_text())
+        assert config["flags"]["seed"] == int(r["config/seed"])
+        assert config["hyperparams"]["learning_rate"] == 1.0e-4
+        assert config["hyperparams"]["n_steps"] == 32
+        assert float(r["num_timesteps"]) == 64
+        assert float(r["last_mean_reward"]) == float(r["best_mean_reward"])  # one evaluation
+    best = max(rows, key=lambda r: float(r["last_mean_reward"]))
+    assert out["best_config"]["seed"] == int(best["config/seed"])
+    assert "best config by last_mean_reward" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize(("overrides", "message"), [
+    ({"metric": "reward"}, "metric='reward' is invalid"),
+    ({"mode": "up"}, "mode='up' is invalid"),
+    ({"search": {"learnin_rate": {"grid": [1e-4]}}}, "learnin_rate"),
+    ({"search": {"seed": [0, 1]}}, "search.seed=[0, 1] is invalid"),
+    ({"search": {"learning_rate": {"loguniform": [0, 1]}}}, "low must be > 0"),
+    ({"search": {"seed": {"uniform": [2, 1]}}}, "low < high"),
+    ({"fixed": {"out": "elsewhere"}}, "may not set ['out']"),
+    ({"fixed": {"total_timesteps": 0}}, "train.train rejected"),
+    ({"colour": "red"}, "unknown keys ['colour']"),
+])
+def test_sweep_config_errors_name_the_key(overrides, message, tmp_path):
+    from train import sweep
+
+    with pytest.raises(ValueError) as exc:
+        sweep.load_config(_sweep_config(tmp_path, **overrides))
+    assert message in str(exc.value)
+
+
+def test_sweep_rejects_a_uri_storage_path(tmp_path, capsys):
+    pytest.importorskip("ray")
+    from train import sweep
+
+    with pytest.raises(SystemExit):
+        sweep.main(["--config", str(_sweep_config(tmp_path)), "--storage-path", "s3://b/x"])
+    assert "argument --storage-path: 's3://b/x' is a URI" in capsys.readouterr().err
+
+
+def test_example_sweep_config_is_valid():
+    from train import sweep
+
+    cfg = sweep.load_config(REPO / "train" / "sweeps" / "example.yml")
+    assert cfg.fixed["total_timesteps"] <= 1000 and "seed" in cfg.search
