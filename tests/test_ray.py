@@ -10,6 +10,8 @@ from __future__ import annotations
 
 import csv
 import re
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -161,3 +163,72 @@ def test_example_sweep_config_is_valid():
 
     cfg = sweep.load_config(REPO / "train" / "sweeps" / "example.yml")
     assert cfg.fixed["total_timesteps"] <= 1000 and "seed" in cfg.search
+
+
+# ---------------------------------------------------------------------- RLlib
+def test_rllib_ppo_trains_one_iteration_on_a_remote_env_runner(ray_session, tmp_path):
+    """One iteration on one remote env runner: the env comes from the Ray registry
+    (rover_env.rllib.register), not from Gymnasium's registry of the driver."""
+    from train import rllib_ppo
+
+    out = rllib_ppo.main(["--iterations", "1", "--num-env-runners", "1", "--train-batch-size",
+                          "64", "--minibatch-size", "32", "--num-epochs", "1",
+                          "--max-episode-steps", "16", "--env-config", '{"slope_deg": 12}',
+                          "--seed", "0", "--out", str(tmp_path / "ckpt")])
+    (row,) = out["history"]
+    assert row["env_steps"] >= 64
+    assert row["episode_return_mean"] == row["episode_return_mean"]  # episodes of 16 steps ended
+    assert out["checkpoint"] == tmp_path / "ckpt" and any((tmp_path / "ckpt").iterdir())
+
+
+def test_rllib_creator_takes_env_config_as_gym_make_kwargs():
+    from rover_env.rllib import make_env
+
+    env = make_env({"slope_deg": 12.0, "max_episode_steps": 3})
+    try:
+        env.reset(seed=0)
+        assert env.unwrapped.slope_deg == 12.0
+        steps = 0
+        while True:
+            steps += 1
+            *_, terminated, truncated, _ = env.step(env.action_space.sample() * 0)
+            if terminated or truncated:
+                break
+        assert truncated and steps == 3
+    finally:
+        env.close()
+
+
+def test_register_names_the_env_in_the_ray_registry(ray_session):
+    from ray.tune.registry import ENV_CREATOR, _global_registry
+
+    from rover_env import rllib
+
+    assert rllib.register() == "RoverSlopeTraverse-v0"
+    assert _global_registry.contains(ENV_CREATOR, "RoverSlopeTraverse-v0")
+
+
+def test_rover_env_and_the_clis_import_without_ray():
+    code = ("import sys; sys.modules['ray'] = None\n"
+            "import rover_env, rover_env.rllib, train.evaluate, train.sweep, train.rllib_ppo\n"
+            "from train import ray_backend\n"
+            "try:\n    rover_env.rllib.register()\nexcept ImportError:\n    print('no ray')\n")
+    proc = subprocess.run([sys.executable, "-c", code], cwd=REPO, capture_output=True,
+                          text=True, timeout=120)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    assert proc.stdout.strip() == "no ray"
+
+
+@pytest.mark.parametrize(("args", "message"), [
+    (["--train-batch-size", "32", "--minibatch-size", "64"], "argument --minibatch-size: 64"),
+    (["--env-config", "[1]"], "argument --env-config"),
+    (["--env-config", "{nope"], "is not JSON"),
+    (["--num-env-runners", "-1"], "argument --num-env-runners"),
+    (["--lr", "0"], "argument --lr"),
+])
+def test_rllib_ppo_flags_are_validated(args, message, tmp_path, capsys):
+    from train import rllib_ppo
+
+    with pytest.raises(SystemExit):
+        rllib_ppo.parse_args([*args, "--out", str(tmp_path / "ckpt")])
+    assert message in capsys.readouterr().err
