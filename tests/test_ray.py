@@ -27,7 +27,7 @@ def ray_session():
     """A local Ray with 2 CPUs for the whole module (the code under test reuses it), shut down
     after."""
     ray = pytest.importorskip("ray")
-    ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False)
+    ray.init(address="local", num_cpus=2, include_dashboard=False, log_to_driver=False)
     yield ray
     ray.shutdown()
 

@@ -48,7 +48,8 @@ def init(address: str | None = None) -> bool:
             log.info("Ray is already initialized: using it, not address=%r", address)
         return False
     if address is None:
-        ray.init(num_cpus=os.cpu_count())
+        # "local": always a new local Ray, never a `ray start` cluster found on this machine
+        ray.init(address="local", num_cpus=os.cpu_count())
     else:
         ray.init(address=address)
     return True
