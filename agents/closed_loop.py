@@ -81,6 +81,13 @@ class SlipCompensatingController:
         self._integral_rad = np.zeros(n_envs)
         self._yaw_integral_rad = np.zeros(n_envs)
 
+    def integrator_state_rad(self) -> np.ndarray:
+        """(n, 2): the course and yaw integrators [rad] of each env of the batch (what a
+        residual policy needs to see to know what the controller will do next)."""
+        if self._integral_rad is None:
+            raise RuntimeError("integrator_state_rad() before the first predict() or reset()")
+        return np.stack([self._integral_rad, self._yaw_integral_rad], axis=1)
+
     def _act(self, obs: np.ndarray, i: int) -> np.ndarray:
         g = _block(obs, "gravity_body")
         v = _block(obs, "linear_velocity_body_m_s")

@@ -7,20 +7,44 @@ into an agent of the plain env by :class:`ResidualAgent`, which adds the same ba
 Starting from the controller, the policy explores around a behaviour that already crosses most
 slopes, instead of first having to learn to drive at all (residual policy learning, Silver et
 al. 2018; Johannink et al. 2019).
+
+Two options give the network authority and the information the controller acts on:
+
+* ``scale`` is one number or a pair ``(steering_scale, wheel_scale)``: a wheel scale of 2 lets
+  the residual set any wheel speed from full reverse to full speed, whatever the base commands
+  (the base drives at the top of the range, so a small wheel scale could only slow it a little);
+* ``observe_base`` appends the base action (8) and the controller's two integrator states [rad]
+  to the observation, and ``history_steps`` the previous ``history_steps`` control steps' slip
+  and velocity estimates (:data:`HISTORY_BLOCKS`, 14 values each, oldest first): the network
+  then sees what it corrects and how slip evolves, instead of a partially observed controller.
+
+:class:`PolicyObservation` builds that observation for both the wrapper (training) and the agent
+(evaluation), so the two cannot drift apart.
 """
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import gymnasium as gym
 import numpy as np
+from gymnasium import spaces
 
 from rover_env.action_scaling import ActionScaling
+from rover_env.envs.slope_traverse import OBSERVATION_LAYOUT
 
 from .closed_loop import SlipCompensatingController
 
-__all__ = ["ResidualActionWrapper", "ResidualAgent", "combine", "make_base"]
+__all__ = ["HISTORY_BLOCKS", "PolicyObservation", "ResidualActionWrapper", "ResidualAgent",
+           "combine", "make_base"]
 
 BASES = {"closed_loop": SlipCompensatingController}
+#: Observation blocks kept in the history: the slip and velocity estimates.
+HISTORY_BLOCKS = ("linear_velocity_body_m_s", "angular_velocity_body_rad_s", "slip_ratio",
+                  "slip_angle_rad")
+_HISTORY_INDEX = np.concatenate([np.arange(*OBSERVATION_LAYOUT[b]) for b in HISTORY_BLOCKS])
+#: Longest history (control steps).
+MAX_HISTORY_STEPS = 50
 
 
 def make_base(name: str, scaling: ActionScaling | None = None):
@@ -31,55 +55,141 @@ def make_base(name: str, scaling: ActionScaling | None = None):
     return BASES[name](scaling=scaling)
 
 
-def combine(base_action, residual, scale: float) -> np.ndarray:
-    """The env action: ``clip(base + scale * clip(residual, -1, 1), -1, 1)``."""
+def _scale_vector(scale: float | Sequence[float]) -> np.ndarray:
+    """The (8,) per-dimension scale of ``scale`` (a number, or (steering_scale, wheel_scale)),
+    each in (0, 2]."""
+    values = np.atleast_1d(np.asarray(scale, dtype=float))
+    if values.shape not in ((1,), (2,)):
+        raise ValueError(f"scale={scale!r} is invalid: must be a number or "
+                         "(steering_scale, wheel_scale)")
+    if not np.all(np.isfinite(values) & (values > 0.0) & (values <= 2.0)):
+        raise ValueError(f"scale={scale!r} is invalid: must be in (0, 2]")
+    return np.repeat(values, 8 // values.size)
+
+
+def combine(base_action, residual, scale) -> np.ndarray:
+    """The env action: ``clip(base + scale * clip(residual, -1, 1), -1, 1)``; ``scale`` a number,
+    a (steering, wheel) pair or an (8,) vector."""
+    scale = np.asarray(scale, dtype=float)
+    if scale.shape == (2,):
+        scale = np.repeat(scale, 4)
     residual = np.clip(np.asarray(residual, dtype=np.float64), -1.0, 1.0)
     return np.clip(base_action + scale * residual, -1.0, 1.0).astype(np.float32)
 
 
-def _check_scale(scale: float) -> float:
-    if not (np.isfinite(scale) and 0.0 < scale <= 2.0):
-        raise ValueError(f"scale={scale!r} is invalid: must be in (0, 2]")
-    return float(scale)
+class PolicyObservation:
+    """The residual network's observation of a batch of ``n`` envs: the env observation, then
+    (``observe_base``) the base action and the controller's integrator states, then
+    (``history_steps``) the previous steps' :data:`HISTORY_BLOCKS`, oldest first.
+
+    :meth:`__call__` also returns the base action of the same observations (the base is called
+    exactly once per observation, as the env's own controller would be).
+    """
+
+    def __init__(self, base, obs_size: int, observe_base: bool = False,
+                 history_steps: int = 0) -> None:
+        if not isinstance(observe_base, (bool, np.bool_)):
+            raise ValueError(f"observe_base={observe_base!r} is invalid: must be a bool")
+        if (isinstance(history_steps, bool) or not isinstance(history_steps, (int, np.integer))
+                or not 0 <= history_steps <= MAX_HISTORY_STEPS):
+            raise ValueError(f"history_steps={history_steps!r} is invalid: must be an int in "
+                             f"[0, {MAX_HISTORY_STEPS}]")
+        self.base = base
+        self.obs_size = int(obs_size)
+        self.observe_base = bool(observe_base)
+        self.history_steps = int(history_steps)
+        self._history: np.ndarray | None = None  # (n, history_steps, len(_HISTORY_INDEX))
+
+    @property
+    def size(self) -> int:
+        return (self.obs_size + (10 if self.observe_base else 0)
+                + self.history_steps * _HISTORY_INDEX.size)
+
+    @property
+    def augmented(self) -> bool:
+        return self.observe_base or self.history_steps > 0
+
+    def __call__(self, obs: np.ndarray, episode_start) -> tuple[np.ndarray, np.ndarray]:
+        """(network observation (n, size), base action (n, 8)) of raw env observations (n, 28);
+        ``episode_start`` (n,) bool resets the base and the history of those envs."""
+        obs = np.asarray(obs, dtype=np.float64).reshape(-1, self.obs_size)
+        n = obs.shape[0]
+        # no episode_start: a continuing episode (the base and the history start on first use)
+        starts = np.zeros(n, bool) if episode_start is None else (
+            np.asarray(episode_start, dtype=bool).reshape(-1))
+        base_action, _ = self.base.predict(obs, episode_start=starts)
+        base_action = np.asarray(base_action, dtype=np.float64).reshape(n, 8)
+        parts = [obs]
+        if self.observe_base:
+            parts += [base_action, self.base.integrator_state_rad()]
+        if self.history_steps:
+            frame = obs[:, _HISTORY_INDEX]
+            if self._history is None or self._history.shape[0] != n:
+                self._history = np.repeat(frame[:, None, :], self.history_steps, axis=1)
+            self._history[starts] = frame[starts, None, :]
+            parts.append(self._history.reshape(n, -1).copy())
+            self._history = np.concatenate([self._history[:, 1:], frame[:, None, :]], axis=1)
+        return np.concatenate(parts, axis=1), base_action
 
 
 class ResidualActionWrapper(gym.Wrapper):
-    """The env with its action replaced by a residual on the base controller's action."""
+    """The env with its action replaced by a residual on the base controller's action (and, with
+    ``observe_base`` / ``history_steps``, its observation extended: :class:`PolicyObservation`)."""
 
-    def __init__(self, env: gym.Env, base: str = "closed_loop", scale: float = 0.3) -> None:
+    def __init__(self, env: gym.Env, base: str = "closed_loop", scale=0.3,
+                 observe_base: bool = False, history_steps: int = 0) -> None:
         super().__init__(env)
         self.base_name = base
         self.base = make_base(base, ActionScaling.from_env(env))
-        self.scale = _check_scale(scale)
-        self._obs = None
+        self.scale = _scale_vector(scale)
+        self.observation_builder = PolicyObservation(
+            self.base, env.observation_space.shape[0], observe_base, history_steps)
+        if self.observation_builder.augmented:
+            self.observation_space = spaces.Box(-np.inf, np.inf,
+                                                (self.observation_builder.size,), np.float32)
+        self._base_action = None
+
+    def _observe(self, obs, start: bool):
+        net_obs, base_action = self.observation_builder(obs, np.array([start]))
+        self._base_action = base_action[0]
+        if not self.observation_builder.augmented:
+            return obs
+        return net_obs[0].astype(np.float32)
 
     def reset(self, **kwargs):
         obs, info = self.env.reset(**kwargs)
-        self.base.reset(1)
-        self._obs = obs
-        return obs, info
+        return self._observe(obs, True), info
 
     def step(self, action):
-        base_action, _ = self.base.predict(self._obs)
-        combined = combine(base_action, action, self.scale)
+        combined = combine(self._base_action, action, self.scale)
         obs, reward, terminated, truncated, info = self.env.step(combined)
-        self._obs = obs
-        return obs, reward, terminated, truncated, info
+        return self._observe(obs, False), reward, terminated, truncated, info
 
 
 class ResidualAgent:
-    """A trained residual model as an agent of the plain env (SB3 ``predict()``)."""
+    """A trained residual model as an agent of the plain env (SB3 ``predict()``): the same
+    :class:`PolicyObservation` and base as :class:`ResidualActionWrapper` with the same
+    arguments."""
 
-    def __init__(self, residual_policy, base: str = "closed_loop", scale: float = 0.3,
-                 name: str = "residual", scaling: ActionScaling | None = None) -> None:
+    def __init__(self, residual_policy, base: str = "closed_loop", scale=0.3,
+                 name: str = "residual", scaling: ActionScaling | None = None,
+                 observe_base: bool = False, history_steps: int = 0,
+                 obs_size: int = 28) -> None:
         self.residual_policy = residual_policy
         self.base = make_base(base, scaling)
-        self.scale = _check_scale(scale)
+        self.scale = _scale_vector(scale)
+        self.observation_builder = PolicyObservation(self.base, obs_size, observe_base,
+                                                     history_steps)
         self.name = name
 
     def predict(self, observation, state=None, episode_start=None, deterministic=True):
-        base_action, _ = self.base.predict(observation, episode_start=episode_start)
-        residual, _ = self.residual_policy.predict(observation, state=state,
+        obs = np.asarray(observation, dtype=np.float64)
+        net_obs, base_action = self.observation_builder(obs, episode_start)
+        if not self.observation_builder.augmented:
+            net_obs = obs.reshape(net_obs.shape)
+        residual, _ = self.residual_policy.predict(net_obs, state=state,
                                                    episode_start=episode_start,
                                                    deterministic=deterministic)
-        return combine(base_action, residual, self.scale), state
+        action = combine(base_action, np.asarray(residual).reshape(base_action.shape),
+                         self.scale)
+        return (action if obs.ndim == 2 else action[0]), state

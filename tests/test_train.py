@@ -97,7 +97,7 @@ def test_residual_and_sac_runs(tmp_path):
          "--total-timesteps", "128", "--n-envs", "1", "--eval-freq", "10000", "--out",
          str(tmp_path), "--run-name", "res", "--no-progress-bar")
     agent = load_policy(tmp_path / "res" / "model.zip")
-    assert isinstance(agent, ResidualAgent) and agent.scale == 0.3
+    assert isinstance(agent, ResidualAgent) and np.all(agent.scale == 0.3)
     _run("-m", "train.train", "--algo", "sac", "--total-timesteps", "200", "--n-envs", "1",
          "--eval-freq", "10000", "--out", str(tmp_path), "--run-name", "sac", "--no-progress-bar")
     assert isinstance(load_policy(tmp_path / "sac" / "model.zip"), SB3Policy)

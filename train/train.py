@@ -121,6 +121,10 @@ class TrainConfig:
     eval_freq: int = _flag(20000, "evaluate every this many env steps (summed over the envs)",
                            type=int_at_least(1))
     eval_episodes: int = _flag(10, "episodes per evaluation", type=int_at_least(1))
+    eval_seed: int = _flag(
+        10_000, "seed of the evaluation episodes; every evaluation replays the same ones (a "
+        "fixed evaluation set, apart from the reported seeds 0..999 of train.evaluate)",
+        type=int_at_least(0, below=2**32))
     checkpoint_freq: int = _flag(100000, "save a checkpoint every this many env steps",
                                  type=int_at_least(1))
     resume: str | None = _flag(None, "run folder to continue from (its config and newest state)",
@@ -384,6 +388,9 @@ def _callbacks(cfg: TrainConfig, run_dir: Path, eval_venv, n_envs: int, normaliz
         def _on_step(self) -> bool:
             if stop.requested:
                 return False
+            if self.eval_freq > 0 and self.n_calls % self.eval_freq == 0:
+                # every evaluation replays the same episodes: a fixed evaluation set
+                self.eval_env.seed(cfg.eval_seed)
             try:
                 return super()._on_step()
             except _EvaluationAborted:
@@ -479,7 +486,7 @@ def train(cfg: TrainConfig) -> Path:
     with StopRequest() as stop:
         try:
             venv = make_vec_env(cfg.env_id, n_envs, cfg.seed, env_kwargs, monitor_dir, wrapper)
-            eval_venv = make_vec_env(cfg.env_id, 1, cfg.seed + 10_000, eval_kwargs,
+            eval_venv = make_vec_env(cfg.env_id, 1, cfg.eval_seed, eval_kwargs,
                                      env_wrapper=wrapper)
             algo_cls = _algo_class(cfg.algo)
             if state is not None:
