@@ -9,20 +9,32 @@ Prints JSON with the median cost per step [us] of the coupled step (read wheel s
 frames, terramechanics, apply forces, step, read motor torques), of the bare step, their ratio
 ``coupled_to_bare_ratio``, of the wheel-contact part alone, and the real-time factor of the
 coupled simulation (wall-clock seconds per simulated second, < 1 = faster than real time); and
-the median cost of one env step of ``RoverSlopeTraverse-v0`` (``env_step_ms``).
+the median cost of one env step of ``RoverSlopeTraverse-v0`` (``env_step_ms``) with its ratio
+to the median bare step of the same run, ``env_step_to_bare_step_ratio`` (machines of this kind
+differ 2-3x in speed from day to day; the ratio does not).
+
+``--physics-dt S`` measures another physics step (the env's control period stays 0.1 s, so an
+env step is 0.1 / S physics steps). ``--profile`` adds ``profile``: where an env step's time
+goes, the share of each function's own time (cProfile ``tottime``) over ``--profile-steps``
+env steps; the profiler's per-call overhead inflates the many small calls, so the shares are
+a guide and the medians above are the measurement.
 """
 
 from __future__ import annotations
 
 import argparse
+import cProfile
 import json
 import math
+import pstats
 import time
+from pathlib import Path
 
 import numpy as np
 import pybullet as p
 
-from .sim import RoverSim
+from .cli import int_at_least
+from .sim import RoverSim, SimConfig
 from .terrain import SlopeTerrain
 from .terramechanics import SOIL_PRESETS
 
@@ -40,12 +52,13 @@ def _median_us(fn, sim: RoverSim, snapshot: tuple, steps: int) -> float:
     return float(np.median(times) * 1e6)
 
 
-def run(steps: int = 4000) -> dict:
-    sim = RoverSim(SlopeTerrain(math.radians(10.0)), SOIL_PRESETS["ishigami_lunar_simulant"])
+def run(steps: int = 4000, physics_dt_s: float = 1.0 / 240.0) -> dict:
+    sim = RoverSim(SlopeTerrain(math.radians(10.0)), SOIL_PRESETS["ishigami_lunar_simulant"],
+                   SimConfig(physics_dt_s=physics_dt_s))
     try:
         sim.reset()
         sim.set_commands(np.zeros(4), np.full(4, 12 * 2 * math.pi / 60))
-        sim.step(240)
+        sim.step(round(1.0 / physics_dt_s))
         cid = sim.client_id
         snapshot = sim.save_state()
         coupled, bare, contact = [], [], []
@@ -73,15 +86,24 @@ def run(steps: int = 4000) -> dict:
         sim.close()
 
 
-def env_step_ms(steps: int = 1000) -> float:
-    """Median wall time of one ``RoverSlopeTraverse-v0`` step (default 24 physics steps) [ms],
-    driving the paper's case C on the nominal condition, resetting at episode ends."""
+def _case_c_env(physics_dt_s: float):
     from .envs.slope_traverse import RoverSlopeTraverseEnv
 
-    env = RoverSlopeTraverseEnv()
+    return RoverSlopeTraverseEnv(physics_dt_s=physics_dt_s)
+
+
+#: The paper's case C (front 15 deg, rear 15 deg) at 12 rpm in the env's default action scaling.
+CASE_C_ACTION = np.array([1 / 3, 1 / 3, 1 / 3, 1 / 3, 0.503, 0.503, 0.503, 0.503], np.float32)
+
+
+def env_step_ms(steps: int = 1000, physics_dt_s: float = 1.0 / 240.0) -> float:
+    """Median wall time of one ``RoverSlopeTraverse-v0`` step (0.1 s: 24 physics steps at the
+    default 1/240 s) [ms], driving the paper's case C on the nominal condition, resetting at
+    episode ends."""
+    env = _case_c_env(physics_dt_s)
     try:
         env.reset(seed=0)
-        action = np.array([1 / 3, 1 / 3, 1 / 3, 1 / 3, 0.503, 0.503, 0.503, 0.503], np.float32)
+        action = CASE_C_ACTION
         times = np.empty(steps)
         for i in range(steps):
             t0 = time.perf_counter()
@@ -94,12 +116,57 @@ def env_step_ms(steps: int = 1000) -> float:
         env.close()
 
 
+def profile_env_step(steps: int = 600, physics_dt_s: float = 1.0 / 240.0,
+                     top: int = 12) -> list[dict]:
+    """The ``top`` functions by own time (cProfile ``tottime``) over ``steps`` env steps of case
+    C: name, calls per env step and share of the profiled total, largest first."""
+    env = _case_c_env(physics_dt_s)
+    try:
+        env.reset(seed=0)
+
+        def drive():
+            for _ in range(steps):
+                _, _, terminated, truncated, _ = env.step(CASE_C_ACTION)
+                if terminated or truncated:
+                    env.reset()
+
+        drive()  # warm up (numba, caches)
+        profiler = cProfile.Profile()
+        profiler.runcall(drive)
+    finally:
+        env.close()
+    stats = pstats.Stats(profiler).stats
+    total = sum(v[2] for v in stats.values())
+    rows = sorted(stats.items(), key=lambda kv: -kv[1][2])[:top]
+    return [{"function": f"{Path(file).name}:{line}({name})" if file != "~" else name,
+             "calls_per_env_step": calls / steps, "share": tottime / total}
+            for (file, line, name), (_, calls, tottime, _, _) in rows]
+
+
+def _positive_float(text: str) -> float:
+    value = float(text)
+    if not (math.isfinite(value) and value > 0):
+        raise argparse.ArgumentTypeError(f"{text!r} is not a positive number")
+    return value
+
+
 def main(argv=None) -> dict:
     parser = argparse.ArgumentParser(description="coupled vs bare physics step cost")
-    parser.add_argument("--steps", type=int, default=4000)
+    parser.add_argument("--steps", type=int_at_least(5), default=4000,
+                        help="physics steps of each kind measured")
+    parser.add_argument("--env-steps", type=int_at_least(1), default=1000,
+                        help="env steps measured")
+    parser.add_argument("--physics-dt", type=_positive_float, default=1.0 / 240.0,
+                        help="physics step [s]; 0.1 s must be a multiple of it")
+    parser.add_argument("--profile", action="store_true", help="add the env step's profile")
+    parser.add_argument("--profile-steps", type=int_at_least(1), default=600)
     args = parser.parse_args(argv)
-    result = run(args.steps)
-    result["env_step_ms"] = env_step_ms()
+    result = run(args.steps, args.physics_dt)
+    result["env_step_ms"] = env_step_ms(args.env_steps, args.physics_dt)
+    result["physics_steps_per_env_step"] = round(0.1 / args.physics_dt)
+    result["env_step_to_bare_step_ratio"] = result["env_step_ms"] * 1e3 / result["bare_step_us"]
+    if args.profile:
+        result["profile"] = profile_env_step(args.profile_steps, args.physics_dt)
     print(json.dumps(result, indent=2))
     return result
 
