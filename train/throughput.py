@@ -1,0 +1,75 @@
+"""Training throughput of PPO on RoverSlopeTraverse-v0 against the number of environments.
+
+    python -m train.throughput [--n-envs 1 2 4] [--steps 8192] [--repeats 3] [--out FILE.json]
+
+For each ``n_envs`` (SubprocVecEnv when > 1, DummyVecEnv for 1, exactly as ``train.train``
+builds them) it trains PPO with ``train/hyperparams/ppo.yml``'s settings for ``--steps`` env
+steps after one warm-up rollout, with ``torch.set_num_threads(1)`` in the learner (the env
+workers do not use torch), and prints the env steps per second of the whole loop (rollouts and
+updates), the median over ``--repeats`` runs. The runs of the different ``n_envs`` are
+interleaved so that machine noise hits them alike. ``n_steps`` per env is kept, so the rollout
+(and update) size grows with ``n_envs`` as it does in training.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+from pathlib import Path
+
+import numpy as np
+
+from rover_env.cli import int_at_least
+
+from .train import _SPECIAL_KEYS, HYPERPARAMS_DIR, close_vec_env, load_hyperparams, make_vec_env
+
+
+def steps_per_s(n_envs: int, steps: int, seed: int = 0) -> float:
+    """Env steps/s of PPO training with ``n_envs`` environments (see the module docstring)."""
+    import torch
+    from stable_baselines3 import PPO
+    from stable_baselines3.common.vec_env import VecNormalize
+
+    torch.set_num_threads(1)
+    hp = load_hyperparams("ppo", "RoverSlopeTraverse-v0", str(HYPERPARAMS_DIR / "ppo.yml"))
+    algo_kwargs = {k: v for k, v in hp.items() if k not in _SPECIAL_KEYS}
+    venv = VecNormalize(make_vec_env("RoverSlopeTraverse-v0", n_envs, seed,
+                                     dict(hp.get("env_kwargs") or {})), gamma=hp["gamma"])
+    try:
+        model = PPO(hp["policy"], venv, seed=seed, device="cpu", verbose=0, **algo_kwargs)
+        rollout = model.n_steps * n_envs
+        model.learn(rollout)  # warm-up: worker start, numba, first update
+        t0 = time.perf_counter()
+        model.learn(max(steps, rollout), reset_num_timesteps=False)
+        done = model.num_timesteps - rollout
+        return done / (time.perf_counter() - t0)
+    finally:
+        close_vec_env(venv)
+
+
+def main(argv=None) -> dict:
+    parser = argparse.ArgumentParser(prog="python -m train.throughput",
+                                     description=__doc__.split("\n\n")[0])
+    parser.add_argument("--n-envs", type=int_at_least(1), nargs="+", default=[1, 2, 4])
+    parser.add_argument("--steps", type=int_at_least(1), default=8192,
+                        help="env steps timed per run (at least one rollout)")
+    parser.add_argument("--repeats", type=int_at_least(1), default=3)
+    parser.add_argument("--out", type=Path, default=None, help="also write the JSON here")
+    args = parser.parse_args(argv)
+    runs: dict[int, list[float]] = {n: [] for n in args.n_envs}
+    for _ in range(args.repeats):
+        for n in args.n_envs:
+            runs[n].append(steps_per_s(n, args.steps))
+    result = {"steps_timed": args.steps, "repeats": args.repeats,
+              "steps_per_s_median": {str(n): float(np.median(v)) for n, v in runs.items()},
+              "steps_per_s_runs": {str(n): v for n, v in runs.items()}}
+    print(json.dumps(result, indent=2))
+    if args.out:
+        args.out.parent.mkdir(parents=True, exist_ok=True)
+        args.out.write_text(json.dumps(result, indent=2))
+    return result
+
+
+if __name__ == "__main__":
+    main()
