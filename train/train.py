@@ -31,7 +31,7 @@ Resuming: ``--resume RUN`` continues from the run's newest saved state by ``num_
 (``model.zip`` or the latest checkpoint, whichever has more steps; the final model on a tie),
 up to ``--total-timesteps``; if the run already has that many steps nothing is trained and no
 file is touched. Only ``--total-timesteps``, ``--device`` and ``--[no-]progress-bar`` may be
-given with ``--resume``: the other flags are the run's own.
+given with ``--resume`` (and ``--torch-threads``): the other flags are the run's own.
 
 All randomness is seeded from ``--seed`` (SB3's ``set_random_seed``, the env seeds and the
 evaluation seeds). SubprocVecEnv children re-create the env with ``gym.make("rover_env:...")``,
@@ -70,7 +70,7 @@ _SPECIAL_KEYS = ("n_timesteps", "policy", "n_envs", "normalize", "env_kwargs", "
 #: Seconds a SubprocVecEnv worker gets to exit after "close" before it is terminated.
 WORKER_CLOSE_TIMEOUT_S = 5.0
 #: The flags that may be given with --resume (the others are the run's own).
-RESUME_FLAGS = ("resume", "total_timesteps", "device", "progress_bar")
+RESUME_FLAGS = ("resume", "total_timesteps", "device", "progress_bar", "torch_threads")
 _STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM)
 
 
@@ -131,6 +131,10 @@ class TrainConfig:
                                type=_run_folder)
     progress_bar: bool = _flag(True, "show a progress bar (tqdm/rich)")
     device: str = _flag("cpu", "torch device")
+    torch_threads: int = _flag(
+        1, "torch intra-op threads of the learner (2 x 128 MLPs gain nothing from more; extra "
+        "OpenMP threads spin and took a third of a core each beside 3 parallel runs)",
+        type=int_at_least(1))
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -475,6 +479,9 @@ def train(cfg: TrainConfig) -> Path:
         raise FileNotFoundError(f"{state.model_path} has no VecNormalize statistics "
                                 f"({state.vecnormalize_path} is missing)")
 
+    import torch
+
+    torch.set_num_threads(cfg.torch_threads)
     set_random_seed(cfg.seed)
     wrapper = hp.get("env_wrapper")
     # a resumed run logs its episodes beside the first part's, never over them
