@@ -21,12 +21,41 @@ def test_learning_curve_mean_over_seeds(tmp_path):
     b = _fake_run(tmp_path / "s2", [10, 20], [[1, 0], [1, 1]])
     rows = plot_learning_curves.main([str(a), str(b), "--mean", "cfg",
                                       "--out", str(tmp_path / "lc.png")])
-    # only the steps both runs reached; mean of the per-run rates
+    # evaluation by evaluation up to the shortest run; mean of the per-run rates
     assert rows == [("cfg", 10, 0.25), ("cfg", 20, 0.75)]
     assert (tmp_path / "lc.png").stat().st_size > 5_000
-    c = _fake_run(tmp_path / "s3", [40], [[1, 1]])
-    with pytest.raises(ValueError, match="no evaluation step common"):
-        plot_learning_curves.main([str(a), str(c), "--mean", "cfg",
+    c = _fake_run(tmp_path / "s3", [14, 24], [[1, 1], [0, 0]])  # a resumed run: other steps
+    rows = plot_learning_curves.main([str(a), str(c), "--mean", "cfg",
+                                      "--out", str(tmp_path / "x.png")])
+    assert rows == [("cfg", 12, 0.5), ("cfg", 22, 0.25)]
+
+
+def test_learning_curve_from_checkpoint_evaluations(tmp_path):
+    import csv
+    import json
+
+    from train import plot_learning_curves
+    from train.evaluate import policy_label
+
+    assert policy_label("runs/r1/checkpoints/model_100_steps.zip") == "r1/model_100_steps"
+    (tmp_path / "r1").mkdir()
+    (tmp_path / "r1" / "train_summary.json").write_text(json.dumps({"num_timesteps": 300}))
+    results = {"r1/model_100_steps": [0, 0, 1, 0], "r1/model_200_steps": [1, 0, 1, 0],
+               "r1/model": [1, 1, 1, 0], "closed_loop": [0, 1, 0, 0]}
+    path = tmp_path / "episodes.csv"
+    with path.open("w", newline="") as fh:
+        w = csv.DictWriter(fh, ["policy", "condition", "seed", "success"])
+        w.writeheader()
+        for policy, successes in results.items():
+            for seed, success in enumerate(successes):
+                w.writerow({"policy": policy, "condition": "hard", "seed": 10 + seed,
+                            "success": success})
+    rows = plot_learning_curves.main(["--episodes-csv", str(path), "--runs-dir", str(tmp_path),
+                                      "--baseline", "closed_loop",
+                                      "--out", str(tmp_path / "lc.png")])
+    assert rows == [("r1", 100, 0.25), ("r1", 200, 0.5), ("r1", 300, 0.75)]
+    with pytest.raises(SystemExit):
+        plot_learning_curves.main(["--episodes-csv", str(path), "--baseline", "nope",
                                    "--out", str(tmp_path / "x.png")])
 
 
@@ -63,3 +92,28 @@ def test_throughput_counts_steps():
 
     rate = throughput.steps_per_s(1, 256)
     assert np.isfinite(rate) and rate > 0
+
+
+def test_episode_seeds_make_a_fixed_episode_set():
+    """After reset(seed=s), the i-th automatic reset is the episode reset(seed=s + i), however
+    long the episodes before it ran."""
+    import gymnasium as gym
+
+    import rover_env  # noqa: F401
+    from train.train import EpisodeSeeds
+
+    kwargs = dict(randomize=True, sensing="realistic")
+    wrapped = EpisodeSeeds(gym.make("rover_env:RoverSlopeTraverse-v0", **kwargs))
+    plain = gym.make("rover_env:RoverSlopeTraverse-v0", **kwargs)
+    try:
+        obs, _ = wrapped.reset(seed=5)
+        for extra_steps, seed in ((3, 6), (0, 7)):
+            for _ in range(extra_steps):  # consume noise draws: must not shift the next episode
+                wrapped.step(np.full(8, 0.1, np.float32))
+            obs, info = wrapped.reset()
+            ref, ref_info = plain.reset(seed=seed)
+            np.testing.assert_array_equal(obs, ref)
+            assert info["traction_margin"] == ref_info["traction_margin"]
+    finally:
+        wrapped.close()
+        plain.close()

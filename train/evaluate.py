@@ -139,8 +139,12 @@ def make_agent(spec: str, env=None):
 
 
 def policy_label(spec: str) -> str:
+    """A model's label: ``<run>/<stem>``, also for a checkpoint in ``<run>/checkpoints/``."""
     path = Path(spec)
-    return f"{path.parent.name}/{path.stem}" if path.suffix == ".zip" else spec
+    if path.suffix != ".zip":
+        return spec
+    run = path.parent.parent if path.parent.name == "checkpoints" else path.parent
+    return f"{run.name}/{path.stem}"
 
 
 def _evaluate_one(job: tuple[str, str, list[int], str]) -> list[dict]:

@@ -200,27 +200,51 @@ def resolve_wrapper(spec: dict[str, dict] | None):
     return getattr(importlib.import_module(module), name), dict(kwargs or {})
 
 
-def _make_env(env_id: str, in_worker: bool, **env_kwargs) -> gym.Env:
+class EpisodeSeeds(gym.Wrapper):
+    """Seeds every episode: a reset with a seed ``s`` starts the sequence, each following reset
+    without one (a VecEnv's automatic reset) uses ``s + 1, s + 2, ...``. Episode ``i`` after
+    ``VecEnv.seed(s)`` is then the episode ``reset(seed=s + i)`` of ``train.evaluate``,
+    whatever the policy did before it (otherwise the draws of a later episode depend on how
+    long the earlier ones ran)."""
+
+    def __init__(self, env: gym.Env) -> None:
+        super().__init__(env)
+        self._next_seed: int | None = None
+
+    def reset(self, *, seed: int | None = None, options=None):
+        if seed is None and self._next_seed is not None:
+            seed = self._next_seed
+        if seed is not None:
+            self._next_seed = int(seed) + 1
+        return self.env.reset(seed=seed, options=options)
+
+
+def _make_env(env_id: str, in_worker: bool, seed_each_episode: bool = False,
+              **env_kwargs) -> gym.Env:
     """``gym.make("rover_env:<env_id>")`` as SB3's make_vec_env does it for an id (render mode
     "rgb_array" unless given). In a SubprocVecEnv worker SIGINT and SIGTERM are ignored first:
     the main process stops training, saves, then closes the workers."""
     if in_worker:
         for signum in _STOP_SIGNALS:
             signal.signal(signum, signal.SIG_IGN)
-    return gym.make(f"rover_env:{env_id}", **{"render_mode": "rgb_array", **env_kwargs})
+    env = gym.make(f"rover_env:{env_id}", **{"render_mode": "rgb_array", **env_kwargs})
+    return EpisodeSeeds(env) if seed_each_episode else env
 
 
 def make_vec_env(env_id: str, n_envs: int, seed: int, env_kwargs: dict[str, Any],
-                 monitor_dir: Path | None = None, env_wrapper: dict | None = None):
+                 monitor_dir: Path | None = None, env_wrapper: dict | None = None,
+                 seed_each_episode: bool = False):
     """n_envs Monitor-wrapped copies of ``rover_env:<env_id>`` (then the optional
-    ``env_wrapper``), SubprocVecEnv if n_envs > 1."""
+    ``env_wrapper``), SubprocVecEnv if n_envs > 1; ``seed_each_episode``: each env under an
+    :class:`EpisodeSeeds` (the evaluation env: a fixed episode set)."""
     from stable_baselines3.common.env_util import make_vec_env as sb3_make_vec_env
     from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
 
     wrapper_class, wrapper_kwargs = resolve_wrapper(env_wrapper)
     subprocess = n_envs > 1
     return sb3_make_vec_env(
-        functools.partial(_make_env, env_id, subprocess), n_envs=n_envs, seed=seed,
+        functools.partial(_make_env, env_id, subprocess, seed_each_episode), n_envs=n_envs,
+        seed=seed,
         env_kwargs=env_kwargs, monitor_dir=str(monitor_dir) if monitor_dir else None,
         monitor_kwargs={"info_keywords": ("is_success",)},
         wrapper_class=wrapper_class, wrapper_kwargs=wrapper_kwargs,
@@ -494,7 +518,7 @@ def train(cfg: TrainConfig) -> Path:
         try:
             venv = make_vec_env(cfg.env_id, n_envs, cfg.seed, env_kwargs, monitor_dir, wrapper)
             eval_venv = make_vec_env(cfg.env_id, 1, cfg.eval_seed, eval_kwargs,
-                                     env_wrapper=wrapper)
+                                     env_wrapper=wrapper, seed_each_episode=True)
             algo_cls = _algo_class(cfg.algo)
             if state is not None:
                 if normalize:
