@@ -117,3 +117,24 @@ def test_episode_seeds_make_a_fixed_episode_set():
     finally:
         wrapped.close()
         plain.close()
+
+
+def test_export_a_checkpoint_with_its_statistics(tmp_path):
+    from train.export_policy import STEM, export
+
+    run = tmp_path / "run"
+    (run / "checkpoints").mkdir(parents=True)
+    (run / "config.yml").write_text("flags: {algo: ppo}\n")
+    (run / "checkpoints" / "model_10_steps.zip").write_bytes(b"weights-10")
+    (run / "checkpoints" / "model_vecnormalize_10_steps.pkl").write_bytes(b"stats-10")
+    (run / "vecnormalize.pkl").write_bytes(b"stats-final")
+    dest = tmp_path / "shipped"
+    export(run, dest=dest, model=run / "checkpoints" / "model_10_steps.zip")
+    assert (dest / f"{STEM}.zip").read_bytes() == b"weights-10"
+    assert (dest / f"{STEM}_vecnormalize.pkl").read_bytes() == b"stats-10"
+    assert (dest / "config.yml").is_file()
+    other = tmp_path / "other"
+    other.mkdir()
+    (other / "config.yml").write_text("flags: {algo: ppo}\n")
+    with pytest.raises(ValueError, match="is not a model of run"):
+        export(other, dest=dest, model=run / "checkpoints" / "model_10_steps.zip")
