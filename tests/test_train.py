@@ -318,7 +318,7 @@ def test_checkpoint_is_evaluable_with_its_own_vecnormalize(tiny_run, tmp_path):
     evaluate.main(["--policy", str(ckpt), "--conditions", "nominal", "--episodes", "1",
                    "--workers", "1", "--out", str(tmp_path / "eval")])
     with (tmp_path / "eval" / "episodes.csv").open() as fh:
-        assert [r["policy"] for r in csv.DictReader(fh)] == ["checkpoints/model_512_steps"]
+        assert [r["policy"] for r in csv.DictReader(fh)] == ["tiny/model_512_steps"]  # its run
 
     # a model saved without the statistics its run normalized with is refused
     lone = tmp_path / "run" / "checkpoints"
