@@ -33,7 +33,7 @@ from pathlib import Path
 import numpy as np
 import pybullet as p
 
-from .cli import int_at_least
+from .cli import int_at_least, positive_float
 from .sim import RoverSim, SimConfig
 from .terrain import SlopeTerrain
 from .terramechanics import SOIL_PRESETS
@@ -143,20 +143,13 @@ def profile_env_step(steps: int = 600, physics_dt_s: float = 1.0 / 240.0,
             for (file, line, name), (_, calls, tottime, _, _) in rows]
 
 
-def _positive_float(text: str) -> float:
-    value = float(text)
-    if not (math.isfinite(value) and value > 0):
-        raise argparse.ArgumentTypeError(f"{text!r} is not a positive number")
-    return value
-
-
 def main(argv=None) -> dict:
     parser = argparse.ArgumentParser(description="coupled vs bare physics step cost")
     parser.add_argument("--steps", type=int_at_least(5), default=4000,
                         help="physics steps of each kind measured")
     parser.add_argument("--env-steps", type=int_at_least(1), default=1000,
                         help="env steps measured")
-    parser.add_argument("--physics-dt", type=_positive_float, default=1.0 / 240.0,
+    parser.add_argument("--physics-dt", type=positive_float, default=1.0 / 240.0,
                         help="physics step [s]; 0.1 s must be a multiple of it")
     parser.add_argument("--profile", action="store_true", help="add the env step's profile")
     parser.add_argument("--profile-steps", type=int_at_least(1), default=600)

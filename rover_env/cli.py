@@ -5,8 +5,9 @@ each rejects a bad value with argparse's usage error, which names the flag (``ar
 from __future__ import annotations
 
 import argparse
+import math
 
-__all__ = ["int_at_least"]
+__all__ = ["int_at_least", "positive_float"]
 
 
 def int_at_least(minimum: int, below: int | None = None):
@@ -25,3 +26,14 @@ def int_at_least(minimum: int, below: int | None = None):
 
     parse.__name__ = f"int >= {minimum}"
     return parse
+
+
+def positive_float(text: str) -> float:
+    """An argparse type: a finite float > 0."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+    if not (math.isfinite(value) and value > 0.0):
+        raise argparse.ArgumentTypeError(f"must be finite and > 0, got {value!r}")
+    return value

@@ -24,22 +24,12 @@ from typing import Any
 
 import numpy as np
 
-from rover_env.cli import int_at_least
+from rover_env.cli import int_at_least, positive_float
 
 __all__ = ["record_episode", "main", "VIDEO_SUFFIXES"]
 
 ENV_ID = "rover_env:RoverSlopeTraverse-v0"
 VIDEO_SUFFIXES = (".mp4", ".gif")
-
-
-def _positive_float(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
-    if not (math.isfinite(value) and value > 0.0):
-        raise argparse.ArgumentTypeError(f"must be finite and > 0, got {value!r}")
-    return value
 
 
 class _Writer:
@@ -133,7 +123,7 @@ def build_parser() -> argparse.ArgumentParser:
                         help="one of train.evaluate.CONDITIONS (default nominal)")
     parser.add_argument("--seed", type=int_at_least(0), default=0)
     parser.add_argument("--out", type=Path, required=True, help="output .mp4 or .gif")
-    parser.add_argument("--speed", type=_positive_float, default=1.0,
+    parser.add_argument("--speed", type=positive_float, default=1.0,
                         help="playback speed-up over real time (default 1)")
     parser.add_argument("--max-steps", type=int_at_least(1), default=None,
                         help="stop after this many control steps (default: the episode's end)")

@@ -25,7 +25,7 @@ from typing import Any
 
 import yaml
 
-from rover_env.cli import int_at_least
+from rover_env.cli import int_at_least, positive_float
 
 from . import ray_backend
 
@@ -48,16 +48,6 @@ def _env_config(text: str) -> dict[str, Any]:
     return value
 
 
-def _positive_float(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
-    if not (math.isfinite(value) and value > 0):
-        raise argparse.ArgumentTypeError(f"{text!r} is invalid: must be a finite number > 0")
-    return value
-
-
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="python -m train.rllib_ppo",
                                      description=__doc__.split("\n\n")[0])
@@ -72,7 +62,7 @@ def build_parser() -> argparse.ArgumentParser:
                         help="SGD minibatch size, <= --train-batch-size (default: 128)")
     parser.add_argument("--num-epochs", type=int_at_least(1), default=10,
                         help="passes over each train batch (default: 10)")
-    parser.add_argument("--lr", type=_positive_float, default=3e-4,
+    parser.add_argument("--lr", type=positive_float, default=3e-4,
                         help="learning rate (default: 3e-4)")
     parser.add_argument("--seed", type=int_at_least(0, below=2**32), default=0,
                         help="seed of RLlib's RNGs and of the env runners' envs (default: 0)")
