@@ -566,12 +566,12 @@ class EnvConfig:
             return _validate_soil_ranges(DEFAULT_SOIL_RANGES)
         return self.soil_ranges
 
-    @property
+    @functools.cached_property
     def physics_steps_per_control(self) -> int:
         """Physics steps per control step."""
         return int(round(self.control_period_s / self.physics_dt_s))
 
-    @property
+    @functools.cached_property
     def bog_window_steps(self) -> int:
         """Control steps of the bogged-down window (at least one)."""
         return max(1, round(self.bog_window_s / self.control_period_s))

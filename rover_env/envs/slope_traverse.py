@@ -25,7 +25,7 @@ from gymnasium import spaces
 from gymnasium.utils import EzPickle
 
 from .. import rover as rover_mod
-from ..action_scaling import PAPER_WHEEL_SPEED_RAD_S, ActionScaling
+from ..action_scaling import PAPER_WHEEL_SPEED_RAD_S
 from ..camera import GoalMarker, chase_camera, point_gui_camera, render_rgb
 from ..config import (
     DEFAULT_REWARD_WEIGHTS,
@@ -37,13 +37,12 @@ from ..config import (
     MAX_REWARD_WEIGHT,
     MIN_PHYSICS_DT_S,
     EnvConfig,
-    FrozenMapping,
     scaled_soil,
 )
 from ..sensing import Sensors
 from ..sim import RoverSim, quat_to_matrix
 from ..terrain import SlopeTerrain
-from ..terramechanics import SoilParameters, WheelGeometry
+from ..terramechanics import SoilParameters
 from ..traction import traction_margin
 from ..undulating_terrain import UndulatingSlopeTerrain
 
@@ -316,12 +315,6 @@ class RoverSlopeTraverseEnv(gym.Env, EzPickle):
                 "would end the process); use render_mode='rgb_array', which renders headless, "
                 "or run under a display server such as xvfb-run"
             )
-        # derived once: the reset and step read them
-        self._wheel = config.wheel
-        self._soil_ranges = config.effective_soil_ranges
-        self._action_scaling = config.action_scaling
-        self._physics_steps_per_control = config.physics_steps_per_control
-        self._bog_window_steps = config.bog_window_steps
         #: The sensor model (noise and visual-odometry delay line; state of the episode).
         self.sensors = Sensors(config.sensing, config.control_period_s)
         self.metadata = dict(self.metadata, render_fps=round(1.0 / self.control_period_s))
@@ -410,10 +403,9 @@ class RoverSlopeTraverseEnv(gym.Env, EzPickle):
     sim_config = _from_config("sim", "The simulation's numerical settings (``config.sim``).")
     sensor_noise = _from_config("sensing", "The sensor noise (``config.sensing``, SensorNoise).")
 
-    @property
-    def soil_ranges(self) -> FrozenMapping:
-        """The soil factor ranges of randomized resets (``config.effective_soil_ranges``)."""
-        return self._soil_ranges
+    soil_ranges = _from_config("effective_soil_ranges",
+                               "The soil factor ranges of randomized resets "
+                               "(``config.effective_soil_ranges``).")
 
     @property
     def start_xy_noise_m(self) -> float:
@@ -423,29 +415,19 @@ class RoverSlopeTraverseEnv(gym.Env, EzPickle):
     def start_yaw_noise_deg(self) -> float:
         return self._config.start_pose_noise[1]
 
-    @property
-    def wheel(self) -> WheelGeometry:
-        """Wheel geometry of the soil model (rim and paddles)."""
-        return self._wheel
-
-    @property
-    def action_scaling(self) -> ActionScaling:
-        """The action <-> command mapping, shared with the agents (ActionScaling.from_env)."""
-        return self._action_scaling
+    # derived by the config once (cached there); the reset and step read them
+    wheel = _from_config("wheel", "Wheel geometry of the soil model (rim and paddles).")
+    action_scaling = _from_config(
+        "action_scaling",
+        "The action <-> command mapping, shared with the agents (ActionScaling.from_env).")
+    physics_steps_per_control = _from_config("physics_steps_per_control",
+                                             "Physics steps per control step.")
+    bog_window_steps = _from_config("bog_window_steps",
+                                    "Control steps of the bogged-down window.")
 
     @property
     def max_steering_rad(self) -> float:
-        return self._action_scaling.max_steering_rad
-
-    @property
-    def physics_steps_per_control(self) -> int:
-        """Physics steps per control step."""
-        return self._physics_steps_per_control
-
-    @property
-    def bog_window_steps(self) -> int:
-        """Control steps of the bogged-down window."""
-        return self._bog_window_steps
+        return self.action_scaling.max_steering_rad
 
     def _draw_slope_and_soil(self, rng: np.random.Generator) -> tuple[float, SoilParameters]:
         """One draw of the randomized slope [deg] and soil (uniform, in a fixed order)."""
@@ -462,7 +444,7 @@ class RoverSlopeTraverseEnv(gym.Env, EzPickle):
         return slope_deg, soil
 
     def _traction_margin(self, slope_deg: float, soil: SoilParameters) -> float:
-        return traction_margin(soil, self._wheel, math.radians(slope_deg), rover_mod.ROVER_MASS_KG,
+        return traction_margin(soil, self.wheel, math.radians(slope_deg), rover_mod.ROVER_MASS_KG,
                                self._config.sim.gravity_m_s2)
 
     def _scaled_soil(self, factors: Mapping[str, float]) -> SoilParameters:
@@ -517,7 +499,7 @@ class RoverSlopeTraverseEnv(gym.Env, EzPickle):
             terrain = SlopeTerrain(math.radians(slope_deg))
         if self.sim is None:
             self.sim = RoverSim(terrain, soil, self._config.sim,
-                                gui=self.render_mode == "human", wheel=self._wheel)
+                                gui=self.render_mode == "human", wheel=self.wheel)
             self._sim_slope_deg = slope_deg
             if self.render_mode is not None:
                 self._goal_marker = GoalMarker(self.sim.client_id, self.goal_tolerance_m)
