@@ -33,6 +33,7 @@ from pathlib import Path
 import numpy as np
 import pybullet as p
 
+from .action_scaling import PAPER_WHEEL_SPEED_RAD_S, ActionScaling
 from .cli import int_at_least, positive_float
 from .sim import RoverSim, SimConfig
 from .terrain import SlopeTerrain
@@ -92,8 +93,9 @@ def _case_c_env(physics_dt_s: float):
     return RoverSlopeTraverseEnv(physics_dt_s=physics_dt_s)
 
 
-#: The paper's case C (front 15 deg, rear 15 deg) at 12 rpm in the env's default action scaling.
-CASE_C_ACTION = np.array([1 / 3, 1 / 3, 1 / 3, 1 / 3, 0.503, 0.503, 0.503, 0.503], np.float32)
+#: The paper's case C (front 15 deg, rear 15 deg) at 12 rpm in the env's default action scaling
+CASE_C_ACTION = ActionScaling().action(np.radians([15.0, 15.0, 15.0, 15.0]),
+                                       PAPER_WHEEL_SPEED_RAD_S)
 
 
 def env_step_ms(steps: int = 1000, physics_dt_s: float = 1.0 / 240.0) -> float:
