@@ -138,3 +138,19 @@ def test_export_a_checkpoint_with_its_statistics(tmp_path):
     (other / "config.yml").write_text("flags: {algo: ppo}\n")
     with pytest.raises(ValueError, match="is not a model of run"):
         export(other, dest=dest, model=run / "checkpoints" / "model_10_steps.zip")
+
+
+def test_benchmark_reports_the_env_step_ratio_of_case_c_at_12_rpm():
+    import math
+
+    from rover_env import benchmark
+    from rover_env.action_scaling import PAPER_WHEEL_SPEED_RAD_S, ActionScaling
+
+    steer, wheels = ActionScaling().commands(benchmark.CASE_C_ACTION)
+    np.testing.assert_allclose(np.degrees(steer), 15.0, rtol=1e-6)
+    np.testing.assert_allclose(wheels, PAPER_WHEEL_SPEED_RAD_S, rtol=1e-6)
+    out = benchmark.main(["--steps", "50", "--env-steps", "5"])
+    assert out["physics_steps_per_env_step"] == 24
+    assert math.isclose(out["env_step_to_bare_step_ratio"],
+                        out["env_step_ms"] * 1e3 / out["bare_step_us"])
+    assert out["env_step_to_bare_step_ratio"] > 24  # at least the 24 stepSimulation calls
