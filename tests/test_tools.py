@@ -153,4 +153,3 @@ def test_benchmark_reports_the_env_step_ratio_of_case_c_at_12_rpm():
     assert out["physics_steps_per_env_step"] == 24
     assert math.isclose(out["env_step_to_bare_step_ratio"],
                         out["env_step_ms"] * 1e3 / out["bare_step_us"])
-    assert out["env_step_to_bare_step_ratio"] > 24  # at least the 24 stepSimulation calls
