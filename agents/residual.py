@@ -152,9 +152,7 @@ class ResidualActionWrapper(gym.Wrapper):
     def _observe(self, obs, start: bool):
         net_obs, base_action = self.observation_builder(obs, np.array([start]))
         self._base_action = base_action[0]
-        if not self.observation_builder.augmented:
-            return obs
-        return net_obs[0].astype(np.float32)
+        return net_obs[0].astype(np.float32)  # without options: the env observation itself
 
     def reset(self, **kwargs):
         obs, info = self.env.reset(**kwargs)
@@ -185,8 +183,6 @@ class ResidualAgent:
     def predict(self, observation, state=None, episode_start=None, deterministic=True):
         obs = np.asarray(observation, dtype=np.float64)
         net_obs, base_action = self.observation_builder(obs, episode_start)
-        if not self.observation_builder.augmented:
-            net_obs = obs.reshape(net_obs.shape)
         residual, _ = self.residual_policy.predict(net_obs, state=state,
                                                    episode_start=episode_start,
                                                    deterministic=deterministic)
