@@ -83,7 +83,8 @@ class PolicyObservation:
     (``history_steps``) the previous steps' :data:`HISTORY_BLOCKS`, oldest first.
 
     :meth:`__call__` also returns the base action of the same observations (the base is called
-    exactly once per observation, as the env's own controller would be).
+    exactly once per observation, as the env's own controller would be). ``base=None`` (a policy
+    without a base, :mod:`agents.history`) builds the env observation and its history only.
     """
 
     def __init__(self, base, obs_size: int, observe_base: bool = False,
@@ -94,6 +95,8 @@ class PolicyObservation:
                 or not 0 <= history_steps <= MAX_HISTORY_STEPS):
             raise ValueError(f"history_steps={history_steps!r} is invalid: must be an int in "
                              f"[0, {MAX_HISTORY_STEPS}]")
+        if base is None and observe_base:
+            raise ValueError("observe_base=True is invalid without a base")
         self.base = base
         self.obs_size = int(obs_size)
         self.observe_base = bool(observe_base)
@@ -109,16 +112,19 @@ class PolicyObservation:
     def augmented(self) -> bool:
         return self.observe_base or self.history_steps > 0
 
-    def __call__(self, obs: np.ndarray, episode_start) -> tuple[np.ndarray, np.ndarray]:
-        """(network observation (n, size), base action (n, 8)) of raw env observations (n, 28);
-        ``episode_start`` (n,) bool resets the base and the history of those envs."""
+    def __call__(self, obs: np.ndarray, episode_start) -> tuple[np.ndarray, np.ndarray | None]:
+        """(network observation (n, size), base action (n, 8), None without a base) of raw env
+        observations (n, 28); ``episode_start`` (n,) bool resets the base and the history of
+        those envs."""
         obs = np.asarray(obs, dtype=np.float64).reshape(-1, self.obs_size)
         n = obs.shape[0]
         # no episode_start: a continuing episode (the base and the history start on first use)
         starts = np.zeros(n, bool) if episode_start is None else (
             np.asarray(episode_start, dtype=bool).reshape(-1))
-        base_action, _ = self.base.predict(obs, episode_start=starts)
-        base_action = np.asarray(base_action, dtype=np.float64).reshape(n, 8)
+        base_action = None
+        if self.base is not None:
+            base_action, _ = self.base.predict(obs, episode_start=starts)
+            base_action = np.asarray(base_action, dtype=np.float64).reshape(n, 8)
         parts = [obs]
         if self.observe_base:
             parts += [base_action, self.base.integrator_state_rad()]

@@ -3,8 +3,9 @@
 ``load_policy(model_path)`` returns an object with SB3's ``predict()`` that normalizes raw env
 observations with the saved statistics before calling the model, so that a trained policy goes
 through the same evaluation path as the baselines (which see raw observations). If the run's
-``config.yml`` says it was trained through a residual wrapper (:mod:`agents.residual`), the
-result is the matching :class:`~agents.residual.ResidualAgent`.
+``config.yml`` says it was trained through a residual wrapper (:mod:`agents.residual`) or the
+history wrapper (:mod:`agents.history`), the result is the matching
+:class:`~agents.residual.ResidualAgent` or :class:`~agents.history.HistoryAgent`.
 
 A model path may be a run's ``model.zip`` or ``best_model.zip``, a checkpoint
 ``<run>/checkpoints/model_<N>_steps.zip`` or an exported policy (``<stem>.zip`` beside
@@ -124,9 +125,13 @@ def load_policy(model_path: str | Path, vecnormalize_path: str | Path | None = N
     policy = SB3Policy(model, vec_normalize, name=name or model_path.stem)
     wrapper = hyperparams.get("env_wrapper") or {}
     for cls_path, kwargs in wrapper.items():
-        if cls_path != "agents.residual.ResidualActionWrapper":
-            raise ValueError(f"{config_path}: env_wrapper {cls_path!r} is not supported")
-        from .residual import ResidualAgent
+        if cls_path == "agents.residual.ResidualActionWrapper":
+            from .residual import ResidualAgent
 
-        return ResidualAgent(policy, name=policy.name, **(kwargs or {}))
+            return ResidualAgent(policy, name=policy.name, **(kwargs or {}))
+        if cls_path == "agents.history.HistoryObservationWrapper":
+            from .history import HistoryAgent
+
+            return HistoryAgent(policy, name=policy.name, **(kwargs or {}))
+        raise ValueError(f"{config_path}: env_wrapper {cls_path!r} is not supported")
     return policy

@@ -125,8 +125,29 @@ def test_evaluate_writes_episodes_csv_and_report(tiny_run, tmp_path):
         assert (tmp_path / png).stat().st_size > 10_000
 
 
+def test_evaluate_rows_do_not_depend_on_the_chunk_size(tmp_path):
+    """A (policy, condition) split into seed chunks (one worker job each) writes the same rows,
+    in the same order, as one job over all seeds, trajectories included."""
+    jobs = evaluate.make_jobs(["closed_loop", "paper_A_12rpm"], ["nominal"], [4, 5, 6], 2)
+    assert [(j[0], j[2], j[4]) for j in jobs] == [
+        ("closed_loop", [4, 5], evaluate.TRAJECTORIES_PER_POLICY),
+        ("closed_loop", [6], evaluate.TRAJECTORIES_PER_POLICY - 2),
+        ("paper_A_12rpm", [4, 5], evaluate.TRAJECTORIES_PER_POLICY),
+        ("paper_A_12rpm", [6], evaluate.TRAJECTORIES_PER_POLICY - 2)]
+    outputs = []
+    for chunk in ("1", "3"):
+        out = tmp_path / f"chunk{chunk}"
+        evaluate.main(["--policy", "closed_loop", "--episodes", "3", "--first-seed", "4",
+                       "--workers", "1", "--conditions", "nominal", "hard",
+                       "--chunk-episodes", chunk, "--out", str(out)])
+        outputs.append((out / "episodes.csv").read_text())
+    assert outputs[0] == outputs[1]
+    assert outputs[0].count("\n") == 1 + 3 * 2
+
+
 @pytest.mark.parametrize(("args", "flag"), [
     (["--conditions"], "--conditions"), (["--policy"], "--policy"),
+    (["--chunk-episodes", "0"], "--chunk-episodes"),
     (["--conditions", "nominal", "nominal"], "--conditions"),
     (["--policy", "closed_loop", "closed_loop"], "--policy"), (["--episodes", "0"], "--episodes"),
     (["--workers", "0"], "--workers"), (["--first-seed", "-1"], "--first-seed"),

@@ -147,11 +147,13 @@ def policy_label(spec: str) -> str:
     return f"{run.name}/{path.stem}"
 
 
-def _evaluate_one(job: tuple[str, str, list[int], str]) -> list[dict]:
+def _evaluate_one(job: tuple[str, str, list[int], str, int]) -> list[dict]:
     """Worker: one policy on one condition for the given seeds; ``job`` is (policy spec,
-    condition, seeds, label). The label is computed by the caller from the spec as given, and a
-    model path is absolute, so that a worker whose working folder is another (a Ray worker)
-    loads the same file and writes the same rows."""
+    condition, seeds, label, recorded): the trajectories of the first ``recorded`` seeds are
+    kept (nominal condition only). The label is computed by the caller from the spec as given,
+    and a model path is absolute, so that a worker whose working folder is another (a Ray
+    worker) loads the same file and writes the same rows. Every episode is ``reset(seed=s)``
+    on the env of its seed, so a seed's row does not depend on which job ran it."""
     import gymnasium as gym
     import torch
 
@@ -159,13 +161,13 @@ def _evaluate_one(job: tuple[str, str, list[int], str]) -> list[dict]:
     from agents.rollout import run_episode
 
     torch.set_num_threads(1)
-    spec, condition, seeds, label = job
+    spec, condition, seeds, label, recorded = job
     envs = [gym.make(ENV_ID, **kwargs) for kwargs in CONDITIONS[condition]]
     agents = [make_agent(spec, env) for env in envs]
     rows = []
     try:
         for k, seed in enumerate(seeds):
-            record = condition == "nominal" and k < TRAJECTORIES_PER_POLICY
+            record = condition == "nominal" and k < recorded
             env, agent = envs[seed % len(envs)], agents[seed % len(envs)]
             out = run_episode(agent, env, seed=seed, record_trajectory=record)
             row = {"policy": label, "condition": condition, "seed": seed,
@@ -414,6 +416,22 @@ def plot(rows, summary, policies: list[str], conditions: list[str], out: Path) -
     plt.close(fig)
 
 
+def make_jobs(specs: list[str], conditions: list[str], seeds: list[int],
+              chunk_episodes: int) -> list[tuple[str, str, list[int], str, int]]:
+    """The worker jobs: each (policy, condition) split into runs of at most ``chunk_episodes``
+    consecutive seeds, in (policy, condition, seed) order, so that the concatenated rows are
+    the same whatever the chunk size (and a slow policy, the planner, spreads over the workers).
+    """
+    jobs = []
+    for spec in specs:
+        path = str(Path(spec).resolve()) if Path(spec).suffix == ".zip" else spec
+        for condition in conditions:
+            for start in range(0, len(seeds), chunk_episodes):
+                jobs.append((path, condition, seeds[start:start + chunk_episodes],
+                             policy_label(spec), max(0, TRAJECTORIES_PER_POLICY - start)))
+    return jobs
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The command line; every value is checked here, before any episode runs."""
     parser = argparse.ArgumentParser(prog="python -m train.evaluate",
@@ -428,8 +446,9 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--workers", type=int_at_least(1), default=2,
                         help="parallel processes of the local backend")
     parser.add_argument("--backend", choices=("local", "ray"), default="local",
-                        help="local: a process pool of --workers; ray: each (policy, condition) "
-                             "job a Ray task with one CPU (needs the ray extra)")
+                        help="local: a process pool of --workers; ray: each job (policy, "
+                             "condition, seed chunk) a Ray task with one CPU (needs the ray "
+                             "extra)")
     parser.add_argument("--address", default=None,
                         help="with --backend ray: the Ray cluster to join (e.g. HEAD_IP:6379, "
                              "as printed by `ray start --head`); default: start a local Ray "
@@ -437,6 +456,9 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--first-seed", type=int_at_least(0), default=0,
                         help="seeds are first_seed .. first_seed + episodes - 1 (use another range "
                              "than the report's to select among trained models)")
+    parser.add_argument("--chunk-episodes", type=int_at_least(1), default=50,
+                        help="episodes per worker job: each (policy, condition) runs as jobs of "
+                             "at most this many consecutive seeds (the rows do not depend on it)")
     parser.add_argument("--out", type=Path, required=True)
     return parser
 
@@ -470,8 +492,7 @@ def main(argv=None) -> dict:
             raise FileNotFoundError(f"policy='shipped': {SHIPPED_MODEL} is missing")
     args.out.mkdir(parents=True, exist_ok=True)
     seeds = list(range(args.first_seed, args.first_seed + args.episodes))
-    jobs = [(str(Path(spec).resolve()) if Path(spec).suffix == ".zip" else spec, c, seeds,
-             policy_label(spec)) for spec in specs for c in args.conditions]
+    jobs = make_jobs(specs, args.conditions, seeds, args.chunk_episodes)
     t0 = time.perf_counter()
     if args.backend == "ray":
         from . import ray_backend
