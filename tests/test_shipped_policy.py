@@ -20,3 +20,35 @@ def test_shipped_policy_reaches_the_goal_on_the_nominal_condition():
         env.close()
     assert out["success"] and out["termination_reason"] == "goal_reached"
     assert out["return"] == again["return"]  # deterministic actions, seeded condition
+
+
+def test_shipped_policy_actions_are_reproducible_across_loads():
+    """Two independent loads give bit-identical actions on the same (hard, realistic-sensing)
+    episode: the model, its statistics and the history/base state restart with the episode."""
+    import numpy as np
+
+    from agents.sb3_policy import load_policy
+    from train.evaluate import SHIPPED_MODEL
+
+    (kwargs,) = CONDITIONS["hard"]
+    env = gym.make("rover_env:RoverSlopeTraverse-v0", **kwargs)
+    runs = []
+    try:
+        for _ in range(2):
+            agent = load_policy(SHIPPED_MODEL)
+            obs, _ = env.reset(seed=11)
+            start, actions = np.array([True]), []
+            for _ in range(40):
+                action, _ = agent.predict(obs, episode_start=start, deterministic=True)
+                start = np.array([False])
+                assert np.all(np.isfinite(action)) and np.all(np.abs(action) <= 1.0)
+                actions.append(action)
+                obs, _, terminated, truncated, _ = env.step(action)
+                if terminated or truncated:
+                    break
+            runs.append(np.array(actions))
+    finally:
+        env.close()
+    assert runs[0].shape == runs[1].shape and len(runs[0]) > 10
+    np.testing.assert_array_equal(runs[0], runs[1])
+    assert np.ptp(runs[0], axis=0).max() > 0.01  # it acts, not a constant output

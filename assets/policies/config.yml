@@ -1,22 +1,23 @@
 flags:
   algo: ppo
   env_id: RoverSlopeTraverse-v0
-  seed: 1
-  total_timesteps: 600000
-  n_envs: 2
+  seed: 3
+  total_timesteps: 400000
+  n_envs: 1
   out: runs
-  run_name: ppo_residual_r2_s1
-  hyperparams: train/hyperparams/ppo_residual.yml
-  eval_freq: 50000
+  run_name: ppo_residual_v2_s3
+  hyperparams: train/hyperparams/ppo_residual_v2.yml
+  eval_freq: 30000
   eval_episodes: 20
-  checkpoint_freq: 100000
+  eval_seed: 10000
+  checkpoint_freq: 50000
   resume: null
   progress_bar: false
   device: cpu
 hyperparams:
-  n_timesteps: 1000000
+  n_timesteps: 400000
   policy: MlpPolicy
-  n_envs: 4
+  n_envs: 1
   normalize:
     norm_obs: true
     norm_reward: true
@@ -27,11 +28,24 @@ hyperparams:
     traction_margin_range:
     - 2.0
     - .inf
+  eval_env_kwargs:
+    randomize: true
+    sensing: realistic
+    slope_deg_range:
+    - 5.0
+    - 30.0
+    traction_margin_range:
+    - 2.0
+    - 2.5
   env_wrapper:
     agents.residual.ResidualActionWrapper:
       base: closed_loop
-      scale: 0.3
-  n_steps: 512
+      scale:
+      - 0.5
+      - 1.0
+      observe_base: true
+      history_steps: 4
+  n_steps: 1024
   batch_size: 256
   n_epochs: 10
   gamma: 0.99
@@ -46,14 +60,14 @@ hyperparams:
     - 128
     log_std_init: -1.0
 resolved:
-  total_timesteps: 600000
-  n_envs: 2
-command: python -m train.train --algo ppo --hyperparams train/hyperparams/ppo_residual.yml
-  --seed 1 --total-timesteps 600000 --n-envs 2 --eval-freq 50000 --eval-episodes 20
-  --out runs --run-name ppo_residual_r2_s1 --no-progress-bar
+  total_timesteps: 400000
+  n_envs: 1
+command: python -m train.train --algo ppo --hyperparams train/hyperparams/ppo_residual_v2.yml
+  --seed 3 --total-timesteps 400000 --n-envs 1 --eval-freq 30000 --eval-episodes 20
+  --checkpoint-freq 50000 --out runs --run-name ppo_residual_v2_s3 --no-progress-bar
 versions:
   python: 3.11.7
   stable_baselines3: 2.9.2
   torch: 2.13.0+cpu
-  gymnasium: 1.4.0
+  gymnasium: 1.2.2
   numpy: 2.4.6
