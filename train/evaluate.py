@@ -340,7 +340,11 @@ def report_lines(summary, policies: list[str], condition: str) -> list[str]:
 
 
 def write_report(summary, policies: list[str], conditions: list[str], seeds: list[int],
-                 path: Path, wall_s: float, command: str) -> None:
+                 path: Path, provenance: str,
+                 figures: tuple[str, ...] = ("trajectories_nominal.png", "success_and_error.png"),
+                 ) -> None:
+    """``report.md``: one section per condition (:func:`report_lines`); ``provenance`` (the
+    command and wall time, or the CSVs a merged report was built from) ends the header."""
     lines = [
         "# Evaluation report", "",
         f"{len(seeds)} episodes per policy and condition, the same seeds ({seeds[0]}..{seeds[-1]}) "
@@ -350,17 +354,24 @@ def write_report(summary, policies: list[str], conditions: list[str], seeds: lis
         "difference with a percentile-bootstrap 95% interval of the paired differences, "
         "episodes won / lost against it, the exact (binomial) McNemar p-value, and mean paired "
         "differences (t interval) of error, time and energy over the episodes both finished. "
-        f"Conditions: see `train/evaluate.py`. Command: `{command}`; wall time {wall_s:.0f} s.",
+        f"Conditions: see `train/evaluate.py`. {provenance}",
         "",
     ]
     for condition in conditions:
         lines += report_lines(summary, policies, condition)
-    lines += ["![trajectories](trajectories_nominal.png)", "",
-              "![success and error](success_and_error.png)", ""]
+    for name in figures:
+        lines += [f"![{Path(name).stem.replace('_', ' ')}]({name})", ""]
     path.write_text("\n".join(lines))
 
 
 def plot(rows, summary, policies: list[str], conditions: list[str], out: Path) -> None:
+    """``trajectories_nominal.png`` and ``success_and_error.png`` in ``out``."""
+    plot_trajectories(rows, policies, out)
+    plot_success_and_error(summary, policies, conditions, out)
+
+
+def plot_trajectories(rows, policies: list[str], out: Path) -> None:
+    """The recorded nominal trajectories of each policy (rows with a ``trajectory``)."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -392,6 +403,15 @@ def plot(rows, summary, policies: list[str], conditions: list[str], out: Path) -
     fig.tight_layout()
     fig.savefig(out / "trajectories_nominal.png", dpi=100)
     plt.close(fig)
+
+
+def plot_success_and_error(summary, policies: list[str], conditions: list[str],
+                           out: Path) -> None:
+    """Success rates (Wilson intervals) and error over successes per policy and condition."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
 
     fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(13, 0.45 * len(policies) + 2.0))
     width = 0.8 / len(conditions)
@@ -510,8 +530,8 @@ def main(argv=None) -> dict:
     write_csv(rows, args.out / "episodes.csv")
     command = "python -m train.evaluate " + " ".join(
         str(a) for a in (argv if argv is not None else sys.argv[1:]))
-    write_report(summary, policies, args.conditions, seeds, args.out / "report.md", wall_s,
-                 command)
+    write_report(summary, policies, args.conditions, seeds, args.out / "report.md",
+                 f"Command: `{command}`; wall time {wall_s:.0f} s.")
     plot(rows, summary, policies, args.conditions, args.out)
     print(f"evaluated {len(policies)} policies x {len(args.conditions)} conditions x "
           f"{args.episodes} episodes in {wall_s:.0f} s; report: {args.out / 'report.md'}")

@@ -1,0 +1,69 @@
+"""train.report: one report from several evaluation runs' episodes.csv files."""
+
+from __future__ import annotations
+
+import csv
+
+import pytest
+
+from train import evaluate, report
+
+
+@pytest.fixture(scope="module")
+def two_runs(tmp_path_factory):
+    """Two evaluation runs sharing the controller on the same seeds (2, 3) of one condition."""
+    root = tmp_path_factory.mktemp("runs")
+    for name, policy in (("a", "paper_A_12rpm"), ("b", "paper_C_12rpm")):
+        evaluate.main(["--policy", "closed_loop", policy, "--episodes", "2", "--first-seed", "2",
+                       "--workers", "1", "--conditions", "nominal", "--out", str(root / name)])
+    return root
+
+
+def test_merge_keeps_one_row_per_episode_and_pairs_as_one_run(two_runs, tmp_path):
+    out = tmp_path / "merged"
+    summary = report.main(["--episodes-csv", str(two_runs / "a" / "episodes.csv"),
+                           str(two_runs / "b" / "episodes.csv"), "--out", str(out)])
+    with (out / "episodes.csv").open() as fh:
+        rows = list(csv.DictReader(fh))
+    assert [(r["policy"], r["seed"]) for r in rows] == [
+        ("closed_loop", "2"), ("closed_loop", "3"), ("paper_A_12rpm", "2"),
+        ("paper_A_12rpm", "3"), ("paper_C_12rpm", "2"), ("paper_C_12rpm", "3")]
+    assert set(summary) == {(p, "nominal") for p in
+                            ("closed_loop", "paper_A_12rpm", "paper_C_12rpm")}
+    text = (out / "report.md").read_text()
+    assert "Merged from" in text and "Paired with the best baseline, **closed_loop**" in text
+    assert "paper_C_12rpm" in text and (out / "success_and_error.png").stat().st_size > 10_000
+    a, b = (report.read_rows(two_runs / n / "episodes.csv") for n in ("a", "b"))
+    assert a[:2] == b[:2]  # the controller's rows: the same in both runs
+    assert report.read_rows(out / "episodes.csv") == a + b[2:]
+
+
+def test_disagreeing_rows_and_unequal_seeds_are_errors(two_runs, tmp_path):
+    rows = report.read_rows(two_runs / "a" / "episodes.csv")
+    changed = [dict(r) for r in rows]
+    changed[0]["success"] = 1 - changed[0]["success"]
+    bad = tmp_path / "bad.csv"
+    evaluate.write_csv(changed, bad)
+    with pytest.raises(ValueError, match="policy='closed_loop', condition='nominal', seed=2: "
+                                         ".* disagree"):
+        report.main(["--episodes-csv", str(two_runs / "a" / "episodes.csv"), str(bad),
+                     "--out", str(tmp_path / "x")])
+    short = tmp_path / "short.csv"
+    evaluate.write_csv([r for r in rows if not (r["policy"] == "paper_A_12rpm"
+                                                and r["seed"] == 3)], short)
+    with pytest.raises(ValueError, match="paired comparisons need the same seeds"):
+        report.main(["--episodes-csv", str(short), "--out", str(tmp_path / "y")])
+
+
+def test_bad_inputs_name_the_flag(two_runs, tmp_path, capsys):
+    with pytest.raises(SystemExit):
+        report.main(["--episodes-csv", str(tmp_path / "missing.csv"), "--out", str(tmp_path)])
+    assert "--episodes-csv" in capsys.readouterr().err
+    with pytest.raises(SystemExit):
+        report.main(["--episodes-csv", str(two_runs / "a" / "episodes.csv"), "--policy", "nope",
+                     "--out", str(tmp_path)])
+    assert "'nope' has no rows" in capsys.readouterr().err
+    not_csv = tmp_path / "other.csv"
+    not_csv.write_text("a,b\n1,2\n")
+    with pytest.raises(ValueError, match="is not a train.evaluate episodes.csv"):
+        report.main(["--episodes-csv", str(not_csv), "--out", str(tmp_path / "z")])

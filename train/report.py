@@ -1,0 +1,121 @@
+"""One evaluation report from the ``episodes.csv`` files of several ``train.evaluate`` runs.
+
+    python -m train.report --episodes-csv runs/eval_a/episodes.csv runs/eval_b/episodes.csv \\
+        [--policy P ...] [--conditions C ...] --out DIR
+
+Every episode of ``train.evaluate`` is ``reset(seed=s)`` on its condition with a deterministic
+policy, so runs made at different times (or on different machines) hold the same row for the
+same (policy, condition, seed). This merges them: a row present in several files must be the
+same in each (else an error naming it), and every (policy, condition) must cover the same
+seeds, so that the paired comparisons (exact McNemar, paired differences) and the gap to the
+privileged planner are computed exactly as in one run: e.g. an expensive planner run reused for
+policies trained later. Writes ``DIR/report.md``, ``DIR/episodes.csv`` (the merged rows) and
+``DIR/success_and_error.png`` (the CSVs keep no trajectories, so no trajectory figure).
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import sys
+from pathlib import Path
+
+from . import evaluate
+
+_INTS = ("seed", "success")
+_STRINGS = ("policy", "condition", "termination_reason")
+
+
+def read_rows(path: Path) -> list[dict]:
+    """The rows of one ``episodes.csv``, typed as ``train.evaluate`` wrote them."""
+    with Path(path).open(newline="") as fh:
+        reader = csv.DictReader(fh)
+        if tuple(reader.fieldnames or ()) != evaluate.COLUMNS:
+            raise ValueError(f"episodes_csv={str(path)!r} is not a train.evaluate episodes.csv "
+                             f"(columns {reader.fieldnames}, expected {list(evaluate.COLUMNS)})")
+        rows = []
+        for r in reader:
+            rows.append({c: (r[c] if c in _STRINGS else int(r[c]) if c in _INTS
+                             else float(r[c])) for c in evaluate.COLUMNS})
+    return rows
+
+
+def merge(tables: list[list[dict]], names: list[str]) -> list[dict]:
+    """The union of the rows, in first-seen (policy, condition) order and seed order; a
+    (policy, condition, seed) in several tables must have the same row in each."""
+    merged: dict[tuple[str, str, int], dict] = {}
+    origin: dict[tuple[str, str, int], str] = {}
+    for rows, name in zip(tables, names):
+        for r in rows:
+            key = (r["policy"], r["condition"], r["seed"])
+            if key in merged and merged[key] != r:
+                raise ValueError(f"policy={key[0]!r}, condition={key[1]!r}, seed={key[2]}: "
+                                 f"{origin[key]} and {name} disagree ({merged[key]} vs {r})")
+            merged.setdefault(key, r)
+            origin.setdefault(key, name)
+    groups: dict[tuple[str, str], list[dict]] = {}
+    for (policy, condition, _), r in merged.items():
+        groups.setdefault((policy, condition), []).append(r)
+    seed_sets = {k: sorted(r["seed"] for r in rs) for k, rs in groups.items()}
+    reference_key, reference = next(iter(seed_sets.items()))
+    for key, seeds in seed_sets.items():
+        if seeds != reference:
+            raise ValueError(f"policy={key[0]!r}, condition={key[1]!r} has seeds "
+                             f"{seeds[0]}..{seeds[-1]} ({len(seeds)}), but "
+                             f"{reference_key[0]!r} on {reference_key[1]!r} has "
+                             f"{reference[0]}..{reference[-1]} ({len(reference)}): paired "
+                             "comparisons need the same seeds (select with --policy / "
+                             "--conditions)")
+    return [r for rs in groups.values() for r in sorted(rs, key=lambda r: r["seed"])]
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="python -m train.report",
+                                     description=__doc__.split("\n\n")[0])
+    parser.add_argument("--episodes-csv", nargs="+", type=Path, required=True,
+                        help="episodes.csv files of train.evaluate runs")
+    parser.add_argument("--policy", nargs="+", default=None,
+                        help="policy labels to keep (default: all), in report order")
+    parser.add_argument("--conditions", nargs="+", default=None,
+                        choices=list(evaluate.CONDITIONS), help="conditions to keep")
+    parser.add_argument("--out", type=Path, required=True)
+    return parser
+
+
+def main(argv=None) -> dict:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    for path in args.episodes_csv:
+        if not path.is_file():
+            parser.error(f"argument --episodes-csv: {str(path)!r} is not a file")
+    tables = [read_rows(p) for p in args.episodes_csv]
+    rows = [r for t in tables for r in t]
+    policies = args.policy or list(dict.fromkeys(r["policy"] for r in rows))
+    conditions = args.conditions or [c for c in evaluate.CONDITIONS
+                                     if any(r["condition"] == c for r in rows)]
+    for policy in policies:
+        for condition in conditions:
+            if not any(r["policy"] == policy and r["condition"] == condition for r in rows):
+                parser.error(f"policy {policy!r} has no rows on condition {condition!r} in "
+                             "the given files")
+    tables = [[r for r in t if r["policy"] in policies and r["condition"] in conditions]
+              for t in tables]
+    rows = merge(tables, [str(p) for p in args.episodes_csv])
+    seeds = sorted({r["seed"] for r in rows})
+    summary = evaluate.summarize(rows)
+    args.out.mkdir(parents=True, exist_ok=True)
+    evaluate.write_csv(rows, args.out / "episodes.csv")
+    command = "python -m train.report " + " ".join(
+        str(a) for a in (argv if argv is not None else sys.argv[1:]))
+    sources = ", ".join(f"`{p}`" for p in args.episodes_csv)
+    evaluate.write_report(summary, policies, conditions, seeds, args.out / "report.md",
+                          f"Merged from {sources} by `{command}`.",
+                          figures=("success_and_error.png",))
+    evaluate.plot_success_and_error(summary, policies, conditions, args.out)
+    print(f"{len(policies)} policies x {len(conditions)} conditions x {len(seeds)} episodes; "
+          f"report: {args.out / 'report.md'}")
+    return summary
+
+
+if __name__ == "__main__":
+    main()
