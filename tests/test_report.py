@@ -38,6 +38,14 @@ def test_merge_keeps_one_row_per_episode_and_pairs_as_one_run(two_runs, tmp_path
     assert report.read_rows(out / "episodes.csv") == a + b[2:]
 
 
+def test_rename_relabels_one_file_only(two_runs, tmp_path):
+    a = str(two_runs / "a" / "episodes.csv")
+    summary = report.main(["--episodes-csv", a, str(two_runs / "b" / "episodes.csv"),
+                           "--rename", f"{a}:paper_A_12rpm=case_A", "--out", str(tmp_path)])
+    assert ("case_A", "nominal") in summary and ("paper_A_12rpm", "nominal") not in summary
+    assert ("paper_C_12rpm", "nominal") in summary
+
+
 def test_disagreeing_rows_and_unequal_seeds_are_errors(two_runs, tmp_path):
     rows = report.read_rows(two_runs / "a" / "episodes.csv")
     changed = [dict(r) for r in rows]
@@ -63,6 +71,10 @@ def test_bad_inputs_name_the_flag(two_runs, tmp_path, capsys):
         report.main(["--episodes-csv", str(two_runs / "a" / "episodes.csv"), "--policy", "nope",
                      "--out", str(tmp_path)])
     assert "'nope' has no rows" in capsys.readouterr().err
+    with pytest.raises(SystemExit):
+        report.main(["--episodes-csv", str(two_runs / "a" / "episodes.csv"), "--rename",
+                     "closed_loop=x", "--out", str(tmp_path)])
+    assert "is not FILE:OLD=NEW" in capsys.readouterr().err
     not_csv = tmp_path / "other.csv"
     not_csv.write_text("a,b\n1,2\n")
     with pytest.raises(ValueError, match="is not a train.evaluate episodes.csv"):

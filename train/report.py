@@ -9,7 +9,8 @@ same (policy, condition, seed). This merges them: a row present in several files
 same in each (else an error naming it), and every (policy, condition) must cover the same
 seeds, so that the paired comparisons (exact McNemar, paired differences) and the gap to the
 privileged planner are computed exactly as in one run: e.g. an expensive planner run reused for
-policies trained later. Writes ``DIR/report.md``, ``DIR/episodes.csv`` (the merged rows) and
+policies trained later (``--rename`` relabels a file's policy, e.g. an old ``shipped``).
+Writes ``DIR/report.md``, ``DIR/episodes.csv`` (the merged rows) and
 ``DIR/success_and_error.png`` (the CSVs keep no trajectories, so no trajectory figure).
 """
 
@@ -78,8 +79,25 @@ def build_parser() -> argparse.ArgumentParser:
                         help="policy labels to keep (default: all), in report order")
     parser.add_argument("--conditions", nargs="+", default=None,
                         choices=list(evaluate.CONDITIONS), help="conditions to keep")
+    parser.add_argument("--rename", nargs="+", default=[], metavar="FILE:OLD=NEW",
+                        help="relabel policy OLD of the given file as NEW (e.g. a 'shipped' row "
+                             "evaluated before the shipped policy changed); FILE as given to "
+                             "--episodes-csv")
     parser.add_argument("--out", type=Path, required=True)
     return parser
+
+
+def _renames(parser, specs: list[str], files: list[Path]) -> dict[str, dict[str, str]]:
+    """``{file: {old: new}}`` of ``--rename FILE:OLD=NEW`` values."""
+    out: dict[str, dict[str, str]] = {str(f): {} for f in files}
+    for spec in specs:
+        file, sep, pair = spec.rpartition(":")
+        old, eq, new = pair.partition("=")
+        if not sep or not eq or not old or not new or file not in out:
+            parser.error(f"argument --rename: {spec!r} is not FILE:OLD=NEW with FILE one of "
+                         f"--episodes-csv {[str(f) for f in files]}")
+        out[file][old] = new
+    return out
 
 
 def main(argv=None) -> dict:
@@ -88,7 +106,13 @@ def main(argv=None) -> dict:
     for path in args.episodes_csv:
         if not path.is_file():
             parser.error(f"argument --episodes-csv: {str(path)!r} is not a file")
-    tables = [read_rows(p) for p in args.episodes_csv]
+    renames = _renames(parser, args.rename, args.episodes_csv)
+    tables = []
+    for path in args.episodes_csv:
+        table = read_rows(path)
+        for r in table:
+            r["policy"] = renames[str(path)].get(r["policy"], r["policy"])
+        tables.append(table)
     rows = [r for t in tables for r in t]
     policies = args.policy or list(dict.fromkeys(r["policy"] for r in rows))
     conditions = args.conditions or [c for c in evaluate.CONDITIONS
