@@ -38,6 +38,17 @@ def test_merge_keeps_one_row_per_episode_and_pairs_as_one_run(two_runs, tmp_path
     assert report.read_rows(out / "episodes.csv") == a + b[2:]
 
 
+def test_a_policy_missing_a_condition_is_left_out_of_that_section(two_runs, tmp_path):
+    evaluate.main(["--policy", "closed_loop", "--episodes", "2", "--first-seed", "2",
+                   "--workers", "1", "--conditions", "hard", "--out", str(tmp_path / "h")])
+    summary = report.main(["--episodes-csv", str(two_runs / "a" / "episodes.csv"),
+                           str(tmp_path / "h" / "episodes.csv"), "--out", str(tmp_path / "m")])
+    assert ("closed_loop", "hard") in summary and ("paper_A_12rpm", "hard") not in summary
+    text = (tmp_path / "m" / "report.md").read_text()
+    hard = text[text.index("## hard"):]
+    assert "closed_loop" in hard and "paper_A_12rpm" not in hard
+
+
 def test_rename_relabels_one_file_only(two_runs, tmp_path):
     a = str(two_runs / "a" / "episodes.csv")
     summary = report.main(["--episodes-csv", a, str(two_runs / "b" / "episodes.csv"),
@@ -70,7 +81,7 @@ def test_bad_inputs_name_the_flag(two_runs, tmp_path, capsys):
     with pytest.raises(SystemExit):
         report.main(["--episodes-csv", str(two_runs / "a" / "episodes.csv"), "--policy", "nope",
                      "--out", str(tmp_path)])
-    assert "'nope' has no rows" in capsys.readouterr().err
+    assert "'nope' has no rows on conditions" in capsys.readouterr().err
     with pytest.raises(SystemExit):
         report.main(["--episodes-csv", str(two_runs / "a" / "episodes.csv"), "--rename",
                      "closed_loop=x", "--out", str(tmp_path)])

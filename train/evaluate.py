@@ -418,10 +418,12 @@ def plot_success_and_error(summary, policies: list[str], conditions: list[str],
     ypos = np.arange(len(policies))
     for k, condition in enumerate(conditions):
         offset = ypos + (k - (len(conditions) - 1) / 2) * width
-        rates = np.array([summary[(p, condition)]["success"] for p in policies])
+        missing = {"success": (math.nan,) * 3, "cross_track_error_m": math.nan}
+        rows_c = [summary.get((p, condition), missing) for p in policies]
+        rates = np.array([s["success"] for s in rows_c])
         m, lo, hi = rates.T
         ax1.barh(offset, m, height=width, xerr=[m - lo, hi - m], label=condition, capsize=2)
-        errors = np.array([summary[(p, condition)]["cross_track_error_m"] for p in policies])
+        errors = np.array([s["cross_track_error_m"] for s in rows_c])
         ax2.barh(offset, np.nan_to_num(errors), height=width, label=condition)
     for ax, label in ((ax1, "success rate (Wilson 95% interval)"),
                       (ax2, "mean cross-track error over successes [m]")):

@@ -6,9 +6,10 @@
 Every episode of ``train.evaluate`` is ``reset(seed=s)`` on its condition with a deterministic
 policy, so runs made at different times (or on different machines) hold the same row for the
 same (policy, condition, seed). This merges them: a row present in several files must be the
-same in each (else an error naming it), and every (policy, condition) must cover the same
-seeds, so that the paired comparisons (exact McNemar, paired differences) and the gap to the
-privileged planner are computed exactly as in one run: e.g. an expensive planner run reused for
+same in each (else an error naming it), and every (policy, condition) present must cover the
+same seeds (a policy evaluated on fewer conditions is left out of the others' sections), so
+that the paired comparisons (exact McNemar, paired differences) and the gap to the privileged
+planner are computed exactly as in one run: e.g. an expensive planner run reused for
 policies trained later (``--rename`` relabels a file's policy, e.g. an old ``shipped``).
 Writes ``DIR/report.md``, ``DIR/episodes.csv`` (the merged rows) and
 ``DIR/success_and_error.png`` (the CSVs keep no trajectories, so no trajectory figure).
@@ -117,11 +118,10 @@ def main(argv=None) -> dict:
     policies = args.policy or list(dict.fromkeys(r["policy"] for r in rows))
     conditions = args.conditions or [c for c in evaluate.CONDITIONS
                                      if any(r["condition"] == c for r in rows)]
-    for policy in policies:
-        for condition in conditions:
-            if not any(r["policy"] == policy and r["condition"] == condition for r in rows):
-                parser.error(f"policy {policy!r} has no rows on condition {condition!r} in "
-                             "the given files")
+    for policy in policies:  # a policy may miss a condition (absent from its section)
+        if not any(r["policy"] == policy and r["condition"] in conditions for r in rows):
+            parser.error(f"policy {policy!r} has no rows on conditions {conditions} in the "
+                         "given files")
     tables = [[r for r in t if r["policy"] in policies and r["condition"] in conditions]
               for t in tables]
     rows = merge(tables, [str(p) for p in args.episodes_csv])
