@@ -38,6 +38,10 @@ paired comparisons with the best baseline of the condition: success difference w
 interval, episodes won/lost, the exact McNemar p-value, paired differences of error, time and
 energy over the episodes both finish; success by traction-margin band),
 ``DIR/trajectories_nominal.png`` and ``DIR/success_and_error.png``.
+
+Work is split into jobs of (policy, condition, at most ``--chunk-episodes`` consecutive seeds),
+run by a process pool of ``--workers`` or as Ray tasks; a seed's row does not depend on the
+split. ``python -m train.report`` merges the ``episodes.csv`` of several runs into one report.
 """
 
 from __future__ import annotations
