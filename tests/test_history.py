@@ -9,7 +9,7 @@ import pytest
 
 import rover_env  # noqa: F401
 from agents.history import HistoryAgent, HistoryObservationWrapper
-from agents.residual import PolicyObservation
+from agents.residual import _HISTORY_INDEX, PolicyObservation
 
 KWARGS = dict(randomize=True, sensing="realistic")
 
@@ -54,9 +54,11 @@ def test_wrapper_and_agent_see_and_do_the_same():
         for a, b in zip(train_obs, agent.policy.seen):
             np.testing.assert_array_equal(a, b)
         assert x_w == x_p
-        # the history is the previous steps' frames: the newest history frame of step k is the
-        # env observation's slip/velocity block of step k - 1
-        assert not np.array_equal(train_obs[10][28:42], train_obs[10][-14:])
+        # the history is the previous steps' frames: the newest history frame of step k is
+        # the slip/velocity block of step k - 1's env observation, the oldest that of k - 3
+        np.testing.assert_array_equal(train_obs[10][-14:], train_obs[9][_HISTORY_INDEX])
+        np.testing.assert_array_equal(train_obs[10][28:42], train_obs[7][_HISTORY_INDEX])
+        assert not np.array_equal(train_obs[10][-14:], train_obs[10][_HISTORY_INDEX])
     finally:
         wrapped.close()
         plain.close()

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import csv
+from pathlib import Path
 
 import pytest
 
@@ -49,12 +50,18 @@ def test_a_policy_missing_a_condition_is_left_out_of_that_section(two_runs, tmp_
     assert "closed_loop" in hard and "paper_A_12rpm" not in hard
 
 
-def test_rename_relabels_one_file_only(two_runs, tmp_path):
+def test_rename_relabels_one_file_only(two_runs, tmp_path, monkeypatch):
     a = str(two_runs / "a" / "episodes.csv")
     summary = report.main(["--episodes-csv", a, str(two_runs / "b" / "episodes.csv"),
                            "--rename", f"{a}:paper_A_12rpm=case_A", "--out", str(tmp_path)])
     assert ("case_A", "nominal") in summary and ("paper_A_12rpm", "nominal") not in summary
     assert ("paper_C_12rpm", "nominal") in summary
+    (tmp_path / "rel").mkdir()
+    (tmp_path / "rel" / "episodes.csv").write_text(Path(a).read_text())
+    monkeypatch.chdir(tmp_path)  # FILE is matched as a path: ./rel/x is rel/x
+    summary = report.main(["--episodes-csv", "rel/episodes.csv", "--rename",
+                           "./rel/episodes.csv:paper_A_12rpm=case_A", "--out", "o"])
+    assert ("case_A", "nominal") in summary
 
 
 def test_disagreeing_rows_and_unequal_seeds_are_errors(two_runs, tmp_path):
@@ -81,11 +88,22 @@ def test_bad_inputs_name_the_flag(two_runs, tmp_path, capsys):
     with pytest.raises(SystemExit):
         report.main(["--episodes-csv", str(two_runs / "a" / "episodes.csv"), "--policy", "nope",
                      "--out", str(tmp_path)])
-    assert "'nope' has no rows on conditions" in capsys.readouterr().err
+    assert "--policy: 'nope' has no rows on conditions" in capsys.readouterr().err
     with pytest.raises(SystemExit):
         report.main(["--episodes-csv", str(two_runs / "a" / "episodes.csv"), "--rename",
                      "closed_loop=x", "--out", str(tmp_path)])
     assert "is not FILE:OLD=NEW" in capsys.readouterr().err
+    with pytest.raises(SystemExit):
+        report.main(["--episodes-csv", str(two_runs / "a" / "episodes.csv"), "--rename",
+                     f"{two_runs / 'a' / 'episodes.csv'}:typo=x", "--out", str(tmp_path)])
+    assert "policy 'typo' is not in" in capsys.readouterr().err
+    bad_number = tmp_path / "bad_number.csv"
+    text = (two_runs / "a" / "episodes.csv").read_text().splitlines()
+    cells = text[1].split(",")
+    cells[evaluate.COLUMNS.index("energy_j")] = "lots"
+    bad_number.write_text("\n".join([text[0], ",".join(cells)]) + "\n")
+    with pytest.raises(ValueError, match="line 2: energy_j='lots' is not a number"):
+        report.main(["--episodes-csv", str(bad_number), "--out", str(tmp_path / "w")])
     not_csv = tmp_path / "other.csv"
     not_csv.write_text("a,b\n1,2\n")
     with pytest.raises(ValueError, match="is not a train.evaluate episodes.csv"):

@@ -24,7 +24,8 @@ def test_shipped_policy_reaches_the_goal_on_the_nominal_condition():
 
 def test_shipped_policy_actions_are_reproducible_across_loads():
     """Two independent loads give bit-identical actions on the same (hard, realistic-sensing)
-    episode: the model, its statistics and the history/base state restart with the episode."""
+    episode, and so does the same agent replaying it after another episode: the model, its
+    statistics and the history/base state restart with the episode."""
     import numpy as np
 
     from agents.sb3_policy import load_policy
@@ -33,10 +34,10 @@ def test_shipped_policy_actions_are_reproducible_across_loads():
     (kwargs,) = CONDITIONS["hard"]
     env = gym.make("rover_env:RoverSlopeTraverse-v0", **kwargs)
     runs = []
+    reused = load_policy(SHIPPED_MODEL)
     try:
-        for _ in range(2):
-            agent = load_policy(SHIPPED_MODEL)
-            obs, _ = env.reset(seed=11)
+        for agent, seed in ((load_policy(SHIPPED_MODEL), 11), (reused, 12), (reused, 11)):
+            obs, _ = env.reset(seed=seed)
             start, actions = np.array([True]), []
             for _ in range(40):
                 action, _ = agent.predict(obs, episode_start=start, deterministic=True)
@@ -49,6 +50,7 @@ def test_shipped_policy_actions_are_reproducible_across_loads():
             runs.append(np.array(actions))
     finally:
         env.close()
-    assert runs[0].shape == runs[1].shape and len(runs[0]) > 10
-    np.testing.assert_array_equal(runs[0], runs[1])
+    assert runs[0].shape == runs[2].shape and len(runs[0]) > 10
+    np.testing.assert_array_equal(runs[0], runs[2])
+    assert not np.array_equal(runs[0][:10], runs[1][:10])  # another episode, other actions
     assert np.ptp(runs[0], axis=0).max() > 0.01  # it acts, not a constant output

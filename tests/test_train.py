@@ -134,15 +134,20 @@ def test_evaluate_rows_do_not_depend_on_the_chunk_size(tmp_path):
         ("closed_loop", [6], evaluate.TRAJECTORIES_PER_POLICY - 2),
         ("paper_A_12rpm", [4, 5], evaluate.TRAJECTORIES_PER_POLICY),
         ("paper_A_12rpm", [6], evaluate.TRAJECTORIES_PER_POLICY - 2)]
+    whole = evaluate._evaluate_one(("closed_loop", "nominal", [4, 5, 6], "c", 2))
+    parts = [r for seeds, recorded in (([4, 5], 2), ([6], 0))
+             for r in evaluate._evaluate_one(("closed_loop", "nominal", seeds, "c", recorded))]
+    assert parts == whole  # trajectories included: seeds 4 and 5 recorded, 6 not
+    assert ["trajectory" in r for r in whole] == [True, True, False]
     outputs = []
     for chunk in ("1", "3"):
         out = tmp_path / f"chunk{chunk}"
         evaluate.main(["--policy", "closed_loop", "--episodes", "3", "--first-seed", "4",
-                       "--workers", "1", "--conditions", "nominal", "hard",
+                       "--workers", "1", "--conditions", "nominal", "hard", "held-out",
                        "--chunk-episodes", chunk, "--out", str(out)])
         outputs.append((out / "episodes.csv").read_text())
     assert outputs[0] == outputs[1]
-    assert outputs[0].count("\n") == 1 + 3 * 2
+    assert outputs[0].count("\n") == 1 + 3 * 3
 
 
 @pytest.mark.parametrize(("args", "flag"), [

@@ -36,9 +36,15 @@ def read_rows(path: Path) -> list[dict]:
             raise ValueError(f"episodes_csv={str(path)!r} is not a train.evaluate episodes.csv "
                              f"(columns {reader.fieldnames}, expected {list(evaluate.COLUMNS)})")
         rows = []
-        for r in reader:
-            rows.append({c: (r[c] if c in _STRINGS else int(r[c]) if c in _INTS
-                             else float(r[c])) for c in evaluate.COLUMNS})
+        for line, r in enumerate(reader, start=2):
+            row = {}
+            for c in evaluate.COLUMNS:
+                try:
+                    row[c] = r[c] if c in _STRINGS else int(r[c]) if c in _INTS else float(r[c])
+                except (TypeError, ValueError):
+                    raise ValueError(f"episodes_csv={str(path)!r}, line {line}: {c}={r[c]!r} "
+                                     "is not a number") from None
+            rows.append(row)
     return rows
 
 
@@ -88,16 +94,19 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-def _renames(parser, specs: list[str], files: list[Path]) -> dict[str, dict[str, str]]:
-    """``{file: {old: new}}`` of ``--rename FILE:OLD=NEW`` values."""
-    out: dict[str, dict[str, str]] = {str(f): {} for f in files}
+def _renames(parser, specs: list[str], files: list[Path]) -> list[dict[str, str]]:
+    """Per ``--episodes-csv`` file, ``{old: new}`` of the ``--rename FILE:OLD=NEW`` values (FILE
+    the same path as given there, ``./`` and the like aside)."""
+    out: list[dict[str, str]] = [{} for _ in files]
     for spec in specs:
         file, sep, pair = spec.rpartition(":")
         old, eq, new = pair.partition("=")
-        if not sep or not eq or not old or not new or file not in out:
+        matches = [i for i, f in enumerate(files) if sep and Path(file) == f]
+        if not eq or not old or not new or not matches:
             parser.error(f"argument --rename: {spec!r} is not FILE:OLD=NEW with FILE one of "
                          f"--episodes-csv {[str(f) for f in files]}")
-        out[file][old] = new
+        for i in matches:
+            out[i][old] = new
     return out
 
 
@@ -109,19 +118,25 @@ def main(argv=None) -> dict:
             parser.error(f"argument --episodes-csv: {str(path)!r} is not a file")
     renames = _renames(parser, args.rename, args.episodes_csv)
     tables = []
-    for path in args.episodes_csv:
+    for path, rename in zip(args.episodes_csv, renames):
         table = read_rows(path)
+        labels = {r["policy"] for r in table}
+        for old in rename:
+            if old not in labels:
+                parser.error(f"argument --rename: policy {old!r} is not in {str(path)!r} "
+                             f"(it has {sorted(labels)})")
         for r in table:
-            r["policy"] = renames[str(path)].get(r["policy"], r["policy"])
+            r["policy"] = rename.get(r["policy"], r["policy"])
         tables.append(table)
     rows = [r for t in tables for r in t]
-    policies = args.policy or list(dict.fromkeys(r["policy"] for r in rows))
     conditions = args.conditions or [c for c in evaluate.CONDITIONS
                                      if any(r["condition"] == c for r in rows)]
+    rows = [r for r in rows if r["condition"] in conditions]
+    policies = args.policy or list(dict.fromkeys(r["policy"] for r in rows))
     for policy in policies:  # a policy may miss a condition (absent from its section)
-        if not any(r["policy"] == policy and r["condition"] in conditions for r in rows):
-            parser.error(f"policy {policy!r} has no rows on conditions {conditions} in the "
-                         "given files")
+        if not any(r["policy"] == policy for r in rows):
+            parser.error(f"argument --policy: {policy!r} has no rows on conditions "
+                         f"{conditions} in the given files")
     tables = [[r for r in t if r["policy"] in policies and r["condition"] in conditions]
               for t in tables]
     rows = merge(tables, [str(p) for p in args.episodes_csv])
