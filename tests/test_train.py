@@ -150,9 +150,23 @@ def test_evaluate_rows_do_not_depend_on_the_chunk_size(tmp_path):
     assert outputs[0].count("\n") == 1 + 3 * 3
 
 
+def test_physics_dt_reaches_every_env_of_the_condition():
+    """--physics-dt overrides the env's physics step: the same seed at 1/120 s ends the same way
+    but not bit-identically (held-out has several envs: one per variant)."""
+    default = evaluate._evaluate_one(("closed_loop", "nominal", [0], "c", 0))
+    coarse = evaluate._evaluate_one(("closed_loop", "nominal", [0], "c", 0,
+                                     {"physics_dt_s": 1 / 120}))
+    assert default[0]["success"] == coarse[0]["success"] == 1
+    assert default[0]["cross_track_error_m"] != coarse[0]["cross_track_error_m"]
+    assert abs(default[0]["cross_track_error_m"] - coarse[0]["cross_track_error_m"]) < 0.01
+    jobs = evaluate.make_jobs(["closed_loop"], ["held-out"], [0, 1], 50, {"physics_dt_s": 0.005})
+    assert jobs[0][5] == {"physics_dt_s": 0.005}
+
+
 @pytest.mark.parametrize(("args", "flag"), [
     (["--conditions"], "--conditions"), (["--policy"], "--policy"),
-    (["--chunk-episodes", "0"], "--chunk-episodes"),
+    (["--chunk-episodes", "0"], "--chunk-episodes"), (["--physics-dt", "-1"], "--physics-dt"),
+    (["--physics-dt", "0.5"], "--physics-dt"),
     (["--conditions", "nominal", "nominal"], "--conditions"),
     (["--policy", "closed_loop", "closed_loop"], "--policy"), (["--episodes", "0"], "--episodes"),
     (["--workers", "0"], "--workers"), (["--first-seed", "-1"], "--first-seed"),

@@ -151,10 +151,11 @@ def policy_label(spec: str) -> str:
     return f"{run.name}/{path.stem}"
 
 
-def _evaluate_one(job: tuple[str, str, list[int], str, int]) -> list[dict]:
+def _evaluate_one(job: tuple) -> list[dict]:
     """Worker: one policy on one condition for the given seeds; ``job`` is (policy spec,
-    condition, seeds, label, recorded): the trajectories of the first ``recorded`` seeds are
-    kept (nominal condition only). The label is computed by the caller from the spec as given,
+    condition, seeds, label, recorded[, env_overrides]): the trajectories of the first
+    ``recorded`` seeds are kept (nominal condition only); ``env_overrides`` (e.g.
+    ``{"physics_dt_s": 1/120}``) are applied to every env of the condition. The label is computed by the caller from the spec as given,
     and a model path is absolute, so that a worker whose working folder is another (a Ray
     worker) loads the same file and writes the same rows. Every episode is ``reset(seed=s)``
     on the env of its seed, so a seed's row does not depend on which job ran it."""
@@ -165,8 +166,9 @@ def _evaluate_one(job: tuple[str, str, list[int], str, int]) -> list[dict]:
     from agents.rollout import run_episode
 
     torch.set_num_threads(1)
-    spec, condition, seeds, label, recorded = job
-    envs = [gym.make(ENV_ID, **kwargs) for kwargs in CONDITIONS[condition]]
+    spec, condition, seeds, label, recorded, *rest = job
+    overrides = rest[0] if rest else {}
+    envs = [gym.make(ENV_ID, **{**kwargs, **overrides}) for kwargs in CONDITIONS[condition]]
     agents = [make_agent(spec, env) for env in envs]
     rows = []
     try:
@@ -443,7 +445,7 @@ def plot_success_and_error(summary, policies: list[str], conditions: list[str],
 
 
 def make_jobs(specs: list[str], conditions: list[str], seeds: list[int],
-              chunk_episodes: int) -> list[tuple[str, str, list[int], str, int]]:
+              chunk_episodes: int, env_overrides: dict | None = None) -> list[tuple]:
     """The worker jobs: each (policy, condition) split into runs of at most ``chunk_episodes``
     consecutive seeds, in (policy, condition, seed) order, so that the concatenated rows are
     the same whatever the chunk size (and a slow policy, the planner, spreads over the workers).
@@ -454,7 +456,8 @@ def make_jobs(specs: list[str], conditions: list[str], seeds: list[int],
         for condition in conditions:
             for start in range(0, len(seeds), chunk_episodes):
                 jobs.append((path, condition, seeds[start:start + chunk_episodes],
-                             policy_label(spec), max(0, TRAJECTORIES_PER_POLICY - start)))
+                             policy_label(spec), max(0, TRAJECTORIES_PER_POLICY - start),
+                             dict(env_overrides or {})))
     return jobs
 
 
@@ -485,6 +488,10 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--chunk-episodes", type=int_at_least(1), default=50,
                         help="episodes per worker job: each (policy, condition) runs as jobs of "
                              "at most this many consecutive seeds (the rows do not depend on it)")
+    parser.add_argument("--physics-dt", type=float, default=None, metavar="SECONDS",
+                        help="override every condition's physics step (physics_dt_s; default: "
+                             "the env's 1/240 s), e.g. 0.008333 to check that outcomes at "
+                             "1/120 s match the default's on the same seeds")
     parser.add_argument("--out", type=Path, required=True)
     return parser
 
@@ -509,6 +516,14 @@ def main(argv=None) -> dict:
         if not ray_backend.ray_available():
             parser.error("argument --backend: 'ray' needs Ray, which is not installed "
                          f"(install the ray extra: {ray_backend.INSTALL_HINT})")
+    overrides = {} if args.physics_dt is None else {"physics_dt_s": args.physics_dt}
+    if overrides:  # fail here, not in a worker, on a step the env rejects
+        from rover_env.config import EnvConfig
+
+        try:
+            EnvConfig.from_kwargs(**overrides)
+        except ValueError as exc:
+            parser.error(f"argument --physics-dt: {exc}")
     for spec in specs:  # fail early on a bad name or path
         if spec not in ("shipped", PLANNER, *BASELINES) and not (Path(spec).suffix == ".zip"
                                                          and Path(spec).is_file()):
@@ -518,7 +533,7 @@ def main(argv=None) -> dict:
             raise FileNotFoundError(f"policy='shipped': {SHIPPED_MODEL} is missing")
     args.out.mkdir(parents=True, exist_ok=True)
     seeds = list(range(args.first_seed, args.first_seed + args.episodes))
-    jobs = make_jobs(specs, args.conditions, seeds, args.chunk_episodes)
+    jobs = make_jobs(specs, args.conditions, seeds, args.chunk_episodes, overrides)
     t0 = time.perf_counter()
     if args.backend == "ray":
         from . import ray_backend
