@@ -153,3 +153,16 @@ def test_benchmark_reports_the_env_step_ratio_of_case_c_at_12_rpm():
     assert out["physics_steps_per_env_step"] == 24
     assert math.isclose(out["env_step_to_bare_step_ratio"],
                         out["env_step_ms"] * 1e3 / out["bare_step_us"])
+
+
+def test_residual_saturation_counts_steps_at_the_bound():
+    from train import residual_saturation
+
+    out = residual_saturation.saturation("shipped", "nominal", [0])
+    assert out["steps"] > 50 and out["success"] == 1.0
+    assert out["at_bound"].shape == (8,) and np.all((0 <= out["at_bound"]) & (out["at_bound"] <= 1))
+    # a threshold just above 0 counts every step with a non-zero residual
+    assert np.all(residual_saturation.saturation("shipped", "nominal", [0],
+                                                 threshold=1e-12)["at_bound"] > 0.5)
+    with pytest.raises(ValueError, match="policy='closed_loop' is not a residual policy"):
+        residual_saturation.saturation("closed_loop", "nominal", [0])
