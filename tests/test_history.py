@@ -6,25 +6,13 @@ from __future__ import annotations
 import gymnasium as gym
 import numpy as np
 import pytest
+from policy_stubs import RecordingNetwork
 
 import rover_env  # noqa: F401
 from agents.history import HistoryAgent, HistoryObservationWrapper
 from agents.residual import _HISTORY_INDEX, PolicyObservation
 
 KWARGS = dict(randomize=True, sensing="realistic")
-
-
-class _Recorder:
-    """A stand-in network: seeded uniform actions, remembering what it was shown."""
-
-    def __init__(self, seed: int) -> None:
-        self.rng = np.random.default_rng(seed)
-        self.seen: list[np.ndarray] = []
-
-    def predict(self, obs, state=None, episode_start=None, deterministic=True):
-        obs = np.asarray(obs).reshape(-1, np.asarray(obs).shape[-1])
-        self.seen.append(obs[0].astype(np.float32))
-        return self.rng.uniform(-1, 1, (obs.shape[0], 8)), state
 
 
 def test_wrapper_and_agent_see_and_do_the_same():
@@ -34,7 +22,7 @@ def test_wrapper_and_agent_see_and_do_the_same():
     try:
         assert wrapped.observation_space.shape == (28 + 3 * 14,)
         assert wrapped.action_space == plain.action_space  # no base: the action is the env's
-        net = _Recorder(0)
+        net = RecordingNetwork(0)
         obs, _ = wrapped.reset(seed=5)
         train_obs, x_w = [obs], []
         for _ in range(25):
@@ -42,7 +30,7 @@ def test_wrapper_and_agent_see_and_do_the_same():
             obs, _, _, _, info = wrapped.step(action[0].astype(np.float32))  # as SB3 gives
             train_obs.append(obs)
             x_w.append(info["x_m"])
-        agent = HistoryAgent(_Recorder(0), history_steps=3)
+        agent = HistoryAgent(RecordingNetwork(0), history_steps=3)
         obs, _ = plain.reset(seed=5)
         start, x_p = np.array([True]), []
         for _ in range(25):

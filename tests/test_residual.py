@@ -6,6 +6,7 @@ from __future__ import annotations
 import gymnasium as gym
 import numpy as np
 import pytest
+from policy_stubs import RecordingNetwork
 
 import rover_env  # noqa: F401
 from agents.residual import (
@@ -17,19 +18,6 @@ from agents.residual import (
 
 KWARGS = dict(randomize=True, sensing="realistic")
 OPTIONS = dict(scale=[0.5, 1.0], observe_base=True, history_steps=4)
-
-
-class _Recorder:
-    """A stand-in network: seeded uniform residuals, remembering what it was shown."""
-
-    def __init__(self, seed: int) -> None:
-        self.rng = np.random.default_rng(seed)
-        self.seen: list[np.ndarray] = []
-
-    def predict(self, obs, state=None, episode_start=None, deterministic=True):
-        obs = np.asarray(obs).reshape(-1, np.asarray(obs).shape[-1])
-        self.seen.append(obs[0].astype(np.float32))
-        return self.rng.uniform(-1, 1, (obs.shape[0], 8)), state
 
 
 def test_wrapper_and_agent_see_and_do_the_same():
@@ -48,7 +36,7 @@ def test_wrapper_and_agent_see_and_do_the_same():
             obs, _, _, _, info = wrapped.step(rng.uniform(-1, 1, 8))
             train_obs.append(obs)
             infos_w.append(info["x_m"])
-        agent = ResidualAgent(_Recorder(0), **OPTIONS)
+        agent = ResidualAgent(RecordingNetwork(0), **OPTIONS)
         obs, _ = plain.reset(seed=3)
         start, infos_p = np.array([True]), []
         for _ in range(30):
