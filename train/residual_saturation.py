@@ -21,6 +21,20 @@ from rover_env.cli import int_at_least
 from .evaluate import CONDITIONS, ENV_ID, make_agent
 
 
+class _RecordingPolicy:
+    """The residual network with its clipped outputs kept (the agent's own ``predict`` then
+    composes the env action exactly as in evaluation)."""
+
+    def __init__(self, policy) -> None:
+        self.policy = policy
+        self.residuals: list[np.ndarray] = []
+
+    def predict(self, observation, **kwargs):
+        residual, state = self.policy.predict(observation, **kwargs)
+        self.residuals.append(np.clip(np.asarray(residual, np.float64).reshape(-1, 8)[0], -1, 1))
+        return residual, state
+
+
 def saturation(policy: str, condition: str, seeds: list[int],
                threshold: float = 0.95) -> dict[str, np.ndarray | float]:
     """Per action dimension: fraction of steps with |residual| > threshold, mean residual; and
@@ -28,32 +42,22 @@ def saturation(policy: str, condition: str, seeds: list[int],
     import gymnasium as gym
 
     import rover_env  # noqa: F401
-    from agents.residual import ResidualAgent, combine
+    from agents.residual import ResidualAgent
+    from agents.rollout import run_episode
 
-    residuals, successes = [], []
+    successes = []
     envs = [gym.make(ENV_ID, **kwargs) for kwargs in CONDITIONS[condition]]
     try:
         agent = make_agent(policy, envs[0])
         if not isinstance(agent, ResidualAgent):
             raise ValueError(f"policy={policy!r} is not a residual policy")
+        recorder = agent.residual_policy = _RecordingPolicy(agent.residual_policy)
         for seed in seeds:
-            env = envs[seed % len(envs)]
-            obs, _ = env.reset(seed=seed)
-            start, done, info = np.array([True]), False, {}
-            while not done:
-                net_obs, base = agent.observation_builder(np.asarray(obs, np.float64), start)
-                start = np.array([False])
-                residual, _ = agent.residual_policy.predict(net_obs, deterministic=True)
-                residual = np.clip(np.asarray(residual, np.float64).reshape(base.shape), -1, 1)
-                residuals.append(residual[0])
-                obs, _, terminated, truncated, info = env.step(
-                    combine(base, residual, agent.scale)[0])
-                done = terminated or truncated
-            successes.append(bool(info.get("is_success")))
+            successes.append(run_episode(agent, envs[seed % len(envs)], seed=seed)["success"])
     finally:
         for env in envs:
             env.close()
-    r = np.array(residuals)
+    r = np.array(recorder.residuals)
     return {"at_bound": (np.abs(r) > threshold).mean(axis=0), "mean": r.mean(axis=0),
             "success": float(np.mean(successes)), "steps": len(r)}
 
