@@ -7,7 +7,10 @@ the 10 deg Table-1 slope. A snapshot (``saveState``) is restored every 20 steps 
 steps (no soil forces: the rover starts to fall) never reach a different contact situation.
 Prints JSON with the median cost per step [us] of the coupled step (read wheel states, contact
 frames, terramechanics, apply forces, step, read motor torques), of the bare step, their ratio
-``coupled_to_bare_ratio``, of the wheel-contact part alone, and the real-time factor of the
+``coupled_to_bare_ratio``, of the wheel-contact part alone, of its two floors (the PyBullet
+calls a coupled step makes besides ``stepSimulation``, ``pybullet_io_us``, and the compiled
+wheel-soil step alone, ``contact_kernel_us``; with them ``env_step_ratio_floor``, the ratio an
+env step would have if it did nothing else), and the real-time factor of the
 coupled simulation (wall-clock seconds per simulated second, < 1 = faster than real time); and
 the median cost of one env step of ``RoverSlopeTraverse-v0`` (``env_step_ms``) with its ratio
 to the median bare step of the same run, ``env_step_to_bare_step_ratio`` (machines of this kind
@@ -62,22 +65,35 @@ def run(steps: int = 4000, physics_dt_s: float = 1.0 / 240.0) -> dict:
         sim.step(round(1.0 / physics_dt_s))
         cid = sim.client_id
         snapshot = sim.save_state()
-        coupled, bare, contact = [], [], []
+        pybullet_io = _pybullet_io(sim)
+        link_states, normal, ground = _contact_inputs(sim)
+        coupled, bare, contact, io, kernel = [], [], [], [], []
         n = steps // 5
         for _ in range(5):  # interleave so that machine noise hits all alike
             coupled.append(_median_us(lambda: sim.step(1), sim, snapshot, n))
             bare.append(_median_us(lambda: p.stepSimulation(physicsClientId=cid), sim, snapshot,
                                    n))
             contact.append(_median_us(sim.wheel_forces, sim, snapshot, n))
+            io.append(_median_us(pybullet_io, sim, snapshot, n))
+            kernel.append(_median_us(lambda: sim.contact.step(link_states, normal, ground), sim,
+                                     snapshot, n))
         sim.remove_state(snapshot)
         coupled_us = float(np.median(coupled))
         bare_us = float(np.median(bare))
+        io_us = float(np.median(io))
+        kernel_us = float(np.median(kernel))
+        steps_per_env_step = round(0.1 / sim.config.physics_dt_s)
         return {
             "physics_dt_s": sim.config.physics_dt_s,
             "coupled_step_us": coupled_us,
             "bare_step_us": bare_us,
             "coupled_to_bare_ratio": coupled_us / bare_us,
             "wheel_contact_us": float(np.median(contact)),
+            "pybullet_io_us": io_us,
+            "contact_kernel_us": kernel_us,
+            # An env step that did nothing but these calls (no Python glue, no observation,
+            # reward or info): the floor of env_step_to_bare_step_ratio at this physics step.
+            "env_step_ratio_floor": steps_per_env_step * (1.0 + (io_us + kernel_us) / bare_us),
             # wall-clock seconds per simulated second (Chrono's convention: < 1 = faster than
             # real time), and its inverse
             "real_time_factor": coupled_us * 1e-6 / sim.config.physics_dt_s,
@@ -85,6 +101,33 @@ def run(steps: int = 4000, physics_dt_s: float = 1.0 / 240.0) -> dict:
         }
     finally:
         sim.close()
+
+
+def _pybullet_io(sim: RoverSim):
+    """The PyBullet calls one coupled step makes besides ``stepSimulation``, as a function: read
+    the four wheel link states, apply a (zero) force and torque to each wheel, read the wheel
+    motor joints. Zero wrenches leave the state untouched."""
+    cid, body, links, joints = sim.client_id, sim._body, sim._wheel_links, sim._wheel_joints
+    zero = [0.0, 0.0, 0.0]
+
+    def io():
+        states = p.getLinkStates(body, links, computeLinkVelocity=1, computeForwardKinematics=1,
+                                 physicsClientId=cid)
+        for link, state in zip(links, states):
+            p.applyExternalForce(body, link, zero, state[0], p.WORLD_FRAME, physicsClientId=cid)
+            p.applyExternalTorque(body, link, zero, p.WORLD_FRAME, physicsClientId=cid)
+        p.getJointStates(body, joints, physicsClientId=cid)
+    return io
+
+
+def _contact_inputs(sim: RoverSim):
+    """The wheel-soil step's inputs (link states, terrain normals and heights) in the current
+    state, to time the compiled step alone."""
+    states = p.getLinkStates(sim._body, sim._wheel_links, computeLinkVelocity=1,
+                             computeForwardKinematics=1, physicsClientId=sim.client_id)
+    link_states = np.array([s[0] + s[1] + s[6] + s[7] for s in states])
+    ground, normal = sim.terrain.height_and_normal(link_states[:, 0], link_states[:, 1])
+    return link_states, normal, ground
 
 
 def _case_c_env(physics_dt_s: float):

@@ -153,6 +153,38 @@ def test_benchmark_reports_the_env_step_ratio_of_case_c_at_12_rpm():
     assert out["physics_steps_per_env_step"] == 24
     assert math.isclose(out["env_step_to_bare_step_ratio"],
                         out["env_step_ms"] * 1e3 / out["bare_step_us"])
+    assert math.isclose(out["env_step_ratio_floor"], 24 * (
+        1 + (out["pybullet_io_us"] + out["contact_kernel_us"]) / out["bare_step_us"]))
+    assert out["env_step_ratio_floor"] < out["env_step_to_bare_step_ratio"]
+
+
+def test_benchmark_pybullet_io_leaves_the_simulation_untouched():
+    import math
+
+    from rover_env import benchmark
+    from rover_env.sim import RoverSim
+    from rover_env.terrain import SlopeTerrain
+    from rover_env.terramechanics import SOIL_PRESETS
+
+    sim = RoverSim(SlopeTerrain(math.radians(10.0)), SOIL_PRESETS["ishigami_lunar_simulant"])
+    try:
+        sim.reset()
+        sim.set_commands(np.zeros(4), np.full(4, 1.25))
+        sim.step(60)
+        snapshot = sim.save_state()
+        io = benchmark._pybullet_io(sim)
+        trajectories = []
+        for with_io in (False, True):
+            sim.restore_state(snapshot)
+            for _ in range(30):
+                if with_io:
+                    io()
+                sim.step(1)
+            trajectories.append(sim.pose().position_m)
+        np.testing.assert_array_equal(*trajectories)
+        sim.remove_state(snapshot)
+    finally:
+        sim.close()
 
 
 def test_residual_saturation_counts_steps_at_the_bound():
