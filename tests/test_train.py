@@ -379,3 +379,43 @@ def test_close_vec_env_terminates_a_stuck_worker():
     train_mod.close_vec_env(venv, timeout_s=1.0)
     assert time.monotonic() - t0 < 5.0
     assert venv.closed and not any(p.is_alive() for p in venv.processes)
+
+
+def test_make_vec_env_builds_the_envs_as_sb3_does(tmp_path):
+    """Same first observations and action-space samples as SB3's make_vec_env, Monitor files
+    per env, for the same seed."""
+    from stable_baselines3.common.env_util import make_vec_env as sb3_make_vec_env
+
+    kwargs = {"randomize": True, "sensing": "realistic"}
+    ours = train_mod.make_vec_env("RoverSlopeTraverse-v0", 2, 5, kwargs, tmp_path / "m")
+    theirs = sb3_make_vec_env("rover_env:RoverSlopeTraverse-v0", n_envs=2, seed=5,
+                              env_kwargs=kwargs)
+    try:
+        np.testing.assert_array_equal(ours.reset(), theirs.reset())
+        for a, b in zip(ours.get_attr("action_space"), theirs.get_attr("action_space"),
+                        strict=True):
+            np.testing.assert_array_equal(a.sample(), b.sample())
+    finally:
+        train_mod.close_vec_env(ours)
+        theirs.close()
+    assert sorted(p.name for p in (tmp_path / "m").iterdir()) == ["0.monitor.csv",
+                                                                  "1.monitor.csv"]
+
+
+def test_env_kwargs_per_env_reach_env_i_mod_len():
+    venv = train_mod.make_vec_env(
+        "RoverSlopeTraverse-v0", 1, 0, {"randomize": True, "traction_margin_range": [2.0, 99.0]},
+        env_kwargs_per_env=[{"traction_margin_range": [2.0, 2.5]}])
+    try:
+        venv.reset()
+        margins = [venv.envs[0].unwrapped.episode_traction_margin]
+        for _ in range(3):
+            venv.envs[0].reset()
+            margins.append(venv.envs[0].unwrapped.episode_traction_margin)
+    finally:
+        venv.close()
+    assert all(2.0 <= m <= 2.5 for m in margins), margins
+    with pytest.raises(ValueError, match="env_kwargs_per_env=.*non-empty list of mappings"):
+        train_mod._per_env_kwargs({"traction_margin_range": [2.0, 2.5]})
+    with pytest.raises(ValueError, match="env_kwargs_per_env"):
+        train_mod._per_env_kwargs([])

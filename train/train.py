@@ -4,8 +4,9 @@
     python -m train.train --resume runs/<run> [--total-timesteps N]   # continue up to N steps
 
 Hyperparameters come from ``train/hyperparams/<algo>.yml`` (RL-Zoo style: one entry per env
-id, with ``n_timesteps``, ``policy``, ``n_envs``, ``normalize``, ``env_kwargs``, an optional
-``env_wrapper`` and the algorithm's keyword arguments); ``--hyperparams FILE`` picks another
+id, with ``n_timesteps``, ``policy``, ``n_envs``, ``normalize``, ``env_kwargs``, optional
+``env_kwargs_per_env`` (a list: env i's kwargs are updated with entry ``i % len``),
+``eval_env_kwargs`` and ``env_wrapper``, and the algorithm's keyword arguments); ``--hyperparams FILE`` picks another
 file (``train/hyperparams/ppo_residual.yml``: a residual policy on the classical controller,
 :mod:`agents.residual`); command-line flags override them. Each run gets its own folder
 ``<out>/<algo>_<env>_s<seed>_<time>/`` holding:
@@ -43,7 +44,6 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import datetime as _dt
-import functools
 import json
 import logging
 import platform
@@ -66,7 +66,7 @@ log = logging.getLogger(__name__)
 HYPERPARAMS_DIR = Path(__file__).resolve().parent / "hyperparams"
 DEFAULT_ENV_ID = "RoverSlopeTraverse-v0"
 _SPECIAL_KEYS = ("n_timesteps", "policy", "n_envs", "normalize", "env_kwargs", "eval_env_kwargs",
-                 "env_wrapper")
+                 "env_kwargs_per_env", "env_wrapper")
 #: Seconds a SubprocVecEnv worker gets to exit after "close" before it is terminated.
 WORKER_CLOSE_TIMEOUT_S = 5.0
 #: The flags that may be given with --resume (the others are the run's own).
@@ -233,24 +233,51 @@ def _make_env(env_id: str, in_worker: bool, seed_each_episode: bool = False,
 
 def make_vec_env(env_id: str, n_envs: int, seed: int, env_kwargs: dict[str, Any],
                  monitor_dir: Path | None = None, env_wrapper: dict | None = None,
-                 seed_each_episode: bool = False):
+                 seed_each_episode: bool = False,
+                 env_kwargs_per_env: list[dict[str, Any]] | None = None):
     """n_envs Monitor-wrapped copies of ``rover_env:<env_id>`` (then the optional
     ``env_wrapper``), SubprocVecEnv if n_envs > 1; ``seed_each_episode``: each env under an
-    :class:`EpisodeSeeds` (the evaluation env: a fixed episode set)."""
-    from stable_baselines3.common.env_util import make_vec_env as sb3_make_vec_env
+    :class:`EpisodeSeeds` (the evaluation env: a fixed episode set).
+
+    Built as SB3's ``make_vec_env`` builds them (env i: action space seeded with ``seed + i``,
+    ``Monitor`` logging to ``monitor_dir/i``, first reset with ``seed + i``), with one addition:
+    ``env_kwargs_per_env`` (a list) updates env i's kwargs with its entry ``i % len(list)``, so
+    that e.g. every other env draws its conditions from a narrower band."""
+    from stable_baselines3.common.monitor import Monitor
     from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
 
     wrapper_class, wrapper_kwargs = resolve_wrapper(env_wrapper)
     subprocess = n_envs > 1
-    return sb3_make_vec_env(
-        functools.partial(_make_env, env_id, subprocess, seed_each_episode), n_envs=n_envs,
-        seed=seed,
-        env_kwargs=env_kwargs, monitor_dir=str(monitor_dir) if monitor_dir else None,
-        monitor_kwargs={"info_keywords": ("is_success",)},
-        wrapper_class=wrapper_class, wrapper_kwargs=wrapper_kwargs,
-        vec_env_cls=SubprocVecEnv if subprocess else DummyVecEnv,
-        vec_env_kwargs={"start_method": "forkserver"} if subprocess else None,
-    )
+    if monitor_dir is not None:
+        Path(monitor_dir).mkdir(parents=True, exist_ok=True)
+
+    def env_fn(rank: int):
+        kwargs = dict(env_kwargs)
+        if env_kwargs_per_env:
+            kwargs.update(env_kwargs_per_env[rank % len(env_kwargs_per_env)])
+
+        def init() -> gym.Env:
+            env = _make_env(env_id, subprocess, seed_each_episode, **kwargs)
+            env.action_space.seed(seed + rank)
+            env = Monitor(env, filename=str(Path(monitor_dir) / str(rank)) if monitor_dir else None,
+                          info_keywords=("is_success",))
+            return wrapper_class(env, **wrapper_kwargs) if wrapper_class is not None else env
+        return init
+
+    fns = [env_fn(rank) for rank in range(n_envs)]
+    venv = (SubprocVecEnv(fns, start_method="forkserver") if subprocess else DummyVecEnv(fns))
+    venv.seed(seed)
+    return venv
+
+
+def _per_env_kwargs(spec) -> list[dict[str, Any]] | None:
+    """The YAML's ``env_kwargs_per_env``: None, or a non-empty list of mappings."""
+    if spec is None:
+        return None
+    if not isinstance(spec, list) or not spec or not all(isinstance(d, dict) for d in spec):
+        raise ValueError(f"env_kwargs_per_env={spec!r} is invalid: must be a non-empty list of "
+                         "mappings (env i gets entry i % len)")
+    return [dict(d) for d in spec]
 
 
 def close_vec_env(venv, timeout_s: float = WORKER_CLOSE_TIMEOUT_S) -> None:
@@ -487,6 +514,7 @@ def train(cfg: TrainConfig) -> Path:
               "(give a larger --total-timesteps to continue)")
         return run_dir
     env_kwargs = dict(hp.get("env_kwargs") or {})
+    per_env_kwargs = _per_env_kwargs(hp.get("env_kwargs_per_env"))
     eval_kwargs = dict(hp["eval_env_kwargs"] or {}) if "eval_env_kwargs" in hp else env_kwargs
     normalize = hp.get("normalize", False)
     norm_kwargs = normalize if isinstance(normalize, dict) else {}
@@ -516,7 +544,8 @@ def train(cfg: TrainConfig) -> Path:
     venv = eval_venv = None
     with StopRequest() as stop:
         try:
-            venv = make_vec_env(cfg.env_id, n_envs, cfg.seed, env_kwargs, monitor_dir, wrapper)
+            venv = make_vec_env(cfg.env_id, n_envs, cfg.seed, env_kwargs, monitor_dir, wrapper,
+                                env_kwargs_per_env=per_env_kwargs)
             eval_venv = make_vec_env(cfg.env_id, 1, cfg.eval_seed, eval_kwargs,
                                      env_wrapper=wrapper, seed_each_episode=True)
             algo_cls = _algo_class(cfg.algo)
