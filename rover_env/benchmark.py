@@ -66,7 +66,7 @@ def run(steps: int = 4000, physics_dt_s: float = 1.0 / 240.0) -> dict:
         cid = sim.client_id
         snapshot = sim.save_state()
         pybullet_io = _pybullet_io(sim)
-        link_states, normal, ground = _contact_inputs(sim)
+        link_states, normal, ground = sim.wheel_contact_inputs()
         coupled, bare, contact, io, kernel = [], [], [], [], []
         n = steps // 5
         for _ in range(5):  # interleave so that machine noise hits all alike
@@ -118,16 +118,6 @@ def _pybullet_io(sim: RoverSim):
             p.applyExternalTorque(body, link, zero, p.WORLD_FRAME, physicsClientId=cid)
         p.getJointStates(body, joints, physicsClientId=cid)
     return io
-
-
-def _contact_inputs(sim: RoverSim):
-    """The wheel-soil step's inputs (link states, terrain normals and heights) in the current
-    state, to time the compiled step alone."""
-    states = p.getLinkStates(sim._body, sim._wheel_links, computeLinkVelocity=1,
-                             computeForwardKinematics=1, physicsClientId=sim.client_id)
-    link_states = np.array([s[0] + s[1] + s[6] + s[7] for s in states])
-    ground, normal = sim.terrain.height_and_normal(link_states[:, 0], link_states[:, 1])
-    return link_states, normal, ground
 
 
 def _case_c_env(physics_dt_s: float):

@@ -297,12 +297,19 @@ class RoverSim:
 
         Returns ``(force_world_n (4, 3), torque_world_nm (4, 3), positions_m (4, 3))``.
         """
+        state, normal, ground = self.wheel_contact_inputs()
+        force, torque = self.contact.step(state, normal, ground)
+        return force, torque, state[:, 0:3]
+
+    def wheel_contact_inputs(self):
+        """The wheel-soil step's inputs in the current state: ``(link_states (4, 13): position,
+        quaternion (x, y, z, w), linear and angular velocity of each wheel in the world frame,
+        normal (4, 3), ground_m (4,))``, the terrain under each wheel centre."""
         states = p.getLinkStates(self._body, self._wheel_links, computeLinkVelocity=1,
                                  computeForwardKinematics=1, physicsClientId=self.client_id)
         state = np.array([s[0] + s[1] + s[6] + s[7] for s in states])
         ground, normal = self.terrain.height_and_normal(state[:, 0], state[:, 1])
-        force, torque = self.contact.step(state, normal, ground)
-        return force, torque, state[:, 0:3]
+        return state, normal, ground
 
     def step(self, n_steps: int = 1) -> None:
         """Advance ``n_steps`` physics steps, applying the soil forces before each."""

@@ -1,0 +1,49 @@
+# Residual PPO with authority and the controller's information (agents.residual):
+#   action = clip(controller + (0.5 steering, 1.0 wheels) x network, -1, 1): the network can
+#   steer up to +-22.5 deg beyond the controller and set the wheel speeds anywhere from the
+#   nominal 12 rpm to full speed (the controller drives at full speed);
+#   observation = env observation + the controller's action and integrator states + the
+#   previous 4 control steps' slip and velocity estimates.
+# v5 = v4 with the marginal band oversampled: two envs, the first on the "randomized" condition,
+# the second on the same distribution restricted to traction margins 2.0-2.5 (slopes 5-20 deg
+# as in "randomized"; "hard" also has 20-30 deg), so about half the episodes are marginal.
+# v4 = v2 with gamma 0.995 (advantages and VecNormalize's reward scaling): an episode runs ~350
+# control steps, and at gamma 0.99 the +-20 success/failure outcome at the goal is discounted to
+# 0.99^350 = 3% at the start; at 0.995 to 17%.
+# Trained on the "randomized" condition of train.evaluate; evaluated during training on a
+# fixed set of "hard" episodes (seeds from --eval-seed, not the reported seeds).
+RoverSlopeTraverse-v0:
+  n_timesteps: 2000000
+  policy: MlpPolicy
+  n_envs: 2
+  normalize: {norm_obs: true, norm_reward: true, gamma: 0.995}
+  env_kwargs:  # the "randomized" condition of train.evaluate (the training distribution)
+    randomize: true
+    sensing: realistic
+    traction_margin_range: [2.0, .inf]
+  env_kwargs_per_env:  # env i gets entry i % 2
+    - {}
+    - {traction_margin_range: [2.0, 2.5]}
+  eval_env_kwargs:  # the "hard" condition of train.evaluate
+    randomize: true
+    sensing: realistic
+    slope_deg_range: [5.0, 30.0]
+    traction_margin_range: [2.0, 2.5]
+  env_wrapper:
+    agents.residual.ResidualActionWrapper:
+      base: closed_loop
+      scale: [0.5, 1.0]
+      observe_base: true
+      history_steps: 4
+  n_steps: 1024
+  batch_size: 256
+  n_epochs: 10
+  gamma: 0.995
+  gae_lambda: 0.95
+  learning_rate: 3.0e-4
+  ent_coef: 0.0
+  clip_range: 0.2
+  max_grad_norm: 0.5
+  policy_kwargs:
+    net_arch: [128, 128]
+    log_std_init: -1.0
