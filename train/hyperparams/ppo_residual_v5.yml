@@ -4,19 +4,16 @@
 #   nominal 12 rpm to full speed (the controller drives at full speed);
 #   observation = env observation + the controller's action and integrator states + the
 #   previous 4 control steps' slip and velocity estimates.
-# v5 = v4 with the marginal band oversampled: two envs, the first on the "randomized" condition,
+# v5 = v2 with the marginal band oversampled: two envs, the first on the "randomized" condition,
 # the second on the same distribution restricted to traction margins 2.0-2.5 (slopes 5-20 deg
 # as in "randomized"; "hard" also has 20-30 deg), so about half the episodes are marginal.
-# v4 = v2 with gamma 0.995 (advantages and VecNormalize's reward scaling): an episode runs ~350
-# control steps, and at gamma 0.99 the +-20 success/failure outcome at the goal is discounted to
-# 0.99^350 = 3% at the start; at 0.995 to 17%.
 # Trained on the "randomized" condition of train.evaluate; evaluated during training on a
 # fixed set of "hard" episodes (seeds from --eval-seed, not the reported seeds).
 RoverSlopeTraverse-v0:
   n_timesteps: 2000000
   policy: MlpPolicy
   n_envs: 2
-  normalize: {norm_obs: true, norm_reward: true, gamma: 0.995}
+  normalize: {norm_obs: true, norm_reward: true, gamma: 0.99}
   env_kwargs:  # the "randomized" condition of train.evaluate (the training distribution)
     randomize: true
     sensing: realistic
@@ -38,7 +35,7 @@ RoverSlopeTraverse-v0:
   n_steps: 1024
   batch_size: 256
   n_epochs: 10
-  gamma: 0.995
+  gamma: 0.99
   gae_lambda: 0.95
   learning_rate: 3.0e-4
   ent_coef: 0.0
