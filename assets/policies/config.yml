@@ -1,23 +1,24 @@
 flags:
   algo: ppo
   env_id: RoverSlopeTraverse-v0
-  seed: 3
-  total_timesteps: 400000
-  n_envs: 1
+  seed: 1
+  total_timesteps: 2000000
+  n_envs: 2
   out: runs
-  run_name: ppo_residual_v2_s3
-  hyperparams: train/hyperparams/ppo_residual_v2.yml
-  eval_freq: 30000
+  run_name: ppo_residual_v5_s1
+  hyperparams: train/hyperparams/ppo_residual_v5.yml
+  eval_freq: 50000
   eval_episodes: 20
   eval_seed: 10000
-  checkpoint_freq: 50000
+  checkpoint_freq: 100000
   resume: null
   progress_bar: false
   device: cpu
+  torch_threads: 1
 hyperparams:
-  n_timesteps: 400000
+  n_timesteps: 2000000
   policy: MlpPolicy
-  n_envs: 1
+  n_envs: 2
   normalize:
     norm_obs: true
     norm_reward: true
@@ -28,6 +29,11 @@ hyperparams:
     traction_margin_range:
     - 2.0
     - .inf
+  env_kwargs_per_env:
+  - {}
+  - traction_margin_range:
+    - 2.0
+    - 2.5
   eval_env_kwargs:
     randomize: true
     sensing: realistic
@@ -60,11 +66,11 @@ hyperparams:
     - 128
     log_std_init: -1.0
 resolved:
-  total_timesteps: 400000
-  n_envs: 1
-command: python -m train.train --algo ppo --hyperparams train/hyperparams/ppo_residual_v2.yml
-  --seed 3 --total-timesteps 400000 --n-envs 1 --eval-freq 30000 --eval-episodes 20
-  --checkpoint-freq 50000 --out runs --run-name ppo_residual_v2_s3 --no-progress-bar
+  total_timesteps: 2000000
+  n_envs: 2
+command: python -m train.train --algo ppo --hyperparams train/hyperparams/ppo_residual_v5.yml
+  --seed 1 --total-timesteps 2000000 --n-envs 2 --eval-freq 50000 --eval-episodes
+  20 --checkpoint-freq 100000 --out runs --run-name ppo_residual_v5_s1 --no-progress-bar
 versions:
   python: 3.11.7
   stable_baselines3: 2.9.2
