@@ -134,9 +134,10 @@ def test_evaluate_rows_do_not_depend_on_the_chunk_size(tmp_path):
         ("closed_loop", [6], evaluate.TRAJECTORIES_PER_POLICY - 2),
         ("paper_A_12rpm", [4, 5], evaluate.TRAJECTORIES_PER_POLICY),
         ("paper_A_12rpm", [6], evaluate.TRAJECTORIES_PER_POLICY - 2)]
-    whole = evaluate._evaluate_one(("closed_loop", "nominal", [4, 5, 6], "c", 2))
+    whole = evaluate._evaluate_one(("closed_loop", "nominal", [4, 5, 6], "c", 2, {}))
     parts = [r for seeds, recorded in (([4, 5], 2), ([6], 0))
-             for r in evaluate._evaluate_one(("closed_loop", "nominal", seeds, "c", recorded))]
+             for r in evaluate._evaluate_one(("closed_loop", "nominal", seeds, "c", recorded,
+                                              {}))]
     assert parts == whole  # trajectories included: seeds 4 and 5 recorded, 6 not
     assert ["trajectory" in r for r in whole] == [True, True, False]
     outputs = []
@@ -153,7 +154,7 @@ def test_evaluate_rows_do_not_depend_on_the_chunk_size(tmp_path):
 def test_physics_dt_reaches_every_env_of_the_condition():
     """--physics-dt overrides the env's physics step: the same seed at 1/120 s ends the same way
     but not bit-identically (held-out has several envs: one per variant)."""
-    default = evaluate._evaluate_one(("closed_loop", "nominal", [0], "c", 0))
+    default = evaluate._evaluate_one(("closed_loop", "nominal", [0], "c", 0, {}))
     coarse = evaluate._evaluate_one(("closed_loop", "nominal", [0], "c", 0,
                                      {"physics_dt_s": 1 / 120}))
     assert default[0]["success"] == coarse[0]["success"] == 1

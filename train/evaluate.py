@@ -153,11 +153,12 @@ def policy_label(spec: str) -> str:
 
 def _evaluate_one(job: tuple) -> list[dict]:
     """Worker: one policy on one condition for the given seeds; ``job`` is (policy spec,
-    condition, seeds, label, recorded[, env_overrides]): the trajectories of the first
+    condition, seeds, label, recorded, env_overrides): the trajectories of the first
     ``recorded`` seeds are kept (nominal condition only); ``env_overrides`` (e.g.
-    ``{"physics_dt_s": 1/120}``) are applied to every env of the condition. The label is computed by the caller from the spec as given,
-    and a model path is absolute, so that a worker whose working folder is another (a Ray
-    worker) loads the same file and writes the same rows. Every episode is ``reset(seed=s)``
+    ``{"physics_dt_s": 1/120}``, or ``{}``) are applied to every env of the condition. The
+    label is computed by the caller from the spec as given, and a model path is absolute, so
+    that a worker whose working folder is another (a Ray worker) loads the same file and
+    writes the same rows. Every episode is ``reset(seed=s)``
     on the env of its seed, so a seed's row does not depend on which job ran it."""
     import gymnasium as gym
     import torch
@@ -166,8 +167,7 @@ def _evaluate_one(job: tuple) -> list[dict]:
     from agents.rollout import run_episode
 
     torch.set_num_threads(1)
-    spec, condition, seeds, label, recorded, *rest = job
-    overrides = rest[0] if rest else {}
+    spec, condition, seeds, label, recorded, overrides = job
     envs = [gym.make(ENV_ID, **{**kwargs, **overrides}) for kwargs in CONDITIONS[condition]]
     agents = [make_agent(spec, env) for env in envs]
     rows = []
