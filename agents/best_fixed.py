@@ -3,7 +3,7 @@ wheel speed ("better steering angles can be obtained using the proposed model", 
 
     python -m agents.best_fixed --slope-deg 10 --soil ishigami_lunar_simulant [--out DIR]
 
-Every candidate drives one episode of ``RoverSlopeTraverse-v0`` on the fixed condition (no
+Every candidate drives one episode of ``RoverSlopeTraverse-v1`` on the fixed condition (no
 randomization: the episode is deterministic). Candidates are ranked by success first, then by
 the mean cross-track error |y - y_goal| over the episode, then by time. The result is printed
 and written to ``DIR/best_fixed_<soil>_<slope>deg.json`` (the best overall and the best at each
@@ -25,6 +25,7 @@ from pathlib import Path
 
 import gymnasium as gym
 
+from rover_env import ENV_ID
 from rover_env.action_scaling import DEFAULT_MAX_WHEEL_SPEED_RAD_S, ActionScaling
 
 from .fixed import PAPER_WHEEL_RPM, FixedSteeringAgent
@@ -34,7 +35,6 @@ log = logging.getLogger(__name__)
 
 __all__ = ["SearchResult", "search_best_fixed", "DEFAULT_ANGLES_DEG"]
 
-ENV_ID = "rover_env:RoverSlopeTraverse-v0"
 #: Default grid: -10..40 deg in 5 deg steps for the front and for the rear wheels.
 DEFAULT_ANGLES_DEG: tuple[float, ...] = tuple(float(a) for a in range(-10, 41, 5))
 #: The env's max wheel speed in rpm (2.5 rad/s).

@@ -1,17 +1,24 @@
 """rover_env: Gymnasium environments for a four-wheel planetary rover on loose soil.
 
 Importing the package only registers the environments with Gymnasium, so that
-``gym.make("rover_env:RoverSlopeTraverse-v0")`` works in any process (including SubprocVecEnv
-children); the environment module itself is imported by ``gym.make``.
+``gym.make("rover_env:RoverSlopeTraverse-v1", condition="hard")`` works in any process
+(including SubprocVecEnv children); the environment module itself is imported by ``gym.make``.
+Only v1 is registered: ``gym.make`` of v0 raises Gymnasium's ``DeprecatedEnv`` naming v1 (the
+version history is in :class:`rover_env.envs.slope_traverse.RoverSlopeTraverseEnv`).
 """
 
 import gymnasium
+
+#: The registered name (what rl-zoo3 and RLlib configs use) and the id ``gym.make`` takes from
+#: any process (the module prefix imports the package, which registers it).
+ENV_NAME = "RoverSlopeTraverse-v1"
+ENV_ID = f"rover_env:{ENV_NAME}"
 
 #: Control steps of the registered time limit: 60 s at the default control period of 0.1 s.
 SLOPE_TRAVERSE_MAX_EPISODE_STEPS = 600
 
 gymnasium.register(
-    id="RoverSlopeTraverse-v0",
+    id=ENV_NAME,
     entry_point="rover_env.envs.slope_traverse:RoverSlopeTraverseEnv",
     max_episode_steps=SLOPE_TRAVERSE_MAX_EPISODE_STEPS,
 )

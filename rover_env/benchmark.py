@@ -12,7 +12,7 @@ calls a coupled step makes besides ``stepSimulation``, ``pybullet_io_us``, and t
 wheel-soil step alone, ``contact_kernel_us``; with them ``env_step_ratio_floor``, the ratio an
 env step would have if it did nothing else), and the real-time factor of the
 coupled simulation (wall-clock seconds per simulated second, < 1 = faster than real time); and
-the median cost of one env step of ``RoverSlopeTraverse-v0`` (``env_step_ms``) with its ratio
+the median cost of one env step of ``RoverSlopeTraverse-v1`` (``env_step_ms``) with its ratio
 to the median bare step of the same run, ``env_step_to_bare_step_ratio`` (machines of this kind
 differ 2-3x in speed from day to day; the ratio does not).
 
@@ -132,7 +132,7 @@ CASE_C_ACTION = ActionScaling().action(np.radians([15.0, 15.0, 15.0, 15.0]),
 
 
 def env_step_ms(steps: int = 1000, physics_dt_s: float = 1.0 / 240.0) -> float:
-    """Median wall time of one ``RoverSlopeTraverse-v0`` step (0.1 s: 24 physics steps at the
+    """Median wall time of one ``RoverSlopeTraverse-v1`` step (0.1 s: 24 physics steps at the
     default 1/240 s) [ms], driving the paper's case C on the nominal condition, resetting at
     episode ends."""
     env = _case_c_env(physics_dt_s)

@@ -1,4 +1,4 @@
-"""One validated, frozen configuration of ``RoverSlopeTraverse-v0``: :class:`EnvConfig`.
+"""One validated, frozen configuration of ``RoverSlopeTraverse-v1``: :class:`EnvConfig`.
 
 Every argument of the env is a field of :class:`EnvConfig`, with the same name, unit suffix and
 default; the simulation's numerical settings are the nested :class:`~rover_env.sim.SimConfig`
@@ -9,7 +9,7 @@ the same env compare equal::
     from rover_env.config import EnvConfig
 
     cfg = EnvConfig(slope_deg=15.0, randomize=True, sensing="realistic")
-    env = gym.make("rover_env:RoverSlopeTraverse-v0", config=cfg)
+    env = gym.make("rover_env:RoverSlopeTraverse-v1", config=cfg)
     steep = dataclasses.replace(cfg, slope_deg=20.0)        # fields, validated again
     fine = cfg.with_kwargs(physics_dt_s=1 / 480)          # gym.make keyword arguments
     cfg == EnvConfig.from_kwargs(**cfg.to_kwargs())        # True: gym.make kwargs and back
@@ -278,7 +278,7 @@ class FrozenMapping(Mapping):
 # ---------------------------------------------------------------------- the config
 @dataclasses.dataclass(frozen=True)
 class EnvConfig:
-    """The validated, frozen arguments of ``RoverSlopeTraverse-v0`` (module docstring).
+    """The validated, frozen arguments of ``RoverSlopeTraverse-v1`` (module docstring).
 
     One field per env argument, same name and default; ``sim`` is the ``sim_config`` argument.
     The meaning and range of each is in the env's Arguments table

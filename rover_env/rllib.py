@@ -1,8 +1,8 @@
-"""RLlib's name for the env: ``register()`` makes ``"RoverSlopeTraverse-v0"`` an RLlib env.
+"""RLlib's name for the env: ``register()`` makes ``"RoverSlopeTraverse-v1"`` an RLlib env.
 
     from rover_env.rllib import register
     register()
-    PPOConfig().environment("RoverSlopeTraverse-v0", env_config={"randomize": True, ...})
+    PPOConfig().environment("RoverSlopeTraverse-v1", env_config={"randomize": True, ...})
 
 Why: RLlib's env runners are Ray actors, often on other machines, and Gymnasium's registry
 (filled by ``import rover_env``) is per process: a remote worker that did not import rover_env
@@ -20,12 +20,13 @@ from __future__ import annotations
 from collections.abc import Mapping
 from typing import Any
 
+from . import ENV_NAME
+
 #: The name registered by default: the Gymnasium id, so that configs read the same in both.
-ENV_NAME = "RoverSlopeTraverse-v0"
 
 
 def make_env(env_config: Mapping[str, Any] | None = None):
-    """The env of one RLlib env runner: ``gym.make("rover_env:RoverSlopeTraverse-v0",
+    """The env of one RLlib env runner: ``gym.make("rover_env:RoverSlopeTraverse-v1",
     **env_config)`` (an RLlib ``EnvContext`` is a dict of exactly those kwargs)."""
     import gymnasium as gym
 

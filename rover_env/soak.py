@@ -1,4 +1,4 @@
-"""Soak test of RoverSlopeTraverse-v0: many env steps over a randomized matrix of conditions and
+"""Soak test of RoverSlopeTraverse-v1: many env steps over a randomized matrix of conditions and
 action modes, counting everything that should never happen.
 
     python -m rover_env.soak --steps 1000000 --out results/soak.json   # make soak
@@ -52,12 +52,12 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
+from . import ENV_NAME as ENV_ID
 from .cli import int_at_least
 from .terramechanics import SOIL_PRESETS  # importing the package registered the env
 
 __all__ = ["ACTION_MODES", "MAX_SOAK_SLOPE_DEG", "run_soak", "main"]
 
-ENV_ID = "RoverSlopeTraverse-v0"
 #: Steepest slope of the matrix [deg] (the env accepts [0, 60)).
 MAX_SOAK_SLOPE_DEG = 59.0
 #: Width of the slope range drawn when randomizing [deg].

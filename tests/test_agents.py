@@ -16,8 +16,7 @@ from agents import FixedSteeringAgent, SlipCompensatingController, paper_cases
 from agents.best_fixed import main as best_fixed_main
 from agents.best_fixed import search_best_fixed
 from agents.rollout import run_episode
-
-ENV_ID = "rover_env:RoverSlopeTraverse-v0"
+from rover_env import ENV_ID
 
 
 @pytest.fixture

@@ -1,4 +1,4 @@
-"""EnvConfig: one validated, frozen, hashable config of RoverSlopeTraverse-v0, given to the env
+"""EnvConfig: one validated, frozen, hashable config of RoverSlopeTraverse-v1, given to the env
 as ``config=`` or built from its keyword arguments (``rover_env/config.py``)."""
 
 from __future__ import annotations
@@ -13,13 +13,12 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
+from rover_env import ENV_ID
 from rover_env.config import DEFAULT_REWARD_WEIGHTS, EnvConfig, FrozenMapping
 from rover_env.envs.slope_traverse import RoverSlopeTraverseEnv
 from rover_env.sensing import SENSOR_PRESETS, SensorNoise
 from rover_env.sim import SimConfig
 from rover_env.terramechanics import SOIL_PRESETS
-
-ENV_ID = "rover_env:RoverSlopeTraverse-v0"
 
 pytestmark = pytest.mark.filterwarnings("ignore:.*Box observation space m.*:UserWarning")
 

@@ -1,4 +1,4 @@
-"""Tests of the RoverSlopeTraverse-v0 environment: API conformance (Gymnasium and SB3
+"""Tests of the RoverSlopeTraverse-v1 environment: API conformance (Gymnasium and SB3
 checkers), observations finite and inside the space, seeding, randomization, argument
 validation, reward bookkeeping, termination, rendering and registration.
 
@@ -17,6 +17,7 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
+from rover_env import ENV_ID
 from rover_env.envs.slope_traverse import (
     DEFAULT_REWARD_WEIGHTS,
     OBSERVATION_LAYOUT,
@@ -26,7 +27,6 @@ from rover_env.envs.slope_traverse import (
 )
 from rover_env.terramechanics import SOIL_PRESETS
 
-ENV_ID = "rover_env:RoverSlopeTraverse-v0"
 REWARD_KEYS = ("reward_progress", "reward_cross_track", "reward_energy", "reward_success",
                "reward_failure")
 INFO_KEYS = ("x_m", "y_m", "yaw_rad", "speed_m_s", "slip_ratio", "slip_angle_rad", "sinkage_m",
@@ -112,7 +112,7 @@ def test_registered_time_limit_truncates_not_terminates():
 
 
 def test_gym_make_in_fresh_process():
-    code = ("import gymnasium as gym; e = gym.make('rover_env:RoverSlopeTraverse-v0'); "
+    code = ("import gymnasium as gym; e = gym.make('rover_env:RoverSlopeTraverse-v1'); "
             "o, _ = e.reset(seed=0); assert o.shape == (28,); e.close()")
     result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                             timeout=60)

@@ -1,4 +1,4 @@
-"""Bounds of RoverSlopeTraverse-v0's task and loop arguments: values that would hang the env,
+"""Bounds of RoverSlopeTraverse-v1's task and loop arguments: values that would hang the env,
 overflow or leave the ground are ValueErrors naming the argument and the value; the extreme
 accepted values run; NumPy scalars (np.float32) are accepted wherever floats are; actions
 must be real numbers."""

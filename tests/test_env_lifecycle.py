@@ -1,4 +1,4 @@
-"""RoverSlopeTraverse-v0 and its PyBullet client: no display for "human" rendering is a clear
+"""RoverSlopeTraverse-v1 and its PyBullet client: no display for "human" rendering is a clear
 error, copies and pickles get their own client, changing the slope creates no PyBullet
 shapes."""
 
@@ -15,9 +15,8 @@ import numpy as np
 import pybullet as p
 import pytest
 
+from rover_env import ENV_ID
 from rover_env.envs.slope_traverse import RoverSlopeTraverseEnv
-
-ENV_ID = "rover_env:RoverSlopeTraverse-v0"
 
 pytestmark = pytest.mark.filterwarnings("ignore:.*Box observation space m.*:UserWarning")
 
@@ -28,7 +27,7 @@ def test_human_render_without_display_is_a_clear_error():
     (in a subprocess, so that a regression cannot end the test run)."""
     code = ("import gymnasium as gym\n"
             "try:\n"
-            "    gym.make('rover_env:RoverSlopeTraverse-v0', render_mode='human')\n"
+            "    gym.make('rover_env:RoverSlopeTraverse-v1', render_mode='human')\n"
             "except RuntimeError as e:\n"
             "    print('RuntimeError:', e)\n")
     env = {k: v for k, v in os.environ.items() if k != "DISPLAY"}
@@ -50,7 +49,7 @@ def test_copies_get_their_own_pybullet_client(clone):
     c = clone(e)
     try:
         assert c.unwrapped is not e.unwrapped and c.unwrapped.sim is None
-        assert c.unwrapped.randomize and c.spec.id == "RoverSlopeTraverse-v0"
+        assert c.unwrapped.randomize and c.spec.id == "RoverSlopeTraverse-v1"
         obs_copy, _ = c.reset(seed=3)
         np.testing.assert_array_equal(obs_copy, obs)
         assert c.unwrapped.sim.client_id != e.unwrapped.sim.client_id

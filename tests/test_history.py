@@ -16,9 +16,9 @@ KWARGS = dict(randomize=True, sensing="realistic")
 
 
 def test_wrapper_and_agent_see_and_do_the_same():
-    wrapped = HistoryObservationWrapper(gym.make("rover_env:RoverSlopeTraverse-v0", **KWARGS),
+    wrapped = HistoryObservationWrapper(gym.make("rover_env:RoverSlopeTraverse-v1", **KWARGS),
                                         history_steps=3)
-    plain = gym.make("rover_env:RoverSlopeTraverse-v0", **KWARGS)
+    plain = gym.make("rover_env:RoverSlopeTraverse-v1", **KWARGS)
     try:
         assert wrapped.observation_space.shape == (28 + 3 * 14,)
         assert wrapped.action_space == plain.action_space  # no base: the action is the env's
@@ -68,7 +68,7 @@ def test_trained_history_run_loads_as_history_agent(tmp_path):
                 "10000", "--out", str(tmp_path), "--run-name", "hist", "--no-progress-bar"])
     agent = load_policy(tmp_path / "hist" / "model.zip")
     assert isinstance(agent, HistoryAgent) and agent.observation_builder.history_steps == 4
-    env = gym.make("rover_env:RoverSlopeTraverse-v0", **KWARGS)
+    env = gym.make("rover_env:RoverSlopeTraverse-v1", **KWARGS)
     try:
         actions = []
         for _ in range(2):  # the same episode twice: the same actions (history restarts)

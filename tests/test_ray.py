@@ -204,8 +204,8 @@ def test_register_names_the_env_in_the_ray_registry(ray_session):
 
     from rover_env import rllib
 
-    assert rllib.register() == "RoverSlopeTraverse-v0"
-    assert _global_registry.contains(ENV_CREATOR, "RoverSlopeTraverse-v0")
+    assert rllib.register() == "RoverSlopeTraverse-v1"
+    assert _global_registry.contains(ENV_CREATOR, "RoverSlopeTraverse-v1")
 
 
 def test_rover_env_and_the_clis_import_without_ray():

@@ -61,7 +61,7 @@ def test_gymnasium_record_video_wrapper(tmp_path):
     pytest.importorskip("moviepy")
     from gymnasium.wrappers import RecordVideo
 
-    env = gym.make("rover_env:RoverSlopeTraverse-v0", render_mode="rgb_array", render_width=64,
+    env = gym.make("rover_env:RoverSlopeTraverse-v1", render_mode="rgb_array", render_width=64,
                    render_height=48)
     env = RecordVideo(env, str(tmp_path / "videos"), episode_trigger=lambda episode: True,
                       name_prefix="rover", disable_logger=True)

@@ -21,9 +21,9 @@ OPTIONS = dict(scale=[0.5, 1.0], observe_base=True, history_steps=4)
 
 
 def test_wrapper_and_agent_see_and_do_the_same():
-    wrapped = ResidualActionWrapper(gym.make("rover_env:RoverSlopeTraverse-v0", **KWARGS),
+    wrapped = ResidualActionWrapper(gym.make("rover_env:RoverSlopeTraverse-v1", **KWARGS),
                                     **OPTIONS)
-    plain = gym.make("rover_env:RoverSlopeTraverse-v0", **KWARGS)
+    plain = gym.make("rover_env:RoverSlopeTraverse-v1", **KWARGS)
     try:
         assert wrapped.observation_space.shape == (28 + 10 + 4 * 14,)
         assert sum(rover_env.envs.slope_traverse.OBSERVATION_LAYOUT[b][1]
@@ -53,7 +53,7 @@ def test_wrapper_and_agent_see_and_do_the_same():
 
 
 def test_history_restarts_with_the_episode():
-    env = ResidualActionWrapper(gym.make("rover_env:RoverSlopeTraverse-v0"), history_steps=2)
+    env = ResidualActionWrapper(gym.make("rover_env:RoverSlopeTraverse-v1"), history_steps=2)
     try:
         obs, _ = env.reset(seed=0)
         history = obs[28:].reshape(2, 14)
@@ -73,7 +73,7 @@ def test_scale_per_dimension_and_bad_options():
     residual = np.ones(8)
     np.testing.assert_allclose(combine(base, residual, [0.5, 1.0]), [0.5] * 4 + [1.0] * 4)
     np.testing.assert_allclose(combine(base, residual, 0.3), [0.3] * 8, rtol=1e-6)
-    env = gym.make("rover_env:RoverSlopeTraverse-v0")
+    env = gym.make("rover_env:RoverSlopeTraverse-v1")
     try:
         with pytest.raises(ValueError, match="scale=.*is invalid"):
             ResidualActionWrapper(env, scale=[0.5, 3.0])

@@ -11,7 +11,7 @@ from train.evaluate import CONDITIONS, make_agent
 
 def test_shipped_policy_reaches_the_goal_on_the_nominal_condition():
     (kwargs,) = CONDITIONS["nominal"]
-    env = gym.make("rover_env:RoverSlopeTraverse-v0", **kwargs)
+    env = gym.make("rover_env:RoverSlopeTraverse-v1", **kwargs)
     try:
         agent = make_agent("shipped", env)
         out = run_episode(agent, env, seed=0)
@@ -32,7 +32,7 @@ def test_shipped_policy_actions_are_reproducible_across_loads():
     from train.evaluate import SHIPPED_MODEL
 
     (kwargs,) = CONDITIONS["hard"]
-    env = gym.make("rover_env:RoverSlopeTraverse-v0", **kwargs)
+    env = gym.make("rover_env:RoverSlopeTraverse-v1", **kwargs)
     runs = []
     reused = load_policy(SHIPPED_MODEL)
     try:

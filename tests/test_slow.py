@@ -30,7 +30,7 @@ def test_closed_loop_beats_best_fixed_on_randomized_conditions():
     from train.evaluate import CONDITIONS
 
     (kwargs,) = CONDITIONS["randomized"]
-    env = gym.make("rover_env:RoverSlopeTraverse-v0", **kwargs)
+    env = gym.make("rover_env:RoverSlopeTraverse-v1", **kwargs)
     try:
         closed = [run_episode(SlipCompensatingController(), env, seed) for seed in range(30)]
         fixed = [run_episode(FixedSteeringAgent(10.0, 10.0, 12.0), env, seed) for seed in range(30)]

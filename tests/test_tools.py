@@ -103,8 +103,8 @@ def test_episode_seeds_make_a_fixed_episode_set():
     from train.train import EpisodeSeeds
 
     kwargs = dict(randomize=True, sensing="realistic")
-    wrapped = EpisodeSeeds(gym.make("rover_env:RoverSlopeTraverse-v0", **kwargs))
-    plain = gym.make("rover_env:RoverSlopeTraverse-v0", **kwargs)
+    wrapped = EpisodeSeeds(gym.make("rover_env:RoverSlopeTraverse-v1", **kwargs))
+    plain = gym.make("rover_env:RoverSlopeTraverse-v1", **kwargs)
     try:
         obs, _ = wrapped.reset(seed=5)
         for extra_steps, seed in ((3, 6), (0, 7)):

@@ -63,7 +63,7 @@ def test_training_writes_a_loadable_model_and_its_config(tiny_run):
     assert "successes" in evals.files
     policy = load_policy(tiny_run / "model.zip")
     assert isinstance(policy, SB3Policy) and policy.vec_normalize is not None
-    env = gym.make("rover_env:RoverSlopeTraverse-v0")
+    env = gym.make("rover_env:RoverSlopeTraverse-v1")
     obs, _ = env.reset(seed=0)
     action, _ = policy.predict(obs)
     assert action.shape == (8,) and env.action_space.contains(np.clip(action, -1, 1))
@@ -76,11 +76,11 @@ def test_save_load_round_trip_gives_the_same_actions(tiny_run):
     from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 
     venv = VecNormalize.load(str(tiny_run / "vecnormalize.pkl"),
-                             DummyVecEnv([lambda: gym.make("rover_env:RoverSlopeTraverse-v0")]))
+                             DummyVecEnv([lambda: gym.make("rover_env:RoverSlopeTraverse-v1")]))
     venv.training = False
     model = PPO.load(str(tiny_run / "model.zip"), device="cpu")
     ours, again = load_policy(tiny_run / "model.zip"), load_policy(tiny_run / "model.zip")
-    env = gym.make("rover_env:RoverSlopeTraverse-v0", randomize=True)
+    env = gym.make("rover_env:RoverSlopeTraverse-v1", randomize=True)
     obs, _ = env.reset(seed=1)
     for _ in range(20):
         reference, _ = model.predict(venv.normalize_obs(obs[None]), deterministic=True)
@@ -218,11 +218,11 @@ def test_resume_takes_only_the_budget_and_runtime_flags(tmp_path, capsys):
 @pytest.mark.parametrize(("key", "value"), [("n_timesteps", 0), ("n_envs", -1), ("n_envs", 1.5)])
 def test_hyperparams_yaml_counts_are_validated(tmp_path, key, value):
     table = yaml.safe_load((REPO / "train/hyperparams/ppo.yml").read_text())
-    table["RoverSlopeTraverse-v0"][key] = value
+    table["RoverSlopeTraverse-v1"][key] = value
     path = tmp_path / "bad.yml"
     path.write_text(yaml.safe_dump(table))
     with pytest.raises(ValueError, match=f"{key}={value!r}"):
-        train_mod.load_hyperparams("ppo", "RoverSlopeTraverse-v0", str(path))
+        train_mod.load_hyperparams("ppo", "RoverSlopeTraverse-v1", str(path))
 
 
 # ---------------------------------------------------------------------- interrupt and resume
@@ -388,8 +388,8 @@ def test_make_vec_env_builds_the_envs_as_sb3_does(tmp_path):
     from stable_baselines3.common.env_util import make_vec_env as sb3_make_vec_env
 
     kwargs = {"randomize": True, "sensing": "realistic"}
-    ours = train_mod.make_vec_env("RoverSlopeTraverse-v0", 2, 5, kwargs, tmp_path / "m")
-    theirs = sb3_make_vec_env("rover_env:RoverSlopeTraverse-v0", n_envs=2, seed=5,
+    ours = train_mod.make_vec_env("RoverSlopeTraverse-v1", 2, 5, kwargs, tmp_path / "m")
+    theirs = sb3_make_vec_env("rover_env:RoverSlopeTraverse-v1", n_envs=2, seed=5,
                               env_kwargs=kwargs)
     try:
         np.testing.assert_array_equal(ours.reset(), theirs.reset())
@@ -405,7 +405,7 @@ def test_make_vec_env_builds_the_envs_as_sb3_does(tmp_path):
 
 def test_env_kwargs_per_env_reach_env_i_mod_len():
     venv = train_mod.make_vec_env(
-        "RoverSlopeTraverse-v0", 1, 0, {"randomize": True, "traction_margin_range": [2.0, 99.0]},
+        "RoverSlopeTraverse-v1", 1, 0, {"randomize": True, "traction_margin_range": [2.0, 99.0]},
         env_kwargs_per_env=[{"traction_margin_range": [2.0, 2.5]}])
     try:
         venv.reset()

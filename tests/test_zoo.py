@@ -15,11 +15,11 @@ import pytest
 import yaml
 
 import rover_env  # noqa: F401
+from rover_env import ENV_NAME as ENV
 from rover_env.envs.slope_traverse import TERMINATION_REASONS
 
 REPO = Path(__file__).resolve().parent.parent
 ZOO_YAML = REPO / "train" / "hyperparams" / "zoo_ppo.yml"
-ENV = "RoverSlopeTraverse-v0"
 
 
 def _zoo_train(tmp_path, env_id: str, budget: int = 2000):

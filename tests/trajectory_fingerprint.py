@@ -30,7 +30,7 @@ STEPS = 25
 
 
 def _env_id() -> str:
-    return getattr(rover_env, "ENV_ID", "rover_env:RoverSlopeTraverse-v0")
+    return rover_env.ENV_ID
 
 
 def episode_arrays(kwargs: dict, seed: int, steps: int = STEPS) -> dict[str, np.ndarray]:

@@ -60,6 +60,7 @@ from pathlib import Path
 import numpy as np
 
 from agents.best_fixed import ENV_MAX_WHEEL_RPM
+from rover_env import ENV_ID
 from rover_env.cli import int_at_least
 
 from . import stats
@@ -70,7 +71,6 @@ REPO = Path(__file__).resolve().parent.parent
 POLICY_DIR = REPO / "assets" / "policies"
 SHIPPED_MODEL = POLICY_DIR / "ppo_rover_slope_traverse.zip"
 BEST_FIXED_JSON = POLICY_DIR / "best_fixed_ishigami_lunar_simulant_10deg.json"
-ENV_ID = "rover_env:RoverSlopeTraverse-v0"
 
 #: Traction margin above which the randomized and held-out conditions are drawn: below it the
 #: controller and the best fixed angle succeed in 1 of 228 episodes (margin_study, README).

@@ -35,7 +35,7 @@ def _run(job: tuple[str, list[int], str]) -> list[dict]:
     from train.evaluate import make_agent
 
     spec, seeds, sensing = job
-    env = gym.make("rover_env:RoverSlopeTraverse-v0", sensing=sensing, **ENV_KWARGS)
+    env = gym.make("rover_env:RoverSlopeTraverse-v1", sensing=sensing, **ENV_KWARGS)
     rows = []
     try:
         for seed in seeds:

@@ -24,11 +24,11 @@ from typing import Any
 
 import numpy as np
 
+from rover_env import ENV_ID
 from rover_env.cli import int_at_least, positive_float
 
 __all__ = ["record_episode", "main", "VIDEO_SUFFIXES"]
 
-ENV_ID = "rover_env:RoverSlopeTraverse-v0"
 VIDEO_SUFFIXES = (".mp4", ".gif")
 
 

@@ -1,4 +1,4 @@
-"""PPO on RoverSlopeTraverse-v0 with RLlib's new API stack (RLModule, Learner, EnvRunner).
+"""PPO on RoverSlopeTraverse-v1 with RLlib's new API stack (RLModule, Learner, EnvRunner).
 
     python -m train.rllib_ppo --iterations 20 --num-env-runners 2 --out runs/rllib_ppo
     python -m train.rllib_ppo --address HEAD_IP:6379 --num-env-runners 16 --train-batch-size 16000
@@ -35,7 +35,7 @@ HYPERPARAMS = Path(__file__).resolve().parent / "hyperparams" / "ppo.yml"
 def default_env_config() -> dict[str, Any]:
     """The SB3 training distribution: ``env_kwargs`` of ``train/hyperparams/ppo.yml``."""
     table = yaml.safe_load(HYPERPARAMS.read_text())
-    return dict(table["RoverSlopeTraverse-v0"].get("env_kwargs") or {})
+    return dict(table["RoverSlopeTraverse-v1"].get("env_kwargs") or {})
 
 
 def _env_config(text: str) -> dict[str, Any]:

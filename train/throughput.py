@@ -1,4 +1,4 @@
-"""Training throughput of PPO on RoverSlopeTraverse-v0 against the number of environments.
+"""Training throughput of PPO on RoverSlopeTraverse-v1 against the number of environments.
 
     python -m train.throughput [--n-envs 1 2 4] [--steps 8192] [--repeats 3] [--out FILE.json]
 
@@ -32,9 +32,9 @@ def steps_per_s(n_envs: int, steps: int, seed: int = 0) -> float:
     from stable_baselines3.common.vec_env import VecNormalize
 
     torch.set_num_threads(1)
-    hp = load_hyperparams("ppo", "RoverSlopeTraverse-v0", str(HYPERPARAMS_DIR / "ppo.yml"))
+    hp = load_hyperparams("ppo", "RoverSlopeTraverse-v1", str(HYPERPARAMS_DIR / "ppo.yml"))
     algo_kwargs = {k: v for k, v in hp.items() if k not in _SPECIAL_KEYS}
-    venv = VecNormalize(make_vec_env("RoverSlopeTraverse-v0", n_envs, seed,
+    venv = VecNormalize(make_vec_env("RoverSlopeTraverse-v1", n_envs, seed,
                                      dict(hp.get("env_kwargs") or {})), gamma=hp["gamma"])
     try:
         model = PPO(hp["policy"], venv, seed=seed, device="cpu", verbose=0, **algo_kwargs)

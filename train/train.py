@@ -1,4 +1,4 @@
-"""Train a Stable-Baselines3 PPO or SAC policy on RoverSlopeTraverse-v0.
+"""Train a Stable-Baselines3 PPO or SAC policy on RoverSlopeTraverse-v1.
 
     python -m train.train --algo ppo --seed 1 [--total-timesteps N] [--n-envs 4] [--out runs]
     python -m train.train --resume runs/<run> [--total-timesteps N]   # continue up to N steps
@@ -59,12 +59,13 @@ import gymnasium as gym
 import numpy as np
 import yaml
 
+from rover_env import ENV_NAME
 from rover_env.cli import int_at_least
 
 log = logging.getLogger(__name__)
 
 HYPERPARAMS_DIR = Path(__file__).resolve().parent / "hyperparams"
-DEFAULT_ENV_ID = "RoverSlopeTraverse-v0"
+DEFAULT_ENV_ID = ENV_NAME
 _SPECIAL_KEYS = ("n_timesteps", "policy", "n_envs", "normalize", "env_kwargs", "eval_env_kwargs",
                  "env_kwargs_per_env", "env_wrapper")
 #: Seconds a SubprocVecEnv worker gets to exit after "close" before it is terminated.

@@ -41,7 +41,7 @@ def _run(job: tuple[dict, list[int]]) -> dict:
 
     gains, seeds = job
     (kwargs,) = CONDITIONS["randomized"]
-    env = gym.make("rover_env:RoverSlopeTraverse-v0", **kwargs)
+    env = gym.make("rover_env:RoverSlopeTraverse-v1", **kwargs)
     try:
         agent = SlipCompensatingController(scaling=ActionScaling.from_env(env), **gains)
         outs = [run_episode(agent, env, seed=s) for s in seeds]

@@ -1,6 +1,6 @@
 flags:
   algo: ppo
-  env_id: RoverSlopeTraverse-v0
+  env_id: RoverSlopeTraverse-v1
   seed: 1
   total_timesteps: 2000000
   n_envs: 2

@@ -221,7 +221,7 @@ class RoverSlopeTraverseEnv(gym.Env, EzPickle):
 
     ## Arguments
 
-    ``gym.make("rover_env:RoverSlopeTraverse-v0", **kwargs)``. Numbers may be Python or NumPy
+    ``gym.make("rover_env:RoverSlopeTraverse-v1", **kwargs)``. Numbers may be Python or NumPy
     scalars (``np.float32`` included). Invalid values, and values outside the ranges below,
     raise ``ValueError`` naming the argument and the value. The ranges keep the env from
     hanging (``physics_dt_s``, ``control_period_s``), overflowing (``bog_window_s``, reward

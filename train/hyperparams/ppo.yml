@@ -1,5 +1,5 @@
 # RL-Zoo-style hyperparameters: one entry per env id; env_kwargs go to gym.make.
-RoverSlopeTraverse-v0:
+RoverSlopeTraverse-v1:
   n_timesteps: 1500000
   policy: MlpPolicy
   n_envs: 4

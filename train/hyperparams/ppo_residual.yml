@@ -1,6 +1,6 @@
 # Residual PPO: the action is a correction on the classical controller's action
 # (agents.residual). RL-Zoo style: one entry per env id; env_kwargs go to gym.make.
-RoverSlopeTraverse-v0:
+RoverSlopeTraverse-v1:
   n_timesteps: 1000000
   policy: MlpPolicy
   n_envs: 4

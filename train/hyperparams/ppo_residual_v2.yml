@@ -6,7 +6,7 @@
 #   previous 4 control steps' slip and velocity estimates.
 # Trained on the "randomized" condition of train.evaluate; evaluated during training on a
 # fixed set of "hard" episodes (seeds from --eval-seed, not the reported seeds).
-RoverSlopeTraverse-v0:
+RoverSlopeTraverse-v1:
   n_timesteps: 400000
   policy: MlpPolicy
   n_envs: 1

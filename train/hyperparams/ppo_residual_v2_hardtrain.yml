@@ -3,7 +3,7 @@
 # limit the residual's gain on hard? (Issue 10 asks for training on randomized; this run only
 # answers that question and is not a candidate for shipping.) Training episodes come from the
 # training seed stream, evaluation during training from --eval-seed, the report from 0..199.
-RoverSlopeTraverse-v0:
+RoverSlopeTraverse-v1:
   n_timesteps: 400000
   policy: MlpPolicy
   n_envs: 1

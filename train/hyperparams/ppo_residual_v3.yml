@@ -8,7 +8,7 @@
 # widened from 5-20 to 5-30 deg, the range of "hard"); gamma 0.995 so that the goal (about 250
 # steps away) weighs in from the start. Evaluated during training on a
 # fixed set of "hard" episodes (seeds from --eval-seed, not the reported seeds).
-RoverSlopeTraverse-v0:
+RoverSlopeTraverse-v1:
   n_timesteps: 500000
   policy: MlpPolicy
   n_envs: 1

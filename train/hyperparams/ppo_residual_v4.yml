@@ -9,7 +9,7 @@
 # 0.99^350 = 3% at the start; at 0.995 to 17%.
 # Trained on the "randomized" condition of train.evaluate; evaluated during training on a
 # fixed set of "hard" episodes (seeds from --eval-seed, not the reported seeds).
-RoverSlopeTraverse-v0:
+RoverSlopeTraverse-v1:
   n_timesteps: 2000000
   policy: MlpPolicy
   n_envs: 1

@@ -9,7 +9,7 @@
 # as in "randomized"; "hard" also has 20-30 deg), so about half the episodes are marginal.
 # Trained on the "randomized" condition of train.evaluate; evaluated during training on a
 # fixed set of "hard" episodes (seeds from --eval-seed, not the reported seeds).
-RoverSlopeTraverse-v0:
+RoverSlopeTraverse-v1:
   n_timesteps: 2000000
   policy: MlpPolicy
   n_envs: 2

@@ -4,7 +4,7 @@
 #   estimates. The from-scratch counterpart of ppo_residual_v2.yml (issue 10).
 # Trained on the "randomized" condition of train.evaluate; evaluated during training on a
 # fixed set of "hard" episodes (seeds from --eval-seed, not the reported seeds).
-RoverSlopeTraverse-v0:
+RoverSlopeTraverse-v1:
   n_timesteps: 1500000
   policy: MlpPolicy
   n_envs: 2

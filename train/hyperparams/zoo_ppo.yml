@@ -1,11 +1,11 @@
 # PPO for rl-zoo3 (the zoo's ExperimentManager format), the same settings as train/hyperparams/ppo.yml:
-#   python -m rl_zoo3.train --algo ppo --env RoverSlopeTraverse-v0 --gym-packages rover_env \
+#   python -m rl_zoo3.train --algo ppo --env RoverSlopeTraverse-v1 --gym-packages rover_env \
 #       -conf train/hyperparams/zoo_ppo.yml -f logs/
 # The zoo looks the entry up by the plain env id (it checks the id against Gymnasium's registry
-# itself, so "rover_env:RoverSlopeTraverse-v0" is refused: --gym-packages registers the env).
+# itself, so "rover_env:RoverSlopeTraverse-v1" is refused: --gym-packages registers the env).
 # Without -conf it would use its own hyperparams/ppo.yml, which has no entry for this env.
 # Not read by train.train (its ppo.yml also has eval_env_kwargs, which the zoo would pass to PPO).
-RoverSlopeTraverse-v0:
+RoverSlopeTraverse-v1:
   n_timesteps: !!float 1.5e6
   policy: MlpPolicy
   n_envs: 4
