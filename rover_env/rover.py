@@ -1,4 +1,4 @@
-"""The PyBullet rover: loads ``assets/rover/rover.urdf``, finds joints and links by name,
+"""The PyBullet rover: loads ``assets/rover/rover.urdf`` (package data ``rover_env.assets``), finds joints and links by name,
 adds the rocker differential and drives the steering and wheel motors.
 
 The rover is the four-wheel, all-wheel-steered rocker test bed of Ishigami et al. (paper
@@ -14,6 +14,7 @@ positive wheel joint velocity (axis +y) rolls the rover forward (+x).
 
 from __future__ import annotations
 
+import importlib.resources
 import logging
 import pathlib
 from collections.abc import Sequence
@@ -44,10 +45,10 @@ ROCKER_PIVOT_Z_IN_BASE_M = -0.09
 WHEELBASE_M = 0.44
 TRACK_M = 0.42
 
-#: The rover URDF: ``assets/`` sits at the repository top level, next to ``rover_env/``.
-DEFAULT_URDF_PATH: pathlib.Path = (
-    pathlib.Path(__file__).resolve().parent.parent / "assets" / "rover" / "rover.urdf"
-)
+#: The rover URDF, package data of ``rover_env.assets`` (the repository's top-level ``assets/``,
+#: mapped into the package by pyproject.toml), so that an installed wheel finds it too.
+DEFAULT_URDF_PATH: pathlib.Path = pathlib.Path(
+    str(importlib.resources.files("rover_env.assets") / "rover" / "rover.urdf"))
 
 #: Default wheel drive torque limit. Assumed (the paper gives none): climbing a 30 deg slope
 #: needs m g sin(30 deg) r / 4 = 3.9 N m per wheel for 35 kg; soil compaction and bulldozing

@@ -17,6 +17,7 @@ from pathlib import Path
 import pytest
 import yaml
 
+from agents.registry import policy_label
 from train import evaluate, ray_backend
 
 REPO = Path(__file__).resolve().parent.parent
@@ -59,7 +60,7 @@ def test_ray_backend_writes_the_local_backends_csv_and_report(ray_session, tmp_p
 
 def test_map_jobs_keeps_the_order_of_the_jobs(ray_session):
     jobs = ["runs/a/best_model.zip", "closed_loop", "b/model.zip", "paper_A_max"]
-    assert ray_backend.map_jobs(evaluate.policy_label, jobs) == [
+    assert ray_backend.map_jobs(policy_label, jobs) == [
         "a/best_model", "closed_loop", "b/model", "paper_A_max"]
 
 

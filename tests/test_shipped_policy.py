@@ -4,14 +4,13 @@ from __future__ import annotations
 
 import gymnasium as gym
 
-import rover_env  # noqa: F401
+from agents import make_agent
 from agents.rollout import run_episode
-from train.evaluate import CONDITIONS, make_agent
+from rover_env import ENV_ID
 
 
 def test_shipped_policy_reaches_the_goal_on_the_nominal_condition():
-    (kwargs,) = CONDITIONS["nominal"]
-    env = gym.make("rover_env:RoverSlopeTraverse-v1", **kwargs)
+    env = gym.make(ENV_ID, condition="nominal")
     try:
         agent = make_agent("shipped", env)
         out = run_episode(agent, env, seed=0)
@@ -28,11 +27,11 @@ def test_shipped_policy_actions_are_reproducible_across_loads():
     statistics and the history/base state restart with the episode."""
     import numpy as np
 
+    from agents.registry import shipped_model_path
     from agents.sb3_policy import load_policy
-    from train.evaluate import SHIPPED_MODEL
 
-    (kwargs,) = CONDITIONS["hard"]
-    env = gym.make("rover_env:RoverSlopeTraverse-v1", **kwargs)
+    SHIPPED_MODEL = shipped_model_path()
+    env = gym.make(ENV_ID, condition="hard")
     runs = []
     reused = load_policy(SHIPPED_MODEL)
     try:

@@ -26,11 +26,8 @@ def test_full_grid_best_fixed_on_the_nominal_condition():
 
 
 def test_closed_loop_beats_best_fixed_on_randomized_conditions():
-    """The randomized condition of train.evaluate (realistic sensing, margin >= 2), 30 seeds."""
-    from train.evaluate import CONDITIONS
-
-    (kwargs,) = CONDITIONS["randomized"]
-    env = gym.make("rover_env:RoverSlopeTraverse-v1", **kwargs)
+    """The benchmark's randomized condition (realistic sensing, margin >= 2), 30 seeds."""
+    env = gym.make("rover_env:RoverSlopeTraverse-v1", condition="randomized")
     try:
         closed = [run_episode(SlipCompensatingController(), env, seed) for seed in range(30)]
         fixed = [run_episode(FixedSteeringAgent(10.0, 10.0, 12.0), env, seed) for seed in range(30)]

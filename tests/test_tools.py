@@ -34,8 +34,8 @@ def test_learning_curve_from_checkpoint_evaluations(tmp_path):
     import csv
     import json
 
+    from agents.registry import policy_label
     from train import plot_learning_curves
-    from train.evaluate import policy_label
 
     assert policy_label("runs/r1/checkpoints/model_100_steps.zip") == "r1/model_100_steps"
     (tmp_path / "r1").mkdir()

@@ -22,6 +22,7 @@ import yaml
 import rover_env  # noqa: F401
 from agents.residual import ResidualAgent
 from agents.sb3_policy import SB3Policy, load_policy
+from rover_env.conditions import FEASIBLE_MARGIN
 from train import evaluate
 from train import train as train_mod
 
@@ -52,10 +53,10 @@ def test_training_writes_a_loadable_model_and_its_config(tiny_run):
     assert list((tiny_run / "tb").iterdir())
     config = yaml.safe_load((tiny_run / "config.yml").read_text())
     assert config["flags"]["seed"] == 3 and config["resolved"]["total_timesteps"] == 256
-    # the training distribution is train.evaluate's "randomized" condition
-    from train.evaluate import CONDITIONS
+    # the training distribution is the benchmark's "randomized" condition
+    from rover_env.conditions import get_condition
 
-    (randomized,) = CONDITIONS["randomized"]
+    (randomized,) = get_condition("randomized").families
     trained_on = dict(config["hyperparams"]["env_kwargs"])
     trained_on["traction_margin_range"] = tuple(trained_on["traction_margin_range"])
     assert trained_on == randomized
@@ -116,7 +117,7 @@ def test_evaluate_writes_episodes_csv_and_report(tiny_run, tmp_path):
     closed = [r for r in rows if r["policy"] == "closed_loop" and r["condition"] == "nominal"]
     assert all(r["success"] == "1" and r["termination_reason"] == "goal_reached" for r in closed)
     # held-out is feasible by construction: every episode's margin is above the threshold
-    assert all(float(r["traction_margin"]) >= evaluate.FEASIBLE_MARGIN
+    assert all(float(r["traction_margin"]) >= FEASIBLE_MARGIN
                for r in rows if r["condition"] == "held-out")
     report = (tmp_path / "report.md").read_text()
     assert "## held-out" in report and "closed_loop" in report

@@ -20,9 +20,10 @@ from pathlib import Path
 
 import numpy as np
 
+from agents.registry import make_agent
+from rover_env import ENV_ID
 from rover_env.cli import int_at_least
-
-from .evaluate import CONDITIONS, ENV_ID, make_agent
+from rover_env.conditions import CONDITION_NAMES
 
 
 def trace(policy: str, condition: str, seed: int) -> dict[str, np.ndarray | str | bool]:
@@ -33,8 +34,7 @@ def trace(policy: str, condition: str, seed: int) -> dict[str, np.ndarray | str 
 
     import rover_env  # noqa: F401
 
-    entries = CONDITIONS[condition]
-    env = gym.make(ENV_ID, **entries[seed % len(entries)])
+    env = gym.make(ENV_ID, condition=condition)
     try:
         agent = make_agent(policy, env)
         obs, info = env.reset(seed=seed)
@@ -110,8 +110,8 @@ def main(argv=None) -> dict[str, dict]:
                         default=None)
     parser.add_argument("--out", type=Path, required=True, help="output .png")
     args = parser.parse_args(argv)
-    if args.condition not in CONDITIONS:
-        parser.error(f"argument --condition: must be one of {list(CONDITIONS)}, got "
+    if args.condition not in CONDITION_NAMES:
+        parser.error(f"argument --condition: must be one of {list(CONDITION_NAMES)}, got "
                      f"{args.condition!r}")
     if args.find is not None and len(args.policy) < 2:
         parser.error("argument --find: needs two policies (the first succeeds, the second fails)")

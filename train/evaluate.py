@@ -4,31 +4,12 @@
     python -m train.evaluate --policy runs/ppo_s1/best_model.zip closed_loop --episodes 20 --out DIR
     python -m train.evaluate ... --backend ray [--address HEAD:6379]  # Ray tasks (train.ray_backend)
 
-A policy is a trained model (a ``.zip`` path; its VecNormalize pickle is found beside it) or a
-baseline name: ``shipped`` (the policy in ``assets/policies/``), ``closed_loop``,
-``best_fixed_12rpm``, ``best_fixed_max``, ``paper_A_12rpm`` ... ``paper_C_max`` (the paper's
-cases at 12 rpm and at the env's maximum wheel speed, 2.5 rad/s = 23.9 rpm). The best fixed
-angles come from ``assets/policies/best_fixed_ishigami_lunar_simulant_10deg.json`` (written by
-``python -m agents.best_fixed --out assets/policies``), the best at each wheel speed.
-
-Conditions (every policy sees the same seeds of each; thresholds from
-``python -m train.margin_study``, see the README):
-
-* ``nominal``: 10 deg slope, Table-1 soil, ideal sensing; goal offset (+-0.5 m) and start pose
-  (+-0.05 m, +-5 deg) drawn per seed;
-* ``randomized``: the training distribution: slopes 5-20 deg, soil factors as in
-  ``DEFAULT_SOIL_RANGES``, realistic sensing, traction margin >= ``FEASIBLE_MARGIN`` (2.0);
-* ``hard``: feasible but marginal: slopes 5-30 deg, margin in ``HARD_MARGIN_BAND`` (2.0-2.5),
-  realistic sensing;
-* ``held-out``: outside the training distribution but feasible (margin >= 2.0), cycling by
-  seed through six variants: four soils not trained on (``lete_sand``, ``dry_sand_lll``,
-  ``lunar_nominal``, the slip-sinkage ``ishigami_lunar_simulant_slip_sinkage``, unscaled), a
-  rough slope (cross-slope inclination +-5 deg along the traverse) and strong sensor noise and
-  delay on the training soils.
-
-Policies: the baselines above, ``shipped``, model paths, and ``privileged_planner`` (the upper
-bound: :class:`agents.planner.PrivilegedPlanner`, which knows the soil and the slope; about 30x
-the cost of an episode, so not in the default set).
+A policy is a name of ``agents.AGENT_NAMES`` (the baselines, ``shipped``, and
+``privileged_planner``, the upper bound, about 30x the cost of an episode and so not in the
+default set; see :mod:`agents.registry`) or a trained model (a ``.zip`` path; its VecNormalize
+pickle is found beside it). The conditions are the benchmark's (:mod:`rover_env.conditions`):
+seed s of a condition is ``gym.make(ENV_ID, condition=c).reset(seed=s)``, the same episode for
+every policy.
 
 Writes ``DIR/episodes.csv`` (``policy,condition,seed,success,termination_reason,
 traction_margin,slope_deg,time_s,cross_track_error_m,energy_j,mean_slip_ratio,max_sinkage_m``;
@@ -48,7 +29,6 @@ from __future__ import annotations
 
 import argparse
 import csv
-import json
 import logging
 import math
 import multiprocessing as mp
@@ -59,96 +39,26 @@ from pathlib import Path
 
 import numpy as np
 
-from agents.best_fixed import ENV_MAX_WHEEL_RPM
+from agents.registry import (
+    BASELINES,
+    PLANNER,
+    SHIPPED,
+    check_policy_spec,
+    policy_label,
+)
 from rover_env import ENV_ID
 from rover_env.cli import int_at_least
+from rover_env.conditions import CONDITION_NAMES, MARGIN_BANDS
 
 from . import stats
 
 log = logging.getLogger(__name__)
 
-REPO = Path(__file__).resolve().parent.parent
-POLICY_DIR = REPO / "assets" / "policies"
-SHIPPED_MODEL = POLICY_DIR / "ppo_rover_slope_traverse.zip"
-BEST_FIXED_JSON = POLICY_DIR / "best_fixed_ishigami_lunar_simulant_10deg.json"
-
-#: Traction margin above which the randomized and held-out conditions are drawn: below it the
-#: controller and the best fixed angle succeed in 1 of 228 episodes (margin_study, README).
-FEASIBLE_MARGIN = 2.0
-#: The hard band: feasible, and the controller succeeds on about half of it.
-HARD_MARGIN_BAND = (2.0, 2.5)
-_FEASIBLE = {"traction_margin_range": (FEASIBLE_MARGIN, math.inf)}
-#: Env kwargs of each condition; a list cycles through its entries by seed (seed % len).
-CONDITIONS: dict[str, list[dict]] = {
-    "nominal": [{"slope_deg": 10.0, "soil": "ishigami_lunar_simulant", "randomize": True,
-                 "slope_deg_range": None, "soil_ranges": {}}],
-    "randomized": [{"randomize": True, "sensing": "realistic", **_FEASIBLE}],
-    "hard": [{"randomize": True, "sensing": "realistic", "slope_deg_range": (5.0, 30.0),
-              "traction_margin_range": HARD_MARGIN_BAND}],
-    "held-out": [
-        *({"soil": soil, "randomize": True, "soil_ranges": {}, "sensing": "realistic",
-           **_FEASIBLE}
-          for soil in ("lete_sand", "dry_sand_lll", "lunar_nominal",
-                       "ishigami_lunar_simulant_slip_sinkage")),
-        {"randomize": True, "sensing": "realistic", "slope_undulation_deg": 5.0, **_FEASIBLE},
-        {"randomize": True, "sensing": "strong", **_FEASIBLE},
-    ],
-}
 COLUMNS = ("policy", "condition", "seed", "success", "termination_reason", "traction_margin",
            "slope_deg", "time_s", "cross_track_error_m", "energy_j", "mean_slip_ratio",
            "max_sinkage_m")
-#: Traction-margin bands of the report.
-MARGIN_BANDS = ((0.0, 2.0), (2.0, 2.5), (2.5, 3.0), (3.0, 4.0), (4.0, math.inf))
-PLANNER = "privileged_planner"
-BASELINES = ("closed_loop", "best_fixed_12rpm", "best_fixed_max",
-             *(f"paper_{c}_{s}" for s in ("12rpm", "max") for c in "ABC"))
 #: Episodes per policy whose nominal-condition trajectories are drawn.
 TRAJECTORIES_PER_POLICY = 10
-
-
-def make_agent(spec: str, env=None):
-    """An agent with predict() from a policy spec (baseline name or model path), for ``env``'s
-    action scaling (default: the env's default scaling)."""
-    from agents import FixedSteeringAgent, SlipCompensatingController, paper_cases
-    from agents.sb3_policy import load_policy
-    from rover_env.action_scaling import ActionScaling
-
-    scaling = ActionScaling.from_env(env) if env is not None else None
-    if spec == PLANNER:
-        from agents.planner import PrivilegedPlanner
-
-        if env is None:
-            raise ValueError(f"policy={PLANNER!r} needs the env it plans in")
-        return PrivilegedPlanner(env)
-    if spec == "shipped":
-        return load_policy(SHIPPED_MODEL, name="shipped")
-    if spec == "closed_loop":
-        return SlipCompensatingController(scaling=scaling)
-    if spec.startswith("best_fixed_"):
-        speed = spec.removeprefix("best_fixed_")
-        table = json.loads(BEST_FIXED_JSON.read_text())["best_by_wheel_rpm"]
-        key = "12" if speed == "12rpm" else next(k for k in table if k != "12")
-        best = table[key]
-        return FixedSteeringAgent(best["front_deg"], best["rear_deg"], best["wheel_rpm"], scaling,
-                                  name=spec)
-    if spec.startswith("paper_"):
-        _, case, speed = spec.split("_")
-        rpm = 12.0 if speed == "12rpm" else ENV_MAX_WHEEL_RPM
-        return paper_cases(rpm, scaling)[case]
-    path = Path(spec)
-    if path.suffix == ".zip":
-        return load_policy(path, name=policy_label(spec))
-    raise ValueError(f"policy={spec!r} is neither a model .zip nor one of "
-                     f"{['shipped', PLANNER, *BASELINES]}")
-
-
-def policy_label(spec: str) -> str:
-    """A model's label: ``<run>/<stem>``, also for a checkpoint in ``<run>/checkpoints/``."""
-    path = Path(spec)
-    if path.suffix != ".zip":
-        return spec
-    run = path.parent.parent if path.parent.name == "checkpoints" else path.parent
-    return f"{run.name}/{path.stem}"
 
 
 def _evaluate_one(job: tuple) -> list[dict]:
@@ -164,17 +74,17 @@ def _evaluate_one(job: tuple) -> list[dict]:
     import torch
 
     import rover_env  # noqa: F401
+    from agents.registry import make_agent
     from agents.rollout import run_episode
 
     torch.set_num_threads(1)
     spec, condition, seeds, label, recorded, overrides = job
-    envs = [gym.make(ENV_ID, **{**kwargs, **overrides}) for kwargs in CONDITIONS[condition]]
-    agents = [make_agent(spec, env) for env in envs]
+    env = gym.make(ENV_ID, condition=condition, **overrides)
+    agent = make_agent(spec, env)
     rows = []
     try:
         for k, seed in enumerate(seeds):
             record = condition == "nominal" and k < recorded
-            env, agent = envs[seed % len(envs)], agents[seed % len(envs)]
             out = run_episode(agent, env, seed=seed, record_trajectory=record)
             row = {"policy": label, "condition": condition, "seed": seed,
                    "success": int(out["success"]),
@@ -189,8 +99,7 @@ def _evaluate_one(job: tuple) -> list[dict]:
                 row["goal_m"] = (env.unwrapped.goal_x_m, env.unwrapped.goal_y_m)
             rows.append(row)
     finally:
-        for env in envs:
-            env.close()
+        env.close()
     return rows
 
 
@@ -360,7 +269,7 @@ def write_report(summary, policies: list[str], conditions: list[str], seeds: lis
         "difference with a percentile-bootstrap 95% interval of the paired differences, "
         "episodes won / lost against it, the exact (binomial) McNemar p-value, and mean paired "
         "differences (t interval) of error, time and energy over the episodes both finished. "
-        f"Conditions: see `train/evaluate.py`. {provenance}",
+        f"Conditions: `rover_env/conditions.py`. {provenance}",
         "",
     ]
     for condition in conditions:
@@ -470,8 +379,8 @@ def build_parser() -> argparse.ArgumentParser:
                              "baselines)")
     parser.add_argument("--episodes", type=int_at_least(1), default=100,
                         help="episodes per condition")
-    parser.add_argument("--conditions", nargs="+", default=list(CONDITIONS),
-                        choices=list(CONDITIONS))
+    parser.add_argument("--conditions", nargs="+", default=list(CONDITION_NAMES),
+                        choices=list(CONDITION_NAMES))
     parser.add_argument("--workers", type=int_at_least(1), default=2,
                         help="parallel processes of the local backend")
     parser.add_argument("--backend", choices=("local", "ray"), default="local",
@@ -499,7 +408,7 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv=None) -> dict:
     parser = build_parser()
     args = parser.parse_args(argv)
-    specs = args.policy if args.policy is not None else ["shipped", *BASELINES]
+    specs = args.policy if args.policy is not None else [SHIPPED, *BASELINES]
     for flag, values in (("--policy", [policy_label(s) for s in specs]),
                          ("--conditions", args.conditions)):
         repeated = sorted({v for v in values if values.count(v) > 1})
@@ -525,12 +434,7 @@ def main(argv=None) -> dict:
         except ValueError as exc:
             parser.error(f"argument --physics-dt: {exc}")
     for spec in specs:  # fail early on a bad name or path
-        if spec not in ("shipped", PLANNER, *BASELINES) and not (Path(spec).suffix == ".zip"
-                                                         and Path(spec).is_file()):
-            raise ValueError(f"policy={spec!r} is neither an existing model .zip nor one of "
-                             f"{['shipped', PLANNER, *BASELINES]}")
-        if spec == "shipped" and not SHIPPED_MODEL.is_file():
-            raise FileNotFoundError(f"policy='shipped': {SHIPPED_MODEL} is missing")
+        check_policy_spec(spec)
     args.out.mkdir(parents=True, exist_ok=True)
     seeds = list(range(args.first_seed, args.first_seed + args.episodes))
     jobs = make_jobs(specs, args.conditions, seeds, args.chunk_episodes, overrides)

@@ -7,7 +7,7 @@ Runs the closed-loop controller and the best fixed angle on conditions drawn ove
 training), records each episode's ``info["traction_margin"]`` and outcome, and prints the
 success rate of each policy per margin band. Writes ``DIR/margin_study.csv`` (``policy,seed,
 traction_margin,slope_deg,success,termination_reason``) and ``DIR/margin_study.png``. The
-thresholds of ``train.evaluate``'s conditions come from this table.
+thresholds of the benchmark's conditions (:mod:`rover_env.conditions`) come from this table.
 """
 
 from __future__ import annotations
@@ -20,9 +20,8 @@ from pathlib import Path
 import numpy as np
 
 from rover_env.cli import int_at_least
+from rover_env.conditions import FEASIBLE_MARGIN, HARD_MARGIN_BAND, MARGIN_STUDY_BANDS
 
-#: Margin band edges of the printed table.
-BANDS = (0.0, 1.0, 1.5, 2.0, 2.5, 3.0, 4.0, np.inf)
 POLICIES = ("closed_loop", "best_fixed_12rpm")
 ENV_KWARGS = {"randomize": True, "slope_deg_range": (5.0, 30.0)}
 
@@ -31,11 +30,12 @@ def _run(job: tuple[str, list[int], str]) -> list[dict]:
     import gymnasium as gym
 
     import rover_env  # noqa: F401
+    from agents.registry import make_agent
     from agents.rollout import run_episode
-    from train.evaluate import make_agent
+    from rover_env import ENV_ID
 
     spec, seeds, sensing = job
-    env = gym.make("rover_env:RoverSlopeTraverse-v1", sensing=sensing, **ENV_KWARGS)
+    env = gym.make(ENV_ID, sensing=sensing, **ENV_KWARGS)
     rows = []
     try:
         for seed in seeds:
@@ -55,7 +55,7 @@ def band_table(rows: list[dict]) -> list[tuple[str, str, int, float]]:
     """(policy, band, episodes, success rate) per policy and margin band."""
     out = []
     for policy in dict.fromkeys(r["policy"] for r in rows):
-        for lo, hi in zip(BANDS[:-1], BANDS[1:]):
+        for lo, hi in MARGIN_STUDY_BANDS:
             sel = [r["success"] for r in rows
                    if r["policy"] == policy and lo <= r["traction_margin"] < hi]
             if sel:
@@ -100,8 +100,6 @@ def _plot(rows: list[dict], path: Path) -> None:
         m = np.array([r["traction_margin"] for r in rows if r["policy"] == policy])
         s = np.array([r["success"] for r in rows if r["policy"] == policy])
         ax.scatter(m, s + 0.06 * (k - 0.5), s=8, alpha=0.5, label=policy)
-    from train.evaluate import FEASIBLE_MARGIN, HARD_MARGIN_BAND
-
     ax.axvspan(*HARD_MARGIN_BAND, color="tab:orange", alpha=0.12, label="hard band")
     ax.axvline(FEASIBLE_MARGIN, color="k", lw=0.8, ls="--", label="feasible threshold")
     ax.set_xlabel("traction margin")

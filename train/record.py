@@ -73,19 +73,17 @@ def record_episode(policy: str, out: str | Path, condition: str = "nominal", see
     import gymnasium as gym
 
     import rover_env  # noqa: F401  (registers the env)
-    from train.evaluate import CONDITIONS, make_agent  # lazily: the module is large
+    from agents.registry import make_agent
+    from rover_env.conditions import get_condition
 
     out = Path(out)
     if out.suffix not in VIDEO_SUFFIXES:
         raise ValueError(f"out={str(out)!r} is invalid: must end in one of {VIDEO_SUFFIXES}")
-    if condition not in CONDITIONS:
-        raise ValueError(f"condition={condition!r} is invalid: must be one of {list(CONDITIONS)}")
+    get_condition(condition)  # ValueError naming the conditions
     if not (math.isfinite(speed) and speed > 0):
         raise ValueError(f"speed={speed!r} is invalid: must be finite and > 0")
-    entries = CONDITIONS[condition]
-    kwargs = dict(entries[seed % len(entries)], render_mode="rgb_array", render_width=width,
-                  render_height=height)
-    env = gym.make(ENV_ID, **kwargs)
+    env = gym.make(ENV_ID, condition=condition, render_mode="rgb_array", render_width=width,
+                   render_height=height)
     try:
         agent = make_agent(policy, env)
         fps = env.metadata["render_fps"] * speed
@@ -120,7 +118,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--policy", required=True,
                         help="baseline name, 'shipped' or a model .zip (as train.evaluate)")
     parser.add_argument("--condition", default="nominal",
-                        help="one of train.evaluate.CONDITIONS (default nominal)")
+                        help="one of rover_env.conditions.CONDITIONS (default nominal)")
     parser.add_argument("--seed", type=int_at_least(0), default=0)
     parser.add_argument("--out", type=Path, required=True, help="output .mp4 or .gif")
     parser.add_argument("--speed", type=positive_float, default=1.0,
@@ -137,10 +135,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = parser.parse_args(argv)
     if args.out.suffix not in VIDEO_SUFFIXES:
         parser.error(f"argument --out: must end in one of {VIDEO_SUFFIXES}, got {str(args.out)!r}")
-    from train.evaluate import CONDITIONS
+    from rover_env.conditions import CONDITION_NAMES
 
-    if args.condition not in CONDITIONS:
-        parser.error(f"argument --condition: must be one of {list(CONDITIONS)}, got "
+    if args.condition not in CONDITION_NAMES:
+        parser.error(f"argument --condition: must be one of {list(CONDITION_NAMES)}, got "
                      f"{args.condition!r}")
     try:
         result = record_episode(args.policy, args.out, args.condition, args.seed,

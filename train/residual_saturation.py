@@ -16,9 +16,10 @@ import argparse
 
 import numpy as np
 
+from agents.registry import make_agent
+from rover_env import ENV_ID
 from rover_env.cli import int_at_least
-
-from .evaluate import CONDITIONS, ENV_ID, make_agent
+from rover_env.conditions import CONDITION_NAMES
 
 
 class _RecordingPolicy:
@@ -46,17 +47,16 @@ def saturation(policy: str, condition: str, seeds: list[int],
     from agents.rollout import run_episode
 
     successes = []
-    envs = [gym.make(ENV_ID, **kwargs) for kwargs in CONDITIONS[condition]]
+    env = gym.make(ENV_ID, condition=condition)
     try:
-        agent = make_agent(policy, envs[0])
+        agent = make_agent(policy, env)
         if not isinstance(agent, ResidualAgent):
             raise ValueError(f"policy={policy!r} is not a residual policy")
         recorder = agent.residual_policy = _RecordingPolicy(agent.residual_policy)
         for seed in seeds:
-            successes.append(run_episode(agent, envs[seed % len(envs)], seed=seed)["success"])
+            successes.append(run_episode(agent, env, seed=seed)["success"])
     finally:
-        for env in envs:
-            env.close()
+        env.close()
     r = np.array(recorder.residuals)
     return {"at_bound": (np.abs(r) > threshold).mean(axis=0), "mean": r.mean(axis=0),
             "success": float(np.mean(successes)), "steps": len(r)}
@@ -66,7 +66,7 @@ def main(argv=None) -> dict:
     parser = argparse.ArgumentParser(prog="python -m train.residual_saturation",
                                      description=__doc__.split("\n\n")[0])
     parser.add_argument("--policy", default="shipped")
-    parser.add_argument("--condition", default="hard", choices=list(CONDITIONS))
+    parser.add_argument("--condition", default="hard", choices=list(CONDITION_NAMES))
     parser.add_argument("--first-seed", type=int_at_least(0), default=2000)
     parser.add_argument("--episodes", type=int_at_least(1), default=12)
     parser.add_argument("--threshold", type=float, default=0.95)

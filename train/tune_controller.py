@@ -36,12 +36,11 @@ def _run(job: tuple[dict, list[int]]) -> dict:
     import rover_env  # noqa: F401
     from agents import SlipCompensatingController
     from agents.rollout import run_episode
+    from rover_env import ENV_ID
     from rover_env.action_scaling import ActionScaling
-    from train.evaluate import CONDITIONS
 
     gains, seeds = job
-    (kwargs,) = CONDITIONS["randomized"]
-    env = gym.make("rover_env:RoverSlopeTraverse-v1", **kwargs)
+    env = gym.make(ENV_ID, condition="randomized")
     try:
         agent = SlipCompensatingController(scaling=ActionScaling.from_env(env), **gains)
         outs = [run_episode(agent, env, seed=s) for s in seeds]

@@ -1,0 +1,159 @@
+"""Policies by name: the baselines, the privileged planner, the shipped policy, or a model path.
+
+    from agents import make_agent
+    agent = make_agent("closed_loop", env)      # any name of AGENT_NAMES, or a model .zip
+    action, state = agent.predict(obs)
+
+Every agent has Stable-Baselines3's ``predict()``, so learned and fixed policies go through one
+evaluation path. The names:
+
+* ``closed_loop``: :class:`agents.closed_loop.SlipCompensatingController`;
+* ``best_fixed_12rpm``, ``best_fixed_max``: the best fixed front/rear angle of the nominal
+  condition at the paper's 12 rpm and at the env's maximum wheel speed (2.5 rad/s = 23.9 rpm),
+  from the package data ``rover_env.assets/policies/best_fixed_ishigami_lunar_simulant_10deg.json``
+  (written by ``python -m agents.best_fixed --out assets/policies``);
+* ``paper_A_12rpm`` ... ``paper_C_max``: the paper's cases A-C at 12 rpm and at the maximum
+  wheel speed (:func:`agents.fixed.paper_cases`);
+* ``privileged_planner``: the upper bound, :class:`agents.planner.PrivilegedPlanner`, which
+  knows the soil and the slope (it needs the env it plans in);
+* ``shipped``: the shipped policy, the package data ``rover_env.assets/policies/
+  ppo_rover_slope_traverse.zip`` with its VecNormalize statistics and run config;
+* a path ending in ``.zip``: a trained model (:func:`agents.sb3_policy.load_policy`).
+"""
+
+from __future__ import annotations
+
+import importlib.resources
+import json
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+from rover_env.action_scaling import ActionScaling
+
+from .best_fixed import ENV_MAX_WHEEL_RPM
+from .fixed import PAPER_WHEEL_RPM, FixedSteeringAgent, paper_cases
+
+__all__ = [
+    "AGENT_NAMES",
+    "BASELINES",
+    "PLANNER",
+    "SHIPPED",
+    "best_fixed_table",
+    "check_policy_spec",
+    "make_agent",
+    "policy_label",
+    "shipped_model_path",
+]
+
+PLANNER = "privileged_planner"
+SHIPPED = "shipped"
+#: The baselines: neither learned nor privileged (the report pairs policies with the best one).
+BASELINES: tuple[str, ...] = ("closed_loop", "best_fixed_12rpm", "best_fixed_max",
+                              *(f"paper_{c}_{s}" for s in ("12rpm", "max") for c in "ABC"))
+#: Every name :func:`make_agent` takes besides a model path.
+AGENT_NAMES: tuple[str, ...] = (*BASELINES, PLANNER, SHIPPED)
+
+_POLICIES = "policies"
+_SHIPPED_STEM = "ppo_rover_slope_traverse"
+_BEST_FIXED_JSON = "best_fixed_ishigami_lunar_simulant_10deg.json"
+
+
+def _policy_file(name: str) -> Path:
+    """A file of the shipped policies (package data ``rover_env.assets/policies``)."""
+    return Path(str(importlib.resources.files("rover_env.assets") / _POLICIES / name))
+
+
+def shipped_model_path() -> Path:
+    """The shipped policy's model ``.zip`` (its statistics and config.yml lie beside it)."""
+    return _policy_file(f"{_SHIPPED_STEM}.zip")
+
+
+def best_fixed_table() -> dict[str, dict]:
+    """The best fixed angles by wheel speed (``best_by_wheel_rpm`` of the shipped JSON)."""
+    return json.loads(_policy_file(_BEST_FIXED_JSON).read_text())["best_by_wheel_rpm"]
+
+
+def _best_fixed(speed: str, scaling: ActionScaling | None, name: str) -> FixedSteeringAgent:
+    table = best_fixed_table()
+    key = f"{PAPER_WHEEL_RPM:g}" if speed == "12rpm" else next(
+        k for k in table if k != f"{PAPER_WHEEL_RPM:g}")
+    best = table[key]
+    return FixedSteeringAgent(best["front_deg"], best["rear_deg"], best["wheel_rpm"], scaling,
+                              name=name)
+
+
+def _paper_case(case: str, speed: str, scaling: ActionScaling | None):
+    rpm = PAPER_WHEEL_RPM if speed == "12rpm" else ENV_MAX_WHEEL_RPM
+    return paper_cases(rpm, scaling)[case]
+
+
+def _closed_loop(scaling: ActionScaling | None):
+    from .closed_loop import SlipCompensatingController
+
+    return SlipCompensatingController(scaling=scaling)
+
+
+def _planner(env):
+    from .planner import PrivilegedPlanner
+
+    if env is None:
+        raise ValueError(f"policy={PLANNER!r} needs the env it plans in")
+    return PrivilegedPlanner(env)
+
+
+def _shipped():
+    from .sb3_policy import load_policy
+
+    return load_policy(shipped_model_path(), name=SHIPPED)
+
+
+def _factories() -> dict[str, Callable[[Any, ActionScaling | None], Any]]:
+    out: dict[str, Callable] = {
+        "closed_loop": lambda env, scaling: _closed_loop(scaling),
+        PLANNER: lambda env, scaling: _planner(env),
+        SHIPPED: lambda env, scaling: _shipped(),
+    }
+    for speed in ("12rpm", "max"):
+        out[f"best_fixed_{speed}"] = (
+            lambda env, scaling, s=speed: _best_fixed(s, scaling, f"best_fixed_{s}"))
+        for case in "ABC":
+            out[f"paper_{case}_{speed}"] = (
+                lambda env, scaling, c=case, s=speed: _paper_case(c, s, scaling))
+    return out
+
+
+def check_policy_spec(spec: str) -> None:
+    """ValueError (or FileNotFoundError for a missing shipped policy) unless ``spec`` is a name
+    of :data:`AGENT_NAMES` or an existing model ``.zip``: for command lines, before any work."""
+    if spec == SHIPPED and not shipped_model_path().is_file():
+        raise FileNotFoundError(f"policy='shipped': {shipped_model_path()} is missing")
+    if spec in AGENT_NAMES:
+        return
+    if not (Path(spec).suffix == ".zip" and Path(spec).is_file()):
+        raise ValueError(f"policy={spec!r} is neither an existing model .zip nor one of "
+                         f"{list(AGENT_NAMES)}")
+
+
+def make_agent(spec: str, env=None):
+    """An agent with ``predict()`` from a policy name (:data:`AGENT_NAMES`) or a model ``.zip``
+    path, for ``env``'s action scaling (default: the env's default scaling)."""
+    scaling = ActionScaling.from_env(env) if env is not None else None
+    factory = _factories().get(spec)
+    if factory is not None:
+        return factory(env, scaling)
+    if Path(spec).suffix == ".zip":
+        from .sb3_policy import load_policy
+
+        return load_policy(spec, name=policy_label(spec))
+    raise ValueError(f"policy={spec!r} is neither a model .zip nor one of {list(AGENT_NAMES)}")
+
+
+def policy_label(spec: str) -> str:
+    """A policy's label in reports: its name, or ``<run>/<stem>`` for a model path (also for
+    a checkpoint in ``<run>/checkpoints/``)."""
+    path = Path(spec)
+    if path.suffix != ".zip":
+        return spec
+    run = path.parent.parent if path.parent.name == "checkpoints" else path.parent
+    return f"{run.name}/{path.stem}"
