@@ -63,7 +63,7 @@ def test_trained_history_run_loads_as_history_agent(tmp_path):
     from agents.sb3_policy import load_policy
     from train import train
 
-    train.main(["--algo", "ppo", "--hyperparams", "train/hyperparams/ppo_scratch_v2.yml",
+    train.main(["--algo", "ppo", "--hyperparams", "train/hyperparams/archive/ppo_scratch_v2.yml",
                 "--seed", "2", "--total-timesteps", "64", "--n-envs", "1", "--eval-freq",
                 "10000", "--out", str(tmp_path), "--run-name", "hist", "--no-progress-bar"])
     agent = load_policy(tmp_path / "hist" / "model.zip")

@@ -18,7 +18,8 @@ import pytest
 import yaml
 
 from agents.registry import policy_label
-from train import evaluate, ray_backend
+from train import evaluate
+from train.scaleout import ray_backend
 
 REPO = Path(__file__).resolve().parent.parent
 
@@ -170,7 +171,7 @@ def test_example_sweep_config_is_valid():
 def test_rllib_ppo_trains_one_iteration_on_a_remote_env_runner(ray_session, tmp_path):
     """One iteration on one remote env runner: the env comes from the Ray registry
     (rover_env.rllib.register), not from Gymnasium's registry of the driver."""
-    from train import rllib_ppo
+    from train.scaleout import rllib_ppo
 
     out = rllib_ppo.main(["--iterations", "1", "--num-env-runners", "1", "--train-batch-size",
                           "64", "--minibatch-size", "32", "--num-epochs", "1",
@@ -211,8 +212,8 @@ def test_register_names_the_env_in_the_ray_registry(ray_session):
 
 def test_rover_env_and_the_clis_import_without_ray():
     code = ("import sys; sys.modules['ray'] = None\n"
-            "import rover_env, rover_env.rllib, train.evaluate, train.sweep, train.rllib_ppo\n"
-            "from train import ray_backend\n"
+            "import rover_env, rover_env.rllib, train.evaluate, train.sweep, train.scaleout.rllib_ppo\n"
+            "from train.scaleout import ray_backend\n"
             "try:\n    rover_env.rllib.register()\nexcept ImportError:\n    print('no ray')\n")
     proc = subprocess.run([sys.executable, "-c", code], cwd=REPO, capture_output=True,
                           text=True, timeout=120)
@@ -228,7 +229,7 @@ def test_rover_env_and_the_clis_import_without_ray():
     (["--lr", "0"], "argument --lr"),
 ])
 def test_rllib_ppo_flags_are_validated(args, message, tmp_path, capsys):
-    from train import rllib_ppo
+    from train.scaleout import rllib_ppo
 
     with pytest.raises(SystemExit):
         rllib_ppo.parse_args([*args, "--out", str(tmp_path / "ckpt")])

@@ -1,6 +1,6 @@
 """Coupled simulation: settling, holding on a slope, manoeuvres without force spikes, energy.
 
-The measurements are the functions of ``train.sim_checks`` (which prints them for the README);
+The measurements are the functions of ``train.studies.sim_checks`` (which prints them for the README);
 here they must stay inside stated bounds.
 """
 
@@ -14,7 +14,7 @@ import pytest
 from rover_env.sim import RoverSim, SimConfig
 from rover_env.terrain import FlatTerrain
 from rover_env.terramechanics import SOIL_PRESETS
-from train import sim_checks
+from train.studies import sim_checks
 
 TABLE1 = SOIL_PRESETS["ishigami_lunar_simulant"]
 W_12RPM = 12 * 2 * math.pi / 60

@@ -1,10 +1,10 @@
-"""train.success_union: the union of several policies' successes against a reference."""
+"""train.studies.success_union: the union of several policies' successes against a reference."""
 
 from __future__ import annotations
 
 import pytest
 
-from train.success_union import success_union
+from train.studies.success_union import success_union
 
 
 def _rows(policy, successes, condition="hard"):

@@ -60,7 +60,7 @@ def test_learning_curve_from_checkpoint_evaluations(tmp_path):
 
 
 def test_behaviour_traces_and_figure(tmp_path):
-    from train import behaviour
+    from train.studies import behaviour
 
     traces = behaviour.main(["--policy", "closed_loop", "paper_A_12rpm", "--condition",
                              "nominal", "--seed", "0", "--out", str(tmp_path / "b.png")])
@@ -77,7 +77,7 @@ def test_behaviour_traces_and_figure(tmp_path):
 
 
 def test_behaviour_rejects_bad_arguments(tmp_path):
-    from train import behaviour
+    from train.studies import behaviour
 
     with pytest.raises(SystemExit):
         behaviour.main(["--policy", "closed_loop", "--condition", "mars",
@@ -88,7 +88,7 @@ def test_behaviour_rejects_bad_arguments(tmp_path):
 
 
 def test_throughput_counts_steps():
-    from train import throughput
+    from train.studies import throughput
 
     rate = throughput.steps_per_s(1, 256)
     assert np.isfinite(rate) and rate > 0
@@ -100,7 +100,7 @@ def test_episode_seeds_make_a_fixed_episode_set():
     import gymnasium as gym
 
     import rover_env  # noqa: F401
-    from train.train import EpisodeSeeds
+    from train.common import EpisodeSeeds
 
     kwargs = dict(randomize=True, sensing="realistic")
     wrapped = EpisodeSeeds(gym.make("rover_env:RoverSlopeTraverse-v1", **kwargs))
@@ -188,7 +188,7 @@ def test_benchmark_pybullet_io_leaves_the_simulation_untouched():
 
 
 def test_residual_saturation_counts_steps_at_the_bound():
-    from train import residual_saturation
+    from train.studies import residual_saturation
 
     out = residual_saturation.saturation("shipped", "nominal", [0])
     assert out["steps"] > 50 and out["success"] == 1.0

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import csv
 import hashlib
+import math
 import os
 import pickle
 import shutil
@@ -23,7 +24,7 @@ import rover_env  # noqa: F401
 from agents.residual import ResidualAgent
 from agents.sb3_policy import SB3Policy, load_policy
 from rover_env.conditions import FEASIBLE_MARGIN
-from train import evaluate
+from train import common, evaluate
 from train import train as train_mod
 
 REPO = Path(__file__).resolve().parent.parent
@@ -53,13 +54,10 @@ def test_training_writes_a_loadable_model_and_its_config(tiny_run):
     assert list((tiny_run / "tb").iterdir())
     config = yaml.safe_load((tiny_run / "config.yml").read_text())
     assert config["flags"]["seed"] == 3 and config["resolved"]["total_timesteps"] == 256
-    # the training distribution is the benchmark's "randomized" condition
-    from rover_env.conditions import get_condition
-
-    (randomized,) = get_condition("randomized").families
-    trained_on = dict(config["hyperparams"]["env_kwargs"])
-    trained_on["traction_margin_range"] = tuple(trained_on["traction_margin_range"])
-    assert trained_on == randomized
+    # the training distribution is the benchmark's "randomized" condition, by name; learning
+    # curves on "nominal"
+    assert config["hyperparams"]["env_kwargs"] == {"condition": "randomized"}
+    assert config["hyperparams"]["eval_env_kwargs"] == {"condition": "nominal"}
     evals = np.load(tiny_run / "evaluations.npz")
     assert "successes" in evals.files
     policy = load_policy(tiny_run / "model.zip")
@@ -223,7 +221,7 @@ def test_hyperparams_yaml_counts_are_validated(tmp_path, key, value):
     path = tmp_path / "bad.yml"
     path.write_text(yaml.safe_dump(table))
     with pytest.raises(ValueError, match=f"{key}={value!r}"):
-        train_mod.load_hyperparams("ppo", "RoverSlopeTraverse-v1", str(path))
+        common.load_hyperparams("ppo", "RoverSlopeTraverse-v1", str(path))
 
 
 # ---------------------------------------------------------------------- interrupt and resume
@@ -378,7 +376,7 @@ def test_close_vec_env_terminates_a_stuck_worker():
     stuck = venv.processes[0]
     os.kill(stuck.pid, signal.SIGSTOP)  # SB3's close() would wait for it forever
     t0 = time.monotonic()
-    train_mod.close_vec_env(venv, timeout_s=1.0)
+    common.close_vec_env(venv, timeout_s=1.0)
     assert time.monotonic() - t0 < 5.0
     assert venv.closed and not any(p.is_alive() for p in venv.processes)
 
@@ -389,7 +387,7 @@ def test_make_vec_env_builds_the_envs_as_sb3_does(tmp_path):
     from stable_baselines3.common.env_util import make_vec_env as sb3_make_vec_env
 
     kwargs = {"randomize": True, "sensing": "realistic"}
-    ours = train_mod.make_vec_env("RoverSlopeTraverse-v1", 2, 5, kwargs, tmp_path / "m")
+    ours = common.make_vec_env("RoverSlopeTraverse-v1", 2, 5, kwargs, tmp_path / "m")
     theirs = sb3_make_vec_env("rover_env:RoverSlopeTraverse-v1", n_envs=2, seed=5,
                               env_kwargs=kwargs)
     try:
@@ -398,14 +396,14 @@ def test_make_vec_env_builds_the_envs_as_sb3_does(tmp_path):
                         strict=True):
             np.testing.assert_array_equal(a.sample(), b.sample())
     finally:
-        train_mod.close_vec_env(ours)
+        common.close_vec_env(ours)
         theirs.close()
     assert sorted(p.name for p in (tmp_path / "m").iterdir()) == ["0.monitor.csv",
                                                                   "1.monitor.csv"]
 
 
 def test_env_kwargs_per_env_reach_env_i_mod_len():
-    venv = train_mod.make_vec_env(
+    venv = common.make_vec_env(
         "RoverSlopeTraverse-v1", 1, 0, {"randomize": True, "traction_margin_range": [2.0, 99.0]},
         env_kwargs_per_env=[{"traction_margin_range": [2.0, 2.5]}])
     try:
@@ -418,6 +416,105 @@ def test_env_kwargs_per_env_reach_env_i_mod_len():
         venv.close()
     assert all(2.0 <= m <= 2.5 for m in margins), margins
     with pytest.raises(ValueError, match="env_kwargs_per_env=.*non-empty list of mappings"):
-        train_mod._per_env_kwargs({"traction_margin_range": [2.0, 2.5]})
+        common.per_env_kwargs({"traction_margin_range": [2.0, 2.5]})
     with pytest.raises(ValueError, match="env_kwargs_per_env"):
-        train_mod._per_env_kwargs([])
+        common.per_env_kwargs([])
+
+
+# ---------------------------------------------------------------------- hyperparameter files
+_YMLS = common.hyperparams_files()
+_TRAIN_YMLS = [p for p in _YMLS if p.name != "zoo_ppo.yml"]  # the zoo's own format
+
+
+def test_the_hyperparams_layout():
+    """The shipped and baseline configs at the top, the superseded experiments archived."""
+    top = {p.name for p in _YMLS if p.parent == common.HYPERPARAMS_DIR}
+    archived = {p.name for p in _YMLS if p.parent == common.ARCHIVE_DIR}
+    assert top == {"ppo.yml", "sac.yml", "ppo_residual.yml", "ppo_residual_v5.yml",
+                   "zoo_ppo.yml"}
+    assert archived == {"ppo_residual_v2.yml", "ppo_residual_v3.yml", "ppo_residual_v4.yml",
+                        "ppo_residual_v2_hardtrain.yml", "ppo_scratch_v2.yml"}
+
+
+def _as_tuples(kwargs) -> dict:
+    """YAML's lists as the conditions' tuples, to compare kwargs."""
+    return {k: tuple(v) if isinstance(v, list) else v for k, v in kwargs.items()}
+
+
+def test_as_tuples_sees_a_condition_spelled_out():
+    from rover_env.conditions import get_condition
+
+    spelled = {"randomize": True, "sensing": "realistic", "traction_margin_range": [2.0, math.inf]}
+    assert _as_tuples(spelled) == dict(get_condition("randomized").families[0])
+
+
+def _algo_of(path: Path) -> str:
+    return "sac" if path.name.startswith("sac") else "ppo"
+
+
+@pytest.mark.parametrize("path", _TRAIN_YMLS, ids=lambda p: p.name)
+def test_each_hyperparams_yml_loads_and_its_env_kwargs_build_an_env(path):
+    """Through train.train's loader; every env of the run (env_kwargs updated per env, and the
+    evaluation env) is built and reset; a condition is named, not repeated."""
+    from rover_env.conditions import CONDITIONS
+
+    hp = common.load_hyperparams(_algo_of(path), rover_env.ENV_NAME, path)
+    train_kwargs = dict(hp.get("env_kwargs") or {})
+    assert train_kwargs.get("condition") in CONDITIONS, train_kwargs
+    per_env = common.per_env_kwargs(hp.get("env_kwargs_per_env")) or [{}]
+    kwargs_list = [{**train_kwargs, **e} for e in per_env]
+    if "eval_env_kwargs" in hp:
+        assert hp["eval_env_kwargs"].get("condition") in CONDITIONS
+        kwargs_list.append(dict(hp["eval_env_kwargs"]))
+    for kwargs in kwargs_list:
+        for condition in CONDITIONS.values():  # no yml spells out a condition's kwargs
+            assert _as_tuples({k: v for k, v in kwargs.items() if k != "condition"}) not in [
+                _as_tuples(f) for f in condition.families], (path.name, kwargs)
+        env = common.make_env(rover_env.ENV_NAME, False, **kwargs)
+        try:
+            obs, info = env.reset(seed=0)
+            assert env.observation_space.contains(obs)
+        finally:
+            env.close()
+
+
+def test_the_shipped_config_trains_on_randomized_with_the_hard_band_in_every_other_env():
+    from rover_env.conditions import HARD_MARGIN_BAND
+
+    hp = common.load_hyperparams("ppo", rover_env.ENV_NAME,
+                                 common.HYPERPARAMS_DIR / "ppo_residual_v5.yml")
+    assert hp["env_kwargs"] == {"condition": "randomized"}
+    assert hp["env_kwargs_per_env"] == [{}, {"traction_margin_range": list(HARD_MARGIN_BAND)}]
+    assert hp["eval_env_kwargs"] == {"condition": "hard"}
+
+
+def test_the_training_env_of_a_condition_is_the_condition_env():
+    """``condition`` reaches gym.make through make_vec_env: the first episode of the training
+    env seeded s is the benchmark's episode s of "randomized" (and with an override, its
+    band)."""
+    from rover_env import ENV_ID
+
+    for extra, band in (({}, None), ({"traction_margin_range": [2.0, 2.5]}, (2.0, 2.5))):
+        venv = common.make_vec_env(rover_env.ENV_NAME, 1, 11, {"condition": "randomized"},
+                                   env_kwargs_per_env=[extra])
+        env = gym.make(ENV_ID, condition="randomized", **extra)
+        try:
+            obs = venv.reset()
+            reference, _ = env.reset(seed=11)
+            np.testing.assert_array_equal(obs[0], reference)
+            margin = venv.envs[0].unwrapped.episode_traction_margin
+            assert margin == env.unwrapped.episode_traction_margin
+            if band is not None:
+                assert band[0] <= margin <= band[1]
+        finally:
+            common.close_vec_env(venv)
+            env.close()
+
+
+def test_a_moved_hyperparams_path_names_the_archive(capsys):
+    with pytest.raises(SystemExit):
+        train_mod.parse_args(["--hyperparams", "train/hyperparams/ppo_residual_v2.yml"])
+    assert "archive" in capsys.readouterr().err
+    cfg = train_mod.parse_args(["--hyperparams",
+                                str(common.ARCHIVE_DIR / "ppo_residual_v2.yml")])
+    assert cfg.hyperparams.endswith("archive/ppo_residual_v2.yml")

@@ -2,7 +2,7 @@
 
     python -m train.evaluate --episodes 100 --out DIR                # shipped policy + baselines
     python -m train.evaluate --policy runs/ppo_s1/best_model.zip closed_loop --episodes 20 --out DIR
-    python -m train.evaluate ... --backend ray [--address HEAD:6379]  # Ray tasks (train.ray_backend)
+    python -m train.evaluate ... --backend ray [--address HEAD:6379]  # Ray tasks (train.scaleout.ray_backend)
 
 A policy is a name of ``agents.AGENT_NAMES`` (the baselines, ``shipped``, and
 ``privileged_planner``, the upper bound, about 30x the cost of an episode and so not in the
@@ -420,7 +420,7 @@ def main(argv=None) -> dict:
     if args.address is not None and not args.address.strip():
         parser.error("argument --address: must not be empty")
     if args.backend == "ray":
-        from . import ray_backend
+        from .scaleout import ray_backend
 
         if not ray_backend.ray_available():
             parser.error("argument --backend: 'ray' needs Ray, which is not installed "
@@ -440,7 +440,7 @@ def main(argv=None) -> dict:
     jobs = make_jobs(specs, args.conditions, seeds, args.chunk_episodes, overrides)
     t0 = time.perf_counter()
     if args.backend == "ray":
-        from . import ray_backend
+        from .scaleout import ray_backend
 
         results = ray_backend.map_jobs(_evaluate_one, jobs, address=args.address)
     elif args.workers > 1:

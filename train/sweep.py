@@ -56,8 +56,9 @@ import yaml
 
 from rover_env.cli import int_at_least
 
-from . import ray_backend
+from . import common
 from . import train as train_mod
+from .scaleout import ray_backend
 
 log = logging.getLogger(__name__)
 
@@ -172,8 +173,8 @@ def load_config(path: Path) -> SweepConfig:
                              f"of {cfg.algo} ({sorted(known)})")
     # the flags every trial shares are checked by train.train's own parser, before Ray starts
     flags, _ = split_flags(cfg.fixed)
-    base = cfg.hyperparams or str(train_mod.HYPERPARAMS_DIR / f"{cfg.algo}.yml")
-    train_mod.load_hyperparams(cfg.algo, cfg.env_id, base)  # ValueError naming the file
+    base = cfg.hyperparams or str(common.default_hyperparams_path(cfg.algo))
+    common.load_hyperparams(cfg.algo, cfg.env_id, base)  # ValueError naming the file
     try:
         train_mod.parse_args(trial_argv(cfg, flags, Path("check"), base))
     except SystemExit as exc:
@@ -187,11 +188,11 @@ def hyperparameter_names(algo: str) -> set[str]:
     n_envs, normalize, env_kwargs ...) and the SB3 algorithm's keyword arguments."""
     import inspect
 
-    cls = train_mod._algo_class(algo)
+    cls = common.algo_class(algo)
     own = set(inspect.signature(cls.__init__).parameters) - {"self", "env", "seed", "device",
                                                               "tensorboard_log", "verbose",
                                                               "_init_setup_model"}
-    return own | set(train_mod._SPECIAL_KEYS)
+    return own | set(common.SPECIAL_KEYS)
 
 
 def param_space(cfg: SweepConfig) -> dict[str, Any]:
@@ -258,7 +259,7 @@ def trainable(config: dict[str, Any], sweep: SweepConfig) -> None:
                  / Path(context.get_trial_dir()).name)
     trial_dir.mkdir(parents=True, exist_ok=True)
     flags, hyper = split_flags({**sweep.fixed, **config})
-    hp = train_mod.load_hyperparams(sweep.algo, sweep.env_id, sweep.hyperparams)
+    hp = common.load_hyperparams(sweep.algo, sweep.env_id, sweep.hyperparams)
     hp.update(hyper)
     hp_path = trial_dir / "hyperparams.yml"
     hp_path.write_text(yaml.safe_dump({sweep.env_id: hp}, sort_keys=False))

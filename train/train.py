@@ -6,9 +6,14 @@
 Hyperparameters come from ``train/hyperparams/<algo>.yml`` (RL-Zoo style: one entry per env
 id, with ``n_timesteps``, ``policy``, ``n_envs``, ``normalize``, ``env_kwargs``, optional
 ``env_kwargs_per_env`` (a list: env i's kwargs are updated with entry ``i % len``),
-``eval_env_kwargs`` and ``env_wrapper``, and the algorithm's keyword arguments); ``--hyperparams FILE`` picks another
-file (``train/hyperparams/ppo_residual.yml``: a residual policy on the classical controller,
-:mod:`agents.residual`); command-line flags override them. Each run gets its own folder
+``eval_env_kwargs`` and ``env_wrapper``, and the algorithm's keyword arguments; read by
+:func:`train.common.load_hyperparams`). The env kwargs go to ``gym.make`` as they are: a
+benchmark condition is ``condition: randomized`` (:mod:`rover_env.conditions`), with any
+overriding kwargs beside it (``{condition: randomized, slope_deg_range: [5.0, 30.0]}``).
+``--hyperparams FILE`` picks another file: ``train/hyperparams/ppo_residual_v5.yml`` (the
+shipped policy's), ``ppo_residual.yml`` (a residual policy on the classical controller,
+:mod:`agents.residual`), or a superseded experiment of ``train/hyperparams/archive/``;
+command-line flags override them. Each run gets its own folder
 ``<out>/<algo>_<env>_s<seed>_<time>/`` holding:
 
 * ``config.yml``   the resolved configuration (flags, hyperparameters, versions);
@@ -62,22 +67,30 @@ import yaml
 from rover_env import ENV_NAME
 from rover_env.cli import int_at_least
 
+from .common import (
+    ARCHIVE_DIR,
+    STOP_SIGNALS,
+    algo_class,
+    algo_kwargs,
+    close_vec_env,
+    load_hyperparams,
+    make_vec_env,
+    per_env_kwargs,
+)
+
 log = logging.getLogger(__name__)
 
-HYPERPARAMS_DIR = Path(__file__).resolve().parent / "hyperparams"
 DEFAULT_ENV_ID = ENV_NAME
-_SPECIAL_KEYS = ("n_timesteps", "policy", "n_envs", "normalize", "env_kwargs", "eval_env_kwargs",
-                 "env_kwargs_per_env", "env_wrapper")
-#: Seconds a SubprocVecEnv worker gets to exit after "close" before it is terminated.
-WORKER_CLOSE_TIMEOUT_S = 5.0
 #: The flags that may be given with --resume (the others are the run's own).
 RESUME_FLAGS = ("resume", "total_timesteps", "device", "progress_bar", "torch_threads")
-_STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM)
 
 
 def _existing_file(text: str) -> str:
     if not Path(text).is_file():
-        raise argparse.ArgumentTypeError(f"{text!r} is not a file")
+        archived = ARCHIVE_DIR / Path(text).name
+        hint = f" (superseded configs moved to the archive: {archived})" if archived.is_file() \
+            else ""
+        raise argparse.ArgumentTypeError(f"{text!r} is not a file{hint}")
     return text
 
 
@@ -172,153 +185,6 @@ def parse_args(argv=None) -> TrainConfig:
     return TrainConfig(**given)
 
 
-def load_hyperparams(algo: str, env_id: str, path: str | None = None) -> dict[str, Any]:
-    """The YAML entry of ``env_id`` for ``algo``; ValueError if missing or if its
-    ``n_timesteps`` / ``n_envs`` are not positive integers."""
-    if algo not in ("ppo", "sac"):
-        raise ValueError(f"algo={algo!r} is invalid: must be 'ppo' or 'sac'")
-    path = Path(path) if path is not None else HYPERPARAMS_DIR / f"{algo}.yml"
-    table = yaml.safe_load(path.read_text())
-    if env_id not in table:
-        raise ValueError(f"env_id={env_id!r} has no entry in {path} (has {sorted(table)})")
-    hp = dict(table[env_id])
-    for key, value in (("n_timesteps", hp.get("n_timesteps")), ("n_envs", hp.get("n_envs", 1))):
-        if isinstance(value, bool) or not isinstance(value, int) or value < 1:
-            raise ValueError(f"{path}: {key}={value!r} is invalid: must be an integer >= 1")
-    return hp
-
-
-def resolve_wrapper(spec: dict[str, dict] | None):
-    """``{"module.Class": {kwargs}}`` (RL-Zoo's env_wrapper) -> (class, kwargs), or (None, None)."""
-    if not spec:
-        return None, None
-    if len(spec) != 1:
-        raise ValueError(f"env_wrapper={spec!r} is invalid: must name exactly one wrapper class")
-    import importlib
-
-    (path, kwargs), = spec.items()
-    module, _, name = path.rpartition(".")
-    return getattr(importlib.import_module(module), name), dict(kwargs or {})
-
-
-class EpisodeSeeds(gym.Wrapper):
-    """Seeds every episode: a reset with a seed ``s`` starts the sequence, each following reset
-    without one (a VecEnv's automatic reset) uses ``s + 1, s + 2, ...``. Episode ``i`` after
-    ``VecEnv.seed(s)`` is then the episode ``reset(seed=s + i)`` of ``train.evaluate``,
-    whatever the policy did before it (otherwise the draws of a later episode depend on how
-    long the earlier ones ran)."""
-
-    def __init__(self, env: gym.Env) -> None:
-        super().__init__(env)
-        self._next_seed: int | None = None
-
-    def reset(self, *, seed: int | None = None, options=None):
-        if seed is None and self._next_seed is not None:
-            seed = self._next_seed
-        if seed is not None:
-            self._next_seed = int(seed) + 1
-        return self.env.reset(seed=seed, options=options)
-
-
-def _make_env(env_id: str, in_worker: bool, seed_each_episode: bool = False,
-              **env_kwargs) -> gym.Env:
-    """``gym.make("rover_env:<env_id>")`` as SB3's make_vec_env does it for an id (render mode
-    "rgb_array" unless given). In a SubprocVecEnv worker SIGINT and SIGTERM are ignored first:
-    the main process stops training, saves, then closes the workers."""
-    if in_worker:
-        for signum in _STOP_SIGNALS:
-            signal.signal(signum, signal.SIG_IGN)
-    env = gym.make(f"rover_env:{env_id}", **{"render_mode": "rgb_array", **env_kwargs})
-    return EpisodeSeeds(env) if seed_each_episode else env
-
-
-def make_vec_env(env_id: str, n_envs: int, seed: int, env_kwargs: dict[str, Any],
-                 monitor_dir: Path | None = None, env_wrapper: dict | None = None,
-                 seed_each_episode: bool = False,
-                 env_kwargs_per_env: list[dict[str, Any]] | None = None):
-    """n_envs Monitor-wrapped copies of ``rover_env:<env_id>`` (then the optional
-    ``env_wrapper``), SubprocVecEnv if n_envs > 1; ``seed_each_episode``: each env under an
-    :class:`EpisodeSeeds` (the evaluation env: a fixed episode set).
-
-    Built as SB3's ``make_vec_env`` builds them (env i: action space seeded with ``seed + i``,
-    ``Monitor`` logging to ``monitor_dir/i``, first reset with ``seed + i``), with one addition:
-    ``env_kwargs_per_env`` (a list) updates env i's kwargs with its entry ``i % len(list)``, so
-    that e.g. every other env draws its conditions from a narrower band."""
-    from stable_baselines3.common.monitor import Monitor
-    from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
-
-    wrapper_class, wrapper_kwargs = resolve_wrapper(env_wrapper)
-    subprocess = n_envs > 1
-    if monitor_dir is not None:
-        Path(monitor_dir).mkdir(parents=True, exist_ok=True)
-
-    def env_fn(rank: int):
-        kwargs = dict(env_kwargs)
-        if env_kwargs_per_env:
-            kwargs.update(env_kwargs_per_env[rank % len(env_kwargs_per_env)])
-
-        def init() -> gym.Env:
-            env = _make_env(env_id, subprocess, seed_each_episode, **kwargs)
-            env.action_space.seed(seed + rank)
-            env = Monitor(env, filename=str(Path(monitor_dir) / str(rank)) if monitor_dir else None,
-                          info_keywords=("is_success",))
-            return wrapper_class(env, **wrapper_kwargs) if wrapper_class is not None else env
-        return init
-
-    fns = [env_fn(rank) for rank in range(n_envs)]
-    venv = (SubprocVecEnv(fns, start_method="forkserver") if subprocess else DummyVecEnv(fns))
-    venv.seed(seed)
-    return venv
-
-
-def _per_env_kwargs(spec) -> list[dict[str, Any]] | None:
-    """The YAML's ``env_kwargs_per_env``: None, or a non-empty list of mappings."""
-    if spec is None:
-        return None
-    if not isinstance(spec, list) or not spec or not all(isinstance(d, dict) for d in spec):
-        raise ValueError(f"env_kwargs_per_env={spec!r} is invalid: must be a non-empty list of "
-                         "mappings (env i gets entry i % len)")
-    return [dict(d) for d in spec]
-
-
-def close_vec_env(venv, timeout_s: float = WORKER_CLOSE_TIMEOUT_S) -> None:
-    """Close a VecEnv without ever hanging: SubprocVecEnv workers get "close" and
-    ``timeout_s`` in all to exit, then are terminated (and killed if that fails).
-
-    SB3's own ``SubprocVecEnv.close`` waits for a pending step result and joins the workers
-    without a timeout, which hangs on a worker that is stuck or gone."""
-    from stable_baselines3.common.vec_env import SubprocVecEnv
-
-    base = venv.unwrapped
-    if not isinstance(base, SubprocVecEnv):
-        venv.close()
-        return
-    if base.closed:
-        return
-    deadline = time.monotonic() + timeout_s
-    for remote in base.remotes:
-        try:
-            if base.waiting and remote.poll(max(deadline - time.monotonic(), 0.0)):
-                remote.recv()
-            remote.send(("close", None))
-        except (OSError, EOFError):  # the worker is gone already
-            pass
-    for process in base.processes:
-        process.join(max(deadline - time.monotonic(), 0.0))
-        if process.is_alive():
-            log.warning("worker %d did not exit within %.0f s: terminating it", process.pid,
-                        timeout_s)
-            process.terminate()
-            process.join(1.0)
-        if process.is_alive():
-            process.kill()
-            process.join()
-    for remote in base.remotes:
-        remote.close()
-    base.waiting = False
-    base.closed = True
-
-
 class StopRequest:
     """SIGINT and SIGTERM turned into a request to stop training (while in the ``with``).
 
@@ -333,7 +199,7 @@ class StopRequest:
 
     def __enter__(self) -> StopRequest:
         if threading.current_thread() is threading.main_thread():
-            self._previous = {s: signal.signal(s, self._handle) for s in _STOP_SIGNALS}
+            self._previous = {s: signal.signal(s, self._handle) for s in STOP_SIGNALS}
         return self
 
     def __exit__(self, *exc) -> None:
@@ -353,12 +219,6 @@ class StopRequest:
     @property
     def name(self) -> str:
         return signal.Signals(self.signum).name if self.signum is not None else ""
-
-
-def _algo_class(algo: str):
-    from stable_baselines3 import PPO, SAC
-
-    return {"ppo": PPO, "sac": SAC}[algo]
 
 
 def _versions() -> dict[str, str]:
@@ -515,12 +375,11 @@ def train(cfg: TrainConfig) -> Path:
               "(give a larger --total-timesteps to continue)")
         return run_dir
     env_kwargs = dict(hp.get("env_kwargs") or {})
-    per_env_kwargs = _per_env_kwargs(hp.get("env_kwargs_per_env"))
+    kwargs_per_env = per_env_kwargs(hp.get("env_kwargs_per_env"))
     eval_kwargs = dict(hp["eval_env_kwargs"] or {}) if "eval_env_kwargs" in hp else env_kwargs
     normalize = hp.get("normalize", False)
     norm_kwargs = normalize if isinstance(normalize, dict) else {}
     normalize = bool(normalize)
-    algo_kwargs = {k: v for k, v in hp.items() if k not in _SPECIAL_KEYS}
     if state is None:
         run_dir.mkdir(parents=True, exist_ok=False)
         resolved = {"flags": dataclasses.asdict(cfg), "hyperparams": hp,
@@ -546,10 +405,10 @@ def train(cfg: TrainConfig) -> Path:
     with StopRequest() as stop:
         try:
             venv = make_vec_env(cfg.env_id, n_envs, cfg.seed, env_kwargs, monitor_dir, wrapper,
-                                env_kwargs_per_env=per_env_kwargs)
+                                env_kwargs_per_env=kwargs_per_env)
             eval_venv = make_vec_env(cfg.env_id, 1, cfg.eval_seed, eval_kwargs,
                                      env_wrapper=wrapper, seed_each_episode=True)
-            algo_cls = _algo_class(cfg.algo)
+            algo_cls = algo_class(cfg.algo)
             if state is not None:
                 if normalize:
                     venv = VecNormalize.load(str(state.vecnormalize_path), venv)
@@ -560,7 +419,7 @@ def train(cfg: TrainConfig) -> Path:
                 if normalize:
                     venv = VecNormalize(venv, **norm_kwargs)
                 model = algo_cls(hp["policy"], venv, seed=cfg.seed, device=cfg.device,
-                                 tensorboard_log=str(run_dir / "tb"), verbose=0, **algo_kwargs)
+                                 tensorboard_log=str(run_dir / "tb"), verbose=0, **algo_kwargs(hp))
             if normalize:
                 eval_venv = VecNormalize(eval_venv, training=False, norm_reward=False,
                                          **{k: v for k, v in norm_kwargs.items() if k != "norm_reward"})

@@ -4,16 +4,10 @@ RoverSlopeTraverse-v1:
   policy: MlpPolicy
   n_envs: 4
   normalize: {norm_obs: true, norm_reward: true, gamma: 0.99}
-  env_kwargs:  # the "randomized" condition of train.evaluate (the training distribution)
-    randomize: true
-    sensing: realistic
-    traction_margin_range: [2.0, .inf]
-  eval_env_kwargs:  # learning curves on the "nominal" condition of train.evaluate
-    slope_deg: 10.0
-    soil: ishigami_lunar_simulant
-    randomize: true
-    slope_deg_range: null
-    soil_ranges: {}
+  env_kwargs:  # the benchmark's "randomized" condition (the training distribution)
+    condition: randomized
+  eval_env_kwargs:  # learning curves on the benchmark's "nominal" condition
+    condition: nominal
   n_steps: 512
   batch_size: 256
   n_epochs: 10

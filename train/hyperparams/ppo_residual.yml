@@ -5,10 +5,8 @@ RoverSlopeTraverse-v1:
   policy: MlpPolicy
   n_envs: 4
   normalize: {norm_obs: true, norm_reward: true, gamma: 0.99}
-  env_kwargs:  # the "randomized" condition of train.evaluate (the training distribution)
-    randomize: true
-    sensing: realistic
-    traction_margin_range: [2.0, .inf]
+  env_kwargs:  # the benchmark's "randomized" condition (the training distribution)
+    condition: randomized
   env_wrapper:
     agents.residual.ResidualActionWrapper: {base: closed_loop, scale: 0.3}
   n_steps: 512

@@ -7,25 +7,20 @@
 # v5 = v2 with the marginal band oversampled: two envs, the first on the "randomized" condition,
 # the second on the same distribution restricted to traction margins 2.0-2.5 (slopes 5-20 deg
 # as in "randomized"; "hard" also has 20-30 deg), so about half the episodes are marginal.
-# Trained on the "randomized" condition of train.evaluate; evaluated during training on a
+# Trained on the benchmark's "randomized" condition; evaluated during training on a
 # fixed set of "hard" episodes (seeds from --eval-seed, not the reported seeds).
 RoverSlopeTraverse-v1:
   n_timesteps: 2000000
   policy: MlpPolicy
   n_envs: 2
   normalize: {norm_obs: true, norm_reward: true, gamma: 0.99}
-  env_kwargs:  # the "randomized" condition of train.evaluate (the training distribution)
-    randomize: true
-    sensing: realistic
-    traction_margin_range: [2.0, .inf]
+  env_kwargs:  # the benchmark's "randomized" condition (the training distribution)
+    condition: randomized
   env_kwargs_per_env:  # env i gets entry i % 2
     - {}
     - {traction_margin_range: [2.0, 2.5]}
-  eval_env_kwargs:  # the "hard" condition of train.evaluate
-    randomize: true
-    sensing: realistic
-    slope_deg_range: [5.0, 30.0]
-    traction_margin_range: [2.0, 2.5]
+  eval_env_kwargs:  # the benchmark's "hard" condition
+    condition: hard
   env_wrapper:
     agents.residual.ResidualActionWrapper:
       base: closed_loop

@@ -4,10 +4,8 @@ RoverSlopeTraverse-v1:
   policy: MlpPolicy
   n_envs: 2
   normalize: {norm_obs: true, norm_reward: false}
-  env_kwargs:  # the "randomized" condition of train.evaluate (the training distribution)
-    randomize: true
-    sensing: realistic
-    traction_margin_range: [2.0, .inf]
+  env_kwargs:  # the benchmark's "randomized" condition (the training distribution)
+    condition: randomized
   learning_rate: 3.0e-4
   buffer_size: 300000
   batch_size: 256

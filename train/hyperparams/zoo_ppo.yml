@@ -10,10 +10,8 @@ RoverSlopeTraverse-v1:
   policy: MlpPolicy
   n_envs: 4
   normalize: {norm_obs: true, norm_reward: true}  # the zoo sets VecNormalize's gamma to PPO's
-  env_kwargs:  # the "randomized" condition of train.evaluate (the training distribution)
-    randomize: true
-    sensing: realistic
-    traction_margin_range: [2.0, .inf]
+  env_kwargs:  # the benchmark's "randomized" condition (the training distribution)
+    condition: randomized
   n_steps: 512
   batch_size: 256
   n_epochs: 10

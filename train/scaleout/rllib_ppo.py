@@ -1,7 +1,7 @@
 """PPO on RoverSlopeTraverse-v1 with RLlib's new API stack (RLModule, Learner, EnvRunner).
 
-    python -m train.rllib_ppo --iterations 20 --num-env-runners 2 --out runs/rllib_ppo
-    python -m train.rllib_ppo --address HEAD_IP:6379 --num-env-runners 16 --train-batch-size 16000
+    python -m train.scaleout.rllib_ppo --iterations 20 --num-env-runners 2 --out runs/rllib_ppo
+    python -m train.scaleout.rllib_ppo --address HEAD_IP:6379 --num-env-runners 16 --train-batch-size 16000
 
 An example of running the env past one machine: the env runners (Ray actors, one CPU each)
 collect episodes in parallel, on a cluster with ``--address``; the env is the one registered
@@ -23,19 +23,19 @@ import math
 from pathlib import Path
 from typing import Any
 
-import yaml
-
+from rover_env import ENV_NAME
 from rover_env.cli import int_at_least, positive_float
+from train.common import default_hyperparams_path, load_hyperparams
 
 from . import ray_backend
 
-HYPERPARAMS = Path(__file__).resolve().parent / "hyperparams" / "ppo.yml"
+HYPERPARAMS = default_hyperparams_path("ppo")
 
 
 def default_env_config() -> dict[str, Any]:
-    """The SB3 training distribution: ``env_kwargs`` of ``train/hyperparams/ppo.yml``."""
-    table = yaml.safe_load(HYPERPARAMS.read_text())
-    return dict(table["RoverSlopeTraverse-v1"].get("env_kwargs") or {})
+    """The SB3 training distribution: ``env_kwargs`` of ``train/hyperparams/ppo.yml`` (the
+    benchmark's ``{"condition": "randomized"}``)."""
+    return dict(load_hyperparams("ppo", ENV_NAME, HYPERPARAMS).get("env_kwargs") or {})
 
 
 def _env_config(text: str) -> dict[str, Any]:
@@ -49,7 +49,7 @@ def _env_config(text: str) -> dict[str, Any]:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="python -m train.rllib_ppo",
+    parser = argparse.ArgumentParser(prog="python -m train.scaleout.rllib_ppo",
                                      description=__doc__.split("\n\n")[0])
     parser.add_argument("--iterations", type=int_at_least(1), default=10,
                         help="algo.train() calls (default: 10)")
@@ -93,7 +93,7 @@ def parse_args(argv=None) -> argparse.Namespace:
     if args.out.exists() and not args.out.is_dir():
         parser.error(f"argument --out: {str(args.out)!r} exists and is not a folder")
     if not ray_backend.ray_available():
-        parser.error("Ray is not installed: python -m train.rllib_ppo needs the ray extra "
+        parser.error("Ray is not installed: python -m train.scaleout.rllib_ppo needs the ray extra "
                      f"({ray_backend.INSTALL_HINT})")
     env_config = dict(args.env_config) if args.env_config is not None else default_env_config()
     if args.max_episode_steps is not None:

@@ -1,7 +1,7 @@
 """What a policy does differently from another on one episode: a time-series figure.
 
-    python -m train.behaviour --policy shipped closed_loop --condition hard --seed 7 --out FIG.png
-    python -m train.behaviour --policy shipped closed_loop --condition hard --find 0 200 --out FIG.png
+    python -m train.studies.behaviour --policy shipped closed_loop --condition hard --seed 7 --out FIG.png
+    python -m train.studies.behaviour --policy shipped closed_loop --condition hard --find 0 200 --out FIG.png
 
 Runs each policy (what :mod:`train.evaluate` takes: a baseline name, ``shipped`` or a model
 ``.zip``) on the same episode (condition and seed as in ``train.evaluate``) and draws, against
@@ -101,7 +101,7 @@ def plot(traces: dict[str, dict], condition: str, seed: int, out: Path) -> None:
 
 
 def main(argv=None) -> dict[str, dict]:
-    parser = argparse.ArgumentParser(prog="python -m train.behaviour",
+    parser = argparse.ArgumentParser(prog="python -m train.studies.behaviour",
                                      description=__doc__.split("\n\n")[0])
     parser.add_argument("--policy", nargs="+", required=True)
     parser.add_argument("--condition", default="hard")

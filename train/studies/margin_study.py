@@ -1,6 +1,6 @@
 """How the traction margin sorts slope-traverse conditions by difficulty (the README's figures).
 
-    python -m train.margin_study --episodes 300 --out DIR [--sensing realistic]
+    python -m train.studies.margin_study --episodes 300 --out DIR [--sensing realistic]
 
 Runs the closed-loop controller and the best fixed angle on conditions drawn over a wide range
 (slopes 5-30 deg, the default soil factor ranges on Table 1, goal offsets and start poses as in
@@ -64,7 +64,7 @@ def band_table(rows: list[dict]) -> list[tuple[str, str, int, float]]:
 
 
 def main(argv=None) -> list[dict]:
-    parser = argparse.ArgumentParser(prog="python -m train.margin_study",
+    parser = argparse.ArgumentParser(prog="python -m train.studies.margin_study",
                                      description=__doc__.split("\n\n")[0])
     parser.add_argument("--episodes", type=int_at_least(1), default=300)
     parser.add_argument("--sensing", default="realistic")

@@ -1,6 +1,6 @@
 """How often a residual policy's correction sits at its bound (is its authority the limit?).
 
-    python -m train.residual_saturation --policy shipped --condition hard --first-seed 2000 \\
+    python -m train.studies.residual_saturation --policy shipped --condition hard --first-seed 2000 \\
         --episodes 12
 
 Runs a residual policy (``shipped`` or a residual run's model ``.zip``) deterministically on
@@ -63,7 +63,7 @@ def saturation(policy: str, condition: str, seeds: list[int],
 
 
 def main(argv=None) -> dict:
-    parser = argparse.ArgumentParser(prog="python -m train.residual_saturation",
+    parser = argparse.ArgumentParser(prog="python -m train.studies.residual_saturation",
                                      description=__doc__.split("\n\n")[0])
     parser.add_argument("--policy", default="shipped")
     parser.add_argument("--condition", default="hard", choices=list(CONDITION_NAMES))

@@ -1,6 +1,6 @@
 """Stability figures of the coupled simulation, measured (the README's table comes from here).
 
-    python -m train.sim_checks          # prints JSON
+    python -m train.studies.sim_checks          # prints JSON
 
 * ``settle``: the rover placed at rest on flat Table-1 soil, after 2 s: the worst relative gap
   between a wheel's sinkage and ``static_sinkage`` of the load it carries, the gap between the

@@ -1,7 +1,7 @@
 """On how many seeds does any of several policies succeed, and does any of them succeed where a
 reference policy (the privileged planner) fails?
 
-    python -m train.success_union --episodes-csv DIR/episodes.csv --condition hard \\
+    python -m train.studies.success_union --episodes-csv DIR/episodes.csv --condition hard \\
         --policy 'ppo_residual_v5_s*' --reference privileged_planner
 
 Reads a ``train.evaluate`` / ``train.report`` ``episodes.csv`` (every policy on the same seeds)
@@ -16,7 +16,7 @@ import argparse
 import fnmatch
 from pathlib import Path
 
-from .report import read_rows
+from train.report import read_rows
 
 
 def success_union(rows: list[dict], condition: str, patterns: list[str],
@@ -40,7 +40,7 @@ def success_union(rows: list[dict], condition: str, patterns: list[str],
 
 
 def main(argv=None) -> dict:
-    parser = argparse.ArgumentParser(prog="python -m train.success_union",
+    parser = argparse.ArgumentParser(prog="python -m train.studies.success_union",
                                      description=__doc__.split("\n\n")[0])
     parser.add_argument("--episodes-csv", type=Path, required=True)
     parser.add_argument("--condition", required=True)

@@ -1,6 +1,6 @@
 """Training throughput of PPO on RoverSlopeTraverse-v1 against the number of environments.
 
-    python -m train.throughput [--n-envs 1 2 4] [--steps 8192] [--repeats 3] [--out FILE.json]
+    python -m train.studies.throughput [--n-envs 1 2 4] [--steps 8192] [--repeats 3] [--out FILE.json]
 
 For each ``n_envs`` (SubprocVecEnv when > 1, DummyVecEnv for 1, exactly as ``train.train``
 builds them) it trains PPO with ``train/hyperparams/ppo.yml``'s settings for ``--steps`` env
@@ -20,9 +20,15 @@ from pathlib import Path
 
 import numpy as np
 
+from rover_env import ENV_NAME
 from rover_env.cli import int_at_least
-
-from .train import _SPECIAL_KEYS, HYPERPARAMS_DIR, close_vec_env, load_hyperparams, make_vec_env
+from train.common import (
+    algo_kwargs,
+    close_vec_env,
+    default_hyperparams_path,
+    load_hyperparams,
+    make_vec_env,
+)
 
 
 def steps_per_s(n_envs: int, steps: int, seed: int = 0) -> float:
@@ -32,12 +38,11 @@ def steps_per_s(n_envs: int, steps: int, seed: int = 0) -> float:
     from stable_baselines3.common.vec_env import VecNormalize
 
     torch.set_num_threads(1)
-    hp = load_hyperparams("ppo", "RoverSlopeTraverse-v1", str(HYPERPARAMS_DIR / "ppo.yml"))
-    algo_kwargs = {k: v for k, v in hp.items() if k not in _SPECIAL_KEYS}
-    venv = VecNormalize(make_vec_env("RoverSlopeTraverse-v1", n_envs, seed,
-                                     dict(hp.get("env_kwargs") or {})), gamma=hp["gamma"])
+    hp = load_hyperparams("ppo", ENV_NAME, default_hyperparams_path("ppo"))
+    venv = VecNormalize(make_vec_env(ENV_NAME, n_envs, seed, dict(hp.get("env_kwargs") or {})),
+                        gamma=hp["gamma"])
     try:
-        model = PPO(hp["policy"], venv, seed=seed, device="cpu", verbose=0, **algo_kwargs)
+        model = PPO(hp["policy"], venv, seed=seed, device="cpu", verbose=0, **algo_kwargs(hp))
         rollout = model.n_steps * n_envs
         model.learn(rollout)  # warm-up: worker start, numba, first update
         t0 = time.perf_counter()
@@ -49,7 +54,7 @@ def steps_per_s(n_envs: int, steps: int, seed: int = 0) -> float:
 
 
 def main(argv=None) -> dict:
-    parser = argparse.ArgumentParser(prog="python -m train.throughput",
+    parser = argparse.ArgumentParser(prog="python -m train.studies.throughput",
                                      description=__doc__.split("\n\n")[0])
     parser.add_argument("--n-envs", type=int_at_least(1), nargs="+", default=[1, 2, 4])
     parser.add_argument("--steps", type=int_at_least(1), default=8192,

@@ -1,6 +1,6 @@
 """Re-tune the closed-loop controller's gains on the training distribution (a small grid).
 
-    python -m train.tune_controller --episodes 40 --first-seed 1000 --out DIR
+    python -m train.studies.tune_controller --episodes 40 --first-seed 1000 --out DIR
 
 Every candidate runs the same episodes of the ``randomized`` condition of ``train.evaluate``
 (realistic sensing, traction margin above the feasibility threshold), on seeds disjoint from
@@ -52,7 +52,7 @@ def _run(job: tuple[dict, list[int]]) -> dict:
 
 
 def main(argv=None) -> list[dict]:
-    parser = argparse.ArgumentParser(prog="python -m train.tune_controller",
+    parser = argparse.ArgumentParser(prog="python -m train.studies.tune_controller",
                                      description=__doc__.split("\n\n")[0])
     parser.add_argument("--episodes", type=int_at_least(1), default=40)
     parser.add_argument("--first-seed", type=int_at_least(0), default=1000)

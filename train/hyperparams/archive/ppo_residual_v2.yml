@@ -4,22 +4,17 @@
 #   nominal 12 rpm to full speed (the controller drives at full speed);
 #   observation = env observation + the controller's action and integrator states + the
 #   previous 4 control steps' slip and velocity estimates.
-# Trained on the "randomized" condition of train.evaluate; evaluated during training on a
+# Trained on the benchmark's "randomized" condition; evaluated during training on a
 # fixed set of "hard" episodes (seeds from --eval-seed, not the reported seeds).
 RoverSlopeTraverse-v1:
   n_timesteps: 400000
   policy: MlpPolicy
   n_envs: 1
   normalize: {norm_obs: true, norm_reward: true, gamma: 0.99}
-  env_kwargs:  # the "randomized" condition of train.evaluate (the training distribution)
-    randomize: true
-    sensing: realistic
-    traction_margin_range: [2.0, .inf]
-  eval_env_kwargs:  # the "hard" condition of train.evaluate
-    randomize: true
-    sensing: realistic
-    slope_deg_range: [5.0, 30.0]
-    traction_margin_range: [2.0, 2.5]
+  env_kwargs:  # the benchmark's "randomized" condition (the training distribution)
+    condition: randomized
+  eval_env_kwargs:  # the benchmark's "hard" condition
+    condition: hard
   env_wrapper:
     agents.residual.ResidualActionWrapper:
       base: closed_loop

@@ -1,4 +1,4 @@
-# Diagnostic twin of ppo_residual_v2.yml trained on the "hard" condition itself (slopes
+# Diagnostic twin of archive/ppo_residual_v2.yml trained on the "hard" condition itself (slopes
 # 5-30 deg, traction margin 2.0-2.5) instead of "randomized": does the training distribution
 # limit the residual's gain on hard? (Issue 10 asks for training on randomized; this run only
 # answers that question and is not a candidate for shipping.) Training episodes come from the
@@ -8,16 +8,10 @@ RoverSlopeTraverse-v1:
   policy: MlpPolicy
   n_envs: 1
   normalize: {norm_obs: true, norm_reward: true, gamma: 0.99}
-  env_kwargs:  # the "hard" condition of train.evaluate
-    randomize: true
-    sensing: realistic
-    slope_deg_range: [5.0, 30.0]
-    traction_margin_range: [2.0, 2.5]
-  eval_env_kwargs:  # the "hard" condition of train.evaluate
-    randomize: true
-    sensing: realistic
-    slope_deg_range: [5.0, 30.0]
-    traction_margin_range: [2.0, 2.5]
+  env_kwargs:  # the benchmark's "hard" condition
+    condition: hard
+  eval_env_kwargs:  # the benchmark's "hard" condition
+    condition: hard
   env_wrapper:
     agents.residual.ResidualActionWrapper:
       base: closed_loop

@@ -14,15 +14,10 @@ RoverSlopeTraverse-v1:
   n_envs: 1
   normalize: {norm_obs: true, norm_reward: true, gamma: 0.995}
   env_kwargs:  # "randomized" with the slope range of "hard": every feasible condition to 30 deg
-    randomize: true
-    sensing: realistic
+    condition: randomized
     slope_deg_range: [5.0, 30.0]
-    traction_margin_range: [2.0, .inf]
-  eval_env_kwargs:  # the "hard" condition of train.evaluate
-    randomize: true
-    sensing: realistic
-    slope_deg_range: [5.0, 30.0]
-    traction_margin_range: [2.0, 2.5]
+  eval_env_kwargs:  # the benchmark's "hard" condition
+    condition: hard
   env_wrapper:
     agents.residual.ResidualActionWrapper:
       base: closed_loop

@@ -7,22 +7,17 @@
 # v4 = v2 with gamma 0.995 (advantages and VecNormalize's reward scaling): an episode runs ~350
 # control steps, and at gamma 0.99 the +-20 success/failure outcome at the goal is discounted to
 # 0.99^350 = 3% at the start; at 0.995 to 17%.
-# Trained on the "randomized" condition of train.evaluate; evaluated during training on a
+# Trained on the benchmark's "randomized" condition; evaluated during training on a
 # fixed set of "hard" episodes (seeds from --eval-seed, not the reported seeds).
 RoverSlopeTraverse-v1:
   n_timesteps: 2000000
   policy: MlpPolicy
   n_envs: 1
   normalize: {norm_obs: true, norm_reward: true, gamma: 0.995}
-  env_kwargs:  # the "randomized" condition of train.evaluate (the training distribution)
-    randomize: true
-    sensing: realistic
-    traction_margin_range: [2.0, .inf]
-  eval_env_kwargs:  # the "hard" condition of train.evaluate
-    randomize: true
-    sensing: realistic
-    slope_deg_range: [5.0, 30.0]
-    traction_margin_range: [2.0, 2.5]
+  env_kwargs:  # the benchmark's "randomized" condition (the training distribution)
+    condition: randomized
+  eval_env_kwargs:  # the benchmark's "hard" condition
+    condition: hard
   env_wrapper:
     agents.residual.ResidualActionWrapper:
       base: closed_loop

@@ -2,22 +2,17 @@
 #   action = the env action (steering angles and wheel speeds, the zero action drives straight
 #   at 12 rpm); observation = env observation + the previous 4 control steps' slip and velocity
 #   estimates. The from-scratch counterpart of ppo_residual_v2.yml (issue 10).
-# Trained on the "randomized" condition of train.evaluate; evaluated during training on a
+# Trained on the benchmark's "randomized" condition; evaluated during training on a
 # fixed set of "hard" episodes (seeds from --eval-seed, not the reported seeds).
 RoverSlopeTraverse-v1:
   n_timesteps: 1500000
   policy: MlpPolicy
   n_envs: 2
   normalize: {norm_obs: true, norm_reward: true, gamma: 0.99}
-  env_kwargs:  # the "randomized" condition of train.evaluate (the training distribution)
-    randomize: true
-    sensing: realistic
-    traction_margin_range: [2.0, .inf]
-  eval_env_kwargs:  # the "hard" condition of train.evaluate
-    randomize: true
-    sensing: realistic
-    slope_deg_range: [5.0, 30.0]
-    traction_margin_range: [2.0, 2.5]
+  env_kwargs:  # the benchmark's "randomized" condition (the training distribution)
+    condition: randomized
+  eval_env_kwargs:  # the benchmark's "hard" condition
+    condition: hard
   env_wrapper:
     agents.history.HistoryObservationWrapper:
       history_steps: 4
