@@ -91,7 +91,11 @@ class Condition:
     def env_kwargs(self, seed: int, **overrides: Any) -> dict[str, Any]:
         """The env kwargs of seed ``seed`` (a fresh dict): its family's, updated with
         ``overrides``."""
-        return {**_copy(self.families[self.family_of_seed(seed)]), **overrides}
+        return self.family_kwargs(self.family_of_seed(seed), **overrides)
+
+    def family_kwargs(self, index: int, **overrides: Any) -> dict[str, Any]:
+        """The env kwargs of family ``index`` (a fresh dict), updated with ``overrides``."""
+        return {**_copy(self.families[index]), **overrides}
 
 
 def family_index(seed: int, n_families: int) -> int:

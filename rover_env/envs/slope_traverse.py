@@ -1,15 +1,17 @@
-"""The slope-traverse task: drive the four-wheel rover along the contour of a loose-soil slope to
-a goal without sliding out of a corridor, tipping over or bogging down.
+"""The slope-traverse environment: drive the four-wheel rover along the contour of a loose-soil
+slope to a goal without sliding out of a corridor, tipping over or bogging down.
 
-The environment owns the task (spaces, reward, termination, randomization, rendering) and the
-control loop (one action held for ``control_period_s``, i.e. an integer number of physics
-steps); :class:`rover_env.sim.RoverSim` owns the physics and knows nothing of the task.
+Three parts, data flowing one way (env -> task, env -> sim -> rover/terrain/terramechanics):
+
+* the task (:mod:`rover_env.envs.task`): episode draw, reward, termination;
+* the observation (:mod:`rover_env.envs.observation`): its table and the function filling it;
+* this module: the Gymnasium plumbing (spaces, seeding, benchmark conditions, the control
+  loop, ``info``, rendering, copies) and the simulator's lifecycle;
+  :class:`rover_env.sim.RoverSim` owns the physics and knows nothing of the task.
 """
 
 from __future__ import annotations
 
-import collections
-import dataclasses
 import inspect
 import logging
 import math
@@ -17,16 +19,16 @@ import os
 import sys
 import time
 from collections.abc import Mapping, Sequence
-from typing import Any
+from typing import Any, NamedTuple
 
 import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 from gymnasium.utils import EzPickle
 
-from .. import rover as rover_mod
 from ..action_scaling import PAPER_WHEEL_SPEED_RAD_S
 from ..camera import GoalMarker, chase_camera, point_gui_camera, render_rgb
+from ..conditions import Condition, get_condition
 from ..config import (
     DEFAULT_REWARD_WEIGHTS,
     DEFAULT_SOIL_RANGES,
@@ -37,14 +39,23 @@ from ..config import (
     MAX_REWARD_WEIGHT,
     MIN_PHYSICS_DT_S,
     EnvConfig,
-    scaled_soil,
 )
 from ..sensing import Sensors
-from ..sim import RoverSim, quat_to_matrix
-from ..terrain import SlopeTerrain
-from ..terramechanics import SoilParameters
-from ..traction import traction_margin
-from ..undulating_terrain import UndulatingSlopeTerrain
+from ..sim import RoverPose, RoverSim, WheelTelemetry, quat_to_matrix
+from .observation import (
+    OBSERVATION_INDEX,
+    OBSERVATION_LAYOUT,
+    BodyKinematics,
+    observation_space,
+    observe,
+)
+from .task import (  # noqa: F401 (MAX_CONDITION_DRAWS: importable from here as before)
+    MAX_CONDITION_DRAWS,
+    REWARD_NAMES,
+    TERMINATION_REASONS,
+    Episode,
+    SlopeTraverseTask,
+)
 
 log = logging.getLogger(__name__)
 
@@ -55,7 +66,10 @@ __all__ = [
     "DEFAULT_REWARD_WEIGHTS",
     "DEFAULT_SOIL_RANGES",
     "OBSERVATION_LAYOUT",
+    "OBSERVATION_INDEX",
+    "REWARD_NAMES",
     "TERMINATION_REASONS",
+    "FAMILY_SHARED_SETTINGS",
     # the bounds of the arguments (defined, with the validation, in rover_env.config)
     "MIN_PHYSICS_DT_S",
     "MAX_CONTROL_PERIOD_S",
@@ -65,39 +79,71 @@ __all__ = [
     "MAX_RENDER_PX",
 ]
 
-#: Most draws rejection sampling may take to meet ``traction_margin_range``.
-MAX_CONDITION_DRAWS = 1000
+#: EnvConfig attributes the families of one condition env must agree on: the simulation
+#: (time step, numerical settings, wheel geometry), the control loop, the action mapping and
+#: the renderer are built once per env, not per episode.
+FAMILY_SHARED_SETTINGS: tuple[str, ...] = (
+    "physics_dt_s", "control_period_s", "sim", "wheel", "action_scaling", "render_mode",
+    "render_width", "render_height")
 
-#: Name and index range [start, stop) of each observation block.
-OBSERVATION_LAYOUT: dict[str, tuple[int, int]] = {
-    "gravity_body": (0, 3),
-    "linear_velocity_body_m_s": (3, 6),
-    "angular_velocity_body_rad_s": (6, 9),
-    "steering_angle_rad": (9, 13),
-    "wheel_speed_rad_s": (13, 17),
-    "goal_body_m": (17, 19),
-    "goal_distance_m": (19, 20),
-    "slip_ratio": (20, 24),
-    "slip_angle_rad": (24, 28),
-}
-_OBS_SIZE = 28
 
-#: Values of ``info["termination_reason"]`` (None while the episode runs or when it is
-#: truncated by the time limit). All but "goal_reached" are failures.
-TERMINATION_REASONS: tuple[str, ...] = (
-    "goal_reached",
-    "missed_goal",
-    "slid_downhill",
-    "left_corridor_uphill",
-    "tipped_over",
-    "bogged_down",
-)
+class _StepState(NamedTuple):
+    """What the env reads off the simulation once per control step (and at reset)."""
+
+    pose: RoverPose
+    #: The slope frame of the pose (RoverSim.slope_frame).
+    frame: dict
+    telemetry: WheelTelemetry
+    body: BodyKinematics
 
 
 def _from_config(name: str, doc: str | None = None) -> property:
     """A read-only env attribute that is the config field ``name``."""
     return property(lambda self: getattr(self._config, name),
                     doc=doc or f"``config.{name}`` (read-only).")
+
+
+def _from_episode(name: str, doc: str) -> property:
+    """A read-only env attribute that is the current episode's field ``name``."""
+    return property(lambda self: getattr(self.task.episode, name), doc=doc)
+
+
+def _family_configs(config: EnvConfig | None, condition: str | None,
+                    kwargs: Mapping[str, Any]) -> tuple[Condition | None, tuple[EnvConfig, ...]]:
+    """The condition (or None) and the config of each family (one without a condition)."""
+    if condition is None:
+        if config is None:
+            return None, (EnvConfig.from_kwargs(**kwargs),)
+        if kwargs:
+            raise ValueError(
+                f"RoverSlopeTraverseEnv takes either config= or keyword arguments, not "
+                f"both (got config and {sorted(kwargs)}); for a variation of a config use "
+                "config.with_kwargs(...) or dataclasses.replace(config, ...)"
+            )
+        if not isinstance(config, EnvConfig):
+            raise ValueError(f"config={config!r} is invalid: must be an EnvConfig "
+                             "(rover_env.config)")
+        return None, (config,)
+    if config is not None:
+        raise ValueError(f"RoverSlopeTraverseEnv takes either config= or condition=, not both "
+                         f"(got config and condition={condition!r}); keyword arguments beside "
+                         "condition= override its families'")
+    cond = get_condition(condition)
+    configs = []
+    for index, family in enumerate(cond.family_names):
+        try:
+            configs.append(EnvConfig.from_kwargs(**cond.family_kwargs(index, **kwargs)))
+        except ValueError as e:
+            raise ValueError(f"condition={cond.name!r}, family {family!r}: {e}") from e
+    for name in FAMILY_SHARED_SETTINGS:
+        values = [getattr(c, name) for c in configs]
+        if any(v != values[0] for v in values[1:]):
+            by_family = ", ".join(f"{f}: {v!r}" for f, v in zip(cond.family_names, values,
+                                                                 strict=True))
+            raise ValueError(
+                f"condition={cond.name!r}: its families differ in {name} ({by_family}); the "
+                f"families of one env must agree on {', '.join(FAMILY_SHARED_SETTINGS)}")
+    return cond, tuple(configs)
 
 
 class RoverSlopeTraverseEnv(gym.Env, EzPickle):
@@ -137,7 +183,10 @@ class RoverSlopeTraverseEnv(gym.Env, EzPickle):
 
     ## Observation Space
 
-    ``Box(low, high, (28,), float32)``. The layout is also in ``OBSERVATION_LAYOUT``.
+    ``Box(low, high, (28,), float32)``. The layout is also in ``OBSERVATION_LAYOUT`` (name ->
+    ``(start, stop)``) and ``OBSERVATION_INDEX`` (name -> slice); both, the space and this table
+    come from one table of blocks, :data:`rover_env.envs.observation.OBSERVATION_TABLE` (the
+    tests check the rows below against it).
 
     | Num   | Observation                                             | Min   | Max  | Unit  |
     |-------|---------------------------------------------------------|-------|------|-------|
@@ -146,8 +195,7 @@ class RoverSlopeTraverseEnv(gym.Env, EzPickle):
     | 6-8   | chassis angular velocity in the body frame x, y, z      | -inf  | inf  | rad/s |
     | 9-12  | steering joint angles FL, FR, RL, RR                    | -pi   | pi   | rad   |
     | 13-16 | wheel spin rates FL, FR, RL, RR                         | -inf  | inf  | rad/s |
-    | 17    | goal position ahead of the rover (body heading)         | -inf  | inf  | m     |
-    | 18    | goal position to the rover's left                       | -inf  | inf  | m     |
+    | 17-18 | goal position ahead of / to the left of the rover (body heading) | -inf | inf | m |
     | 19    | distance to the goal in the slope plane                 | 0     | inf  | m     |
     | 20-23 | slip ratio estimate FL, FR, RL, RR                      | -1    | 1    | -     |
     | 24-27 | slip angle estimate FL, FR, RL, RR                      | -pi/2 | pi/2 | rad   |
@@ -193,8 +241,11 @@ class RoverSlopeTraverseEnv(gym.Env, EzPickle):
     ``soil_ranges`` as a factor on the nominal soil, the slip-sinkage coefficient ``n1`` from
     ``n1_range`` (if given), ``y_g`` from
     ``+-goal_offset_range_m``, and the start x, y from ``+-start_pose_noise[0]`` m and the yaw
-    from ``+-start_pose_noise[1]`` deg. With ``randomize=False`` (default) the condition is the
-    fixed nominal one and the seed has no effect.
+    from ``+-start_pose_noise[1]`` deg, then (rough slopes) the undulation phase; slope and soil
+    are redrawn until their traction margin is in ``traction_margin_range``
+    (:class:`rover_env.envs.task.SlopeTraverseTask` owns this draw, the reward and the
+    termination). With ``randomize=False`` (default) the condition is the fixed nominal one and
+    the seed has no effect.
 
     ## Episode End
 
@@ -229,11 +280,29 @@ class RoverSlopeTraverseEnv(gym.Env, EzPickle):
     ``corridor_half_width_m``); the constants are ``MIN_PHYSICS_DT_S``, ``MAX_CONTROL_PERIOD_S``,
     ``MAX_ARENA_M``, ``MAX_BOG_WINDOW_S``, ``MAX_REWARD_WEIGHT`` and ``MAX_RENDER_PX``.
 
+    The arguments can also come as a benchmark condition: ``gym.make(ENV_ID, condition="hard")``
+    (``rover_env.ENV_ID``; the names are those of :data:`rover_env.conditions.CONDITIONS`:
+    ``"nominal"``, ``"randomized"``, ``"hard"``, ``"held-out"``; another name is a
+    ``ValueError`` listing them). The env then takes each family's keyword arguments; keyword
+    arguments given beside ``condition`` override the family's, in every family
+    (``condition="hard", physics_dt_s=1/120``). ``reset(seed=s)`` plays family
+    ``condition.family_of_seed(s)`` (``s % n``), exactly the episode ``reset(seed=s)`` of an env
+    made from ``condition.env_kwargs(s)``, whatever episodes the env played before; ``reset()``
+    without a seed draws the family uniformly from ``np_random`` (after seeding it, before the
+    episode's own draws; single-family conditions draw nothing). The families of one env must
+    agree on what the simulation, spaces and control loop are built with (``physics_dt_s``,
+    ``control_period_s``, ``sim_config``, the action scaling, the grousers and the render
+    settings): otherwise ``ValueError``. ``env.unwrapped.condition`` is the
+    :class:`~rover_env.conditions.Condition` (None without one), ``env.unwrapped.episode_family``
+    and ``info["condition_family"]`` the name of the episode's family (None without a
+    condition), and ``env.unwrapped.config`` that family's config (before the first reset: the
+    first family's). ``condition=None`` (default) is the keyword arguments alone.
+
     The arguments can also come as one object: ``gym.make(..., config=EnvConfig(...))``
     (:class:`rover_env.config.EnvConfig`, also importable from this module), a frozen,
     hashable dataclass with one field per argument below (same name and default; ``sim`` is
     ``sim_config``), validated and normalized when it is built. Pass either ``config`` or
-    keyword arguments: both is a ``ValueError``. Variations: ``dataclasses.replace(cfg, ...)``
+    keyword arguments: both is a ``ValueError``, and so are ``config`` and ``condition``. Variations: ``dataclasses.replace(cfg, ...)``
     or ``cfg.with_kwargs(...)``; ``cfg.to_kwargs()`` gives the keyword arguments back (for run
     configs; ``EnvConfig.from_kwargs(**cfg.to_kwargs()) == cfg``). The env's settings are
     ``env.unwrapped.config``; its attributes of the same names (``slope_deg``, ``soil``,
@@ -242,6 +311,7 @@ class RoverSlopeTraverseEnv(gym.Env, EzPickle):
 
     | Parameter               | Type                      | Default                     | Description |
     |-------------------------|---------------------------|-----------------------------|-------------|
+    | `condition`             | str or None               | None                        | A benchmark condition of `rover_env.conditions` (the others then override its families') |
     | `slope_deg`             | float                     | 10.0                        | Nominal slope inclination, [0, 60) deg |
     | `soil`                  | str or SoilParameters     | "ishigami_lunar_simulant"   | Nominal soil: a name in `SOIL_PRESETS` or parameters |
     | `randomize`             | bool                      | False                       | Draw slope, soil, goal offset and start pose at each reset |
@@ -279,83 +349,68 @@ class RoverSlopeTraverseEnv(gym.Env, EzPickle):
     ## Copies
 
     ``pickle``, ``copy.copy`` and ``copy.deepcopy`` give a new env built from the same
-    arguments (``config.to_kwargs()``, through ``gymnasium.utils.EzPickle``) and spec, with its own PyBullet client, before its
-    first ``reset()``: a PyBullet client cannot be shared or serialized.
+    arguments (``config.to_kwargs()``, or the condition name and its overriding keyword
+    arguments, through ``gymnasium.utils.EzPickle``) and spec, with its own PyBullet client,
+    before its first ``reset()``: a PyBullet client cannot be shared or serialized.
 
     ## Version History
 
+    - v1: the dynamics changed since v0: the zero action drives straight at the nominal wheel
+      speed (``nominal_wheel_speed_rad_s``, the paper's 12 rpm; in v0 action 0 was 0 rad/s:
+      commit 3fb53eb), and each wheel gets the full wrench of the soil stresses (the lateral
+      stresses' aligning and overturning moments and the resisting torque about the
+      ground-plane lateral axis, 66b8f2d; the aligning moment faded at rest, 8cd38b3). Added
+      ``condition=`` (the benchmark conditions of :mod:`rover_env.conditions` through the
+      registry).
     - v0: initial version.
     """
 
     metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 10}
 
-    def __init__(self, config: EnvConfig | None = None, **kwargs: Any) -> None:
+    def __init__(self, config: EnvConfig | None = None, *, condition: str | None = None,
+                 **kwargs: Any) -> None:
         # (its signature, with the keyword arguments and their defaults, is set below the class)
-        if config is not None:
-            if kwargs:
-                raise ValueError(
-                    f"RoverSlopeTraverseEnv takes either config= or keyword arguments, not "
-                    f"both (got config and {sorted(kwargs)}); for a variation of a config use "
-                    "config.with_kwargs(...) or dataclasses.replace(config, ...)"
-                )
-            if not isinstance(config, EnvConfig):
-                raise ValueError(f"config={config!r} is invalid: must be an EnvConfig "
-                                 "(rover_env.config)")
-        else:
-            config = EnvConfig.from_kwargs(**kwargs)
-        self._config = config
+        cond, configs = _family_configs(config, condition, kwargs)
+        #: The benchmark condition (rover_env.conditions.Condition), or None.
+        self.condition = cond
+        self._family_names: tuple[str | None, ...] = (
+            (None,) if cond is None else cond.family_names)
+        #: One task (episode draw, reward, termination) and sensor model per family.
+        self._tasks = tuple(SlopeTraverseTask(c) for c in configs)
+        self._family_sensors = tuple(Sensors(c.sensing, c.control_period_s) for c in configs)
+        self._select_family(0)
         super().__init__()
         # the arguments, so that a pickled or copied env is rebuilt with its own PyBullet client
         # (after super().__init__(), which reaches EzPickle.__init__ without them)
-        EzPickle.__init__(self, **config.to_kwargs())
-        if config.render_mode == "human" and sys.platform.startswith("linux") and not (
+        if cond is None:
+            EzPickle.__init__(self, **configs[0].to_kwargs())
+        else:
+            EzPickle.__init__(self, condition=cond.name, **kwargs)
+        if self.render_mode == "human" and sys.platform.startswith("linux") and not (
                 os.environ.get("DISPLAY")):
             raise RuntimeError(
                 "render_mode='human' needs a display, but DISPLAY is not set (PyBullet's GUI "
                 "would end the process); use render_mode='rgb_array', which renders headless, "
                 "or run under a display server such as xvfb-run"
             )
-        #: The sensor model (noise and visual-odometry delay line; state of the episode).
-        self.sensors = Sensors(config.sensing, config.control_period_s)
         self.metadata = dict(self.metadata, render_fps=round(1.0 / self.control_period_s))
-
-        # ---------------------------------------------------------------- spaces
         self.action_space = spaces.Box(-1.0, 1.0, shape=(8,), dtype=np.float32)
-        inf = np.inf
-        low = np.full(_OBS_SIZE, -inf)
-        high = np.full(_OBS_SIZE, inf)
-        bounds = {
-            "gravity_body": (-1.0, 1.0),
-            "steering_angle_rad": (-math.pi, math.pi),
-            "goal_distance_m": (0.0, inf),
-            "slip_ratio": (-1.0, 1.0),
-            "slip_angle_rad": (-math.pi / 2, math.pi / 2),
-        }
-        for name, (lo, hi) in bounds.items():
-            a, b = OBSERVATION_LAYOUT[name]
-            low[a:b], high[a:b] = lo, hi
-        self.observation_space = spaces.Box(
-            low.astype(np.float32), high.astype(np.float32), dtype=np.float32
-        )
-
-        # ---------------------------------------------------------------- state
+        self.observation_space = observation_space()
         self.sim: RoverSim | None = None
         self._sim_slope_deg: float | None = None
         self._goal_marker: GoalMarker | None = None
-        self.episode_slope_deg = self.slope_deg
-        self.episode_soil = self.soil
-        self.goal_x_m = self.goal_distance_m
-        self.goal_y_m = 0.0
-        self._x_prev_m = 0.0
-        self._energy_prev_j = 0.0
-        self._x_history: collections.deque[float] = collections.deque(
-            maxlen=self.bog_window_steps + 1
-        )
-        self._slip_history: collections.deque[float] = collections.deque(
-            maxlen=self.bog_window_steps
-        )
-        self._steps = 0
         self._wall_time_s = 0.0
+
+    def _select_family(self, index: int) -> None:
+        """Make family ``index`` the current one: its config, task and sensors."""
+        self._config = self._tasks[index].config
+        #: The episode's task (episode draw, reward, termination; rover_env.envs.task).
+        self.task = self._tasks[index]
+        #: The sensor model (noise and visual-odometry delay line; state of the episode).
+        self.sensors = self._family_sensors[index]
+        #: Name of the episode's family of ``condition`` (before the first reset: the first
+        #: family's), or None without a condition.
+        self.episode_family = self._family_names[index]
 
     # ------------------------------------------------------------------ copies
     def __getstate__(self) -> dict[str, Any]:
@@ -370,7 +425,8 @@ class RoverSlopeTraverseEnv(gym.Env, EzPickle):
     # ------------------------------------------------------------------ settings (read-only)
     @property
     def config(self) -> EnvConfig:
-        """The env's validated, frozen settings (:class:`rover_env.config.EnvConfig`)."""
+        """The validated, frozen settings of the current family (:class:`rover_env.config.
+        EnvConfig`; the env's only one without a condition)."""
         return self._config
 
     slope_deg = _from_config("slope_deg")
@@ -429,156 +485,51 @@ class RoverSlopeTraverseEnv(gym.Env, EzPickle):
     def max_steering_rad(self) -> float:
         return self.action_scaling.max_steering_rad
 
-    def _draw_slope_and_soil(self, rng: np.random.Generator) -> tuple[float, SoilParameters]:
-        """One draw of the randomized slope [deg] and soil (uniform, in a fixed order)."""
-        slope_deg = self.slope_deg
-        if self.slope_deg_range is not None:
-            slope_deg = float(rng.uniform(*self.slope_deg_range))
-        factors = {k: float(rng.uniform(lo, hi)) for k, (lo, hi) in self.soil_ranges.items()}
-        try:
-            soil = self._scaled_soil(factors)
-        except ValueError as e:
-            raise ValueError(f"soil_ranges={self.soil_ranges!r} gave an invalid soil: {e}") from e
-        if self.n1_range is not None:
-            soil = dataclasses.replace(soil, n1=float(rng.uniform(*self.n1_range)))
-        return slope_deg, soil
-
-    def _traction_margin(self, slope_deg: float, soil: SoilParameters) -> float:
-        return traction_margin(soil, self.wheel, math.radians(slope_deg), rover_mod.ROVER_MASS_KG,
-                               self._config.sim.gravity_m_s2)
-
-    def _scaled_soil(self, factors: Mapping[str, float]) -> SoilParameters:
-        """The nominal soil with each named field multiplied by its factor."""
-        return scaled_soil(self.soil, factors)
+    # the current episode (rover_env.envs.task.Episode; before the first reset, the nominal one)
+    episode_slope_deg = _from_episode("slope_deg", "The episode's slope [deg].")
+    episode_soil = _from_episode("soil", "The episode's soil (SoilParameters).")
+    episode_traction_margin = _from_episode(
+        "traction_margin", "Traction margin of the episode's slope and soil (rover_env.traction).")
+    goal_x_m = _from_episode("goal_x_m", "The episode's goal x (slope frame) [m].")
+    goal_y_m = _from_episode("goal_y_m", "The episode's goal y (slope frame) [m].")
 
     # ------------------------------------------------------------------ gymnasium API
     def reset(
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
     ) -> tuple[np.ndarray, dict[str, Any]]:
-        """Start an episode: draw the condition (if randomizing), place the rover, return the
-        first observation and info."""
+        """Start an episode: pick the condition's family (by seed, or drawn), draw the episode
+        (if randomizing), place the rover, return the first observation and info."""
         super().reset(seed=seed)
-        rng = self.np_random
-        slope_deg, soil = self.slope_deg, self.soil
-        goal_y, x0, y0, yaw0 = 0.0, 0.0, 0.0, 0.0
-        margin = None
-        phase = 0.0
-        if self.randomize:
-            # Fixed draw order so that a seed always maps to the same condition; the slope and
-            # soil are redrawn until their traction margin is in traction_margin_range.
-            for _ in range(MAX_CONDITION_DRAWS):
-                slope_deg, soil = self._draw_slope_and_soil(rng)
-                margin = self._traction_margin(slope_deg, soil)
-                low, high = self.traction_margin_range or (-math.inf, math.inf)
-                if low <= margin <= high:
-                    break
-            else:
-                raise RuntimeError(
-                    f"traction_margin_range={self.traction_margin_range!r}: no slope and soil in "
-                    f"{MAX_CONDITION_DRAWS} draws from slope_deg_range={self.slope_deg_range!r} "
-                    f"and soil_ranges has a traction margin in it"
-                )
-            goal_y = float(rng.uniform(-self.goal_offset_range_m, self.goal_offset_range_m))
-            x0, y0 = (float(v) for v in rng.uniform(-self.start_xy_noise_m, self.start_xy_noise_m, 2))
-            yaw0 = math.radians(float(rng.uniform(-self.start_yaw_noise_deg, self.start_yaw_noise_deg)))
-            if self.slope_undulation_deg > 0.0:
-                phase = float(rng.uniform(0.0, 2.0 * math.pi))
-        self.episode_slope_deg = slope_deg
-        self.episode_soil = soil
-        #: Traction margin of this episode's condition (see rover_env.traction).
-        self.episode_traction_margin = (self._traction_margin(slope_deg, soil) if margin is None
-                                        else margin)
-        self.goal_x_m = self.goal_distance_m
-        self.goal_y_m = goal_y
-
-        if self.slope_undulation_deg > 0.0:
-            terrain = UndulatingSlopeTerrain(math.radians(slope_deg),
-                                             math.radians(self.slope_undulation_deg),
-                                             self.slope_undulation_wavelength_m, phase)
-        else:
-            terrain = SlopeTerrain(math.radians(slope_deg))
-        if self.sim is None:
-            self.sim = RoverSim(terrain, soil, self._config.sim,
-                                gui=self.render_mode == "human", wheel=self.wheel)
-            self._sim_slope_deg = slope_deg
-            if self.render_mode is not None:
-                self._goal_marker = GoalMarker(self.sim.client_id, self.goal_tolerance_m)
-        else:
-            if self._sim_slope_deg != slope_deg:
-                # same PyBullet client (and GUI window) and the same ground body, re-posed:
-                # replacing the body (RoverSim.set_terrain) leaks its shapes at every new slope
-                terrain.move_pybullet_body(self.sim.terrain_id, self.sim.client_id)
-                self._sim_slope_deg = slope_deg
-            # the ground body is the mean plane; the wheels' soil contact reads this object
-            self.sim.terrain = terrain
-        self.sim.soil = soil  # RoverSim reads .soil at every physics step (and in reset)
-        # The slope frame's y is measured along the surface; the sim places the rover at world
-        # (x, y) with y horizontal, hence the cosine.
-        self.sim.reset(x0, y0 * math.cos(math.radians(slope_deg)), yaw0)
-        if self._goal_marker is not None:
-            self._goal_marker.place(self.goal_x_m, self.goal_y_m, self.sim.terrain)
-
-        pose, frame, tel = self._read_state()
-        self.sensors.reset(quat_to_matrix(pose.orientation_xyzw).T @ pose.linear_velocity_m_s,
-                           tel.slip_ratio, tel.slip_angle_rad)
-        self._x_prev_m = frame["x_m"]
-        self._energy_prev_j = self.sim.energy_j
-        self._x_history.clear()
-        self._x_history.append(frame["x_m"])
-        self._x_start_m = frame["x_m"]
-        self._bog_armed_step: int | None = None
-        self._slip_history.clear()
-        self._steps = 0
-        zero_terms = dict.fromkeys(self._reward_names(), 0.0)
-        obs = self._observation(frame, pose, tel)
-        info = self._info(frame, tel, zero_terms, None)
+        if len(self._tasks) > 1:
+            self._select_family(self.condition.family_of_seed(seed) if seed is not None
+                                else int(self.np_random.integers(len(self._tasks))))
+        episode = self.task.draw_episode(self.np_random)
+        self._place_rover(episode)
+        state = self._read_state()
+        self.sensors.reset(state.body.velocity_body_m_s, state.telemetry.slip_ratio,
+                           state.telemetry.slip_angle_rad)
+        self.task.start_episode(episode, state.frame["x_m"], self.sim.energy_j)
+        obs = self._observation(state)
+        info = self._info(state, self.task.zero_reward_info(), None)
         if self.render_mode == "human":
             self._wall_time_s = time.perf_counter()
             self.render()
         return obs, info
 
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
-        """Hold the action for one control period, then observe, reward and check the end."""
+        """Hold the action for one control period, then reward, check the end and observe."""
         if self.sim is None:
             raise RuntimeError("call reset() before step()")
-        a = np.asarray(action)
-        if not (np.issubdtype(a.dtype, np.floating) or np.issubdtype(a.dtype, np.integer)):
-            raise ValueError(f"action must be real numbers, got dtype {a.dtype} ({action!r})")
-        a = a.astype(np.float64)
-        if a.shape != (8,):
-            raise ValueError(f"action must have shape (8,), got {a.shape}")
-        if not np.all(np.isfinite(a)):
-            raise ValueError(f"action must be finite, got {action!r}")
-        a = np.clip(a, -1.0, 1.0)
-        self.sim.set_commands(*self.action_scaling.commands(a))
+        self.sim.set_commands(*self.action_scaling.commands(_checked_action(action)))
         self.sim.step(self.physics_steps_per_control)
-        self._steps += 1
-
-        pose, frame, tel = self._read_state()
-        x, y = frame["x_m"], frame["y_m"]
-        energy = self.sim.energy_j
-        self._x_history.append(x)
-        self._slip_history.append(float(np.mean(tel.slip_ratio)))
-        reason = self._termination_reason(frame)
-        terminated = reason is not None
-        w = self.reward_weights
-        terms = {
-            "reward_progress": w["progress"] * (x - self._x_prev_m),
-            "reward_cross_track": -w["cross_track"] * abs(y - self.goal_y_m) * self.control_period_s,
-            "reward_energy": -w["energy"] * (energy - self._energy_prev_j),
-            "reward_success": w["success"] if reason == "goal_reached" else 0.0,
-            "reward_failure": -w["failure"] if terminated and reason != "goal_reached" else 0.0,
-        }
-        reward = 0.0
-        for value in terms.values():
-            reward += value
-        self._x_prev_m = x
-        self._energy_prev_j = energy
-        obs = self._observation(frame, pose, tel)
-        info = self._info(frame, tel, terms, reason)
+        state = self._read_state()
+        reward, reward_info, reason = self.task.after_step(state.frame, self.sim.energy_j,
+                                                           state.telemetry.slip_ratio)
+        obs = self._observation(state)
+        info = self._info(state, reward_info, reason)
         if self.render_mode == "human":
             self.render()
-        return obs, float(reward), terminated, False, info
+        return obs, reward, reason is not None, False, info
 
     def render(self) -> np.ndarray | None:
         """"rgb_array": an (H, W, 3) uint8 chase-camera frame (TinyRenderer, works headless).
@@ -606,10 +557,31 @@ class RoverSlopeTraverseEnv(gym.Env, EzPickle):
         super().close()
 
     # ------------------------------------------------------------------ internals
-    @staticmethod
-    def _reward_names() -> tuple[str, ...]:
-        return ("reward_progress", "reward_cross_track", "reward_energy", "reward_success",
-                "reward_failure")
+    def _place_rover(self, episode: Episode) -> None:
+        """Give the sim the episode's terrain and soil (building the sim on the first reset)
+        and put the rover at the episode's start, at rest."""
+        if self.sim is None:
+            self.sim = RoverSim(episode.terrain, episode.soil, self._config.sim,
+                                gui=self.render_mode == "human", wheel=self.wheel)
+            self._sim_slope_deg = episode.slope_deg
+            if self.render_mode is not None:
+                self._goal_marker = GoalMarker(self.sim.client_id, self.goal_tolerance_m)
+        else:
+            if self._sim_slope_deg != episode.slope_deg:
+                # same PyBullet client (and GUI window) and the same ground body, re-posed:
+                # replacing the body (RoverSim.set_terrain) leaks its shapes at every new slope
+                episode.terrain.move_pybullet_body(self.sim.terrain_id, self.sim.client_id)
+                self._sim_slope_deg = episode.slope_deg
+            # the ground body is the mean plane; the wheels' soil contact reads this object
+            self.sim.terrain = episode.terrain
+        self.sim.soil = episode.soil  # RoverSim reads .soil at every physics step (and in reset)
+        # The slope frame's y is measured along the surface; the sim places the rover at world
+        # (x, y) with y horizontal, hence the cosine.
+        self.sim.reset(episode.start_x_m,
+                       episode.start_y_m * math.cos(math.radians(episode.slope_deg)),
+                       episode.start_yaw_rad)
+        if self._goal_marker is not None:
+            self._goal_marker.place(episode.goal_x_m, episode.goal_y_m, self.sim.terrain)
 
     def _close_sim(self) -> None:
         if self.sim is not None:
@@ -618,58 +590,21 @@ class RoverSlopeTraverseEnv(gym.Env, EzPickle):
         self._sim_slope_deg = None
         self._goal_marker = None
 
-    def _termination_reason(self, frame: dict) -> str | None:
-        """The first end condition that holds (see "Episode End"), or None."""
-        max_tilt = math.radians(self.max_tilt_deg)
-        if abs(frame["roll_rad"]) > max_tilt or abs(frame["pitch_rad"]) > max_tilt:
-            return "tipped_over"
-        dy = frame["y_m"] - self.goal_y_m
-        if frame["x_m"] >= self.goal_x_m:
-            return "goal_reached" if abs(dy) <= self.goal_tolerance_m else "missed_goal"
-        if dy < -self.corridor_half_width_m:
-            return "slid_downhill"
-        if dy > self.corridor_half_width_m:
-            return "left_corridor_uphill"
-        if self._bog_armed_step is None and (
-                frame["x_m"] - self._x_start_m >= self.bog_arm_distance_m
-                or self._steps * self.control_period_s >= self.bog_arm_time_s - 1e-9):
-            self._bog_armed_step = self._steps
-        if self._bog_armed_step is not None and self._steps >= self.bog_window_steps:
-            window_s = self.bog_window_steps * self.control_period_s
-            speed = (self._x_history[-1] - self._x_history[0]) / window_s
-            if speed < self.bog_min_speed_m_s or np.mean(self._slip_history) > self.bog_max_slip:
-                return "bogged_down"
-        return None
-
-    def _read_state(self):
-        """Pose, slope frame and wheel telemetry of the sim, each read once per control step."""
+    def _read_state(self) -> _StepState:
+        """Pose, slope frame, wheel telemetry and body-frame kinematics, each read (computed)
+        once per control step and passed to the task, the observation and ``info``."""
         pose = self.sim.pose()
-        return pose, self.sim.slope_frame(pose), self.sim.telemetry
+        return _StepState(pose, self.sim.slope_frame(pose), self.sim.telemetry,
+                          BodyKinematics.of_pose(pose))
 
-    def _observation(self, frame: dict, pose, tel) -> np.ndarray:
-        sim = self.sim
-        rot = quat_to_matrix(pose.orientation_xyzw)  # body -> world
-        gravity_body = np.clip(rot.T @ np.array([0.0, 0.0, -1.0]), -1.0, 1.0)
-        self._velocity_body_m_s = rot.T @ pose.linear_velocity_m_s  # exact, for info
-        gravity_body, v_body, w_body, slip_ratio, slip_angle = self.sensors.read(
-            self.np_random, gravity_body, self._velocity_body_m_s,
-            rot.T @ pose.angular_velocity_rad_s, tel.slip_ratio, tel.slip_angle_rad)
-        dx = self.goal_x_m - frame["x_m"]
-        dy = self.goal_y_m - frame["y_m"]
-        c, s = math.cos(frame["yaw_rad"]), math.sin(frame["yaw_rad"])
-        obs = np.concatenate([
-            gravity_body,
-            v_body,
-            w_body,
-            sim.rover.steering_angles_rad(),
-            tel.wheel_speed_rad_s,
-            [c * dx + s * dy, -s * dx + c * dy, math.hypot(dx, dy)],
-            np.clip(slip_ratio, -1.0, 1.0),
-            slip_angle,
-        ]).astype(np.float32)
-        return obs
+    def _observation(self, state: _StepState) -> np.ndarray:
+        episode = self.task.episode
+        return observe(self.np_random, self.sensors, state.body, state.frame, state.telemetry,
+                       self.sim.rover.steering_angles_rad(), episode.goal_x_m, episode.goal_y_m)
 
-    def _info(self, frame: dict, tel, terms: dict[str, float], reason: str | None) -> dict[str, Any]:
+    def _info(self, state: _StepState, reward_info: dict[str, float],
+              reason: str | None) -> dict[str, Any]:
+        frame, tel, episode = state.frame, state.telemetry, self.task.episode
         info: dict[str, Any] = {
             "x_m": frame["x_m"],
             "y_m": frame["y_m"],
@@ -678,22 +613,23 @@ class RoverSlopeTraverseEnv(gym.Env, EzPickle):
             "pitch_rad": frame["pitch_rad"],
             "speed_m_s": frame["speed_m_s"],
             "time_s": self.sim.time_s,
-            "velocity_body_m_s": self._velocity_body_m_s.copy(),
+            "velocity_body_m_s": state.body.velocity_body_m_s.copy(),
             "slip_ratio": tel.slip_ratio.copy(),
             "slip_angle_rad": tel.slip_angle_rad.copy(),
             "sinkage_m": tel.sinkage_m.copy(),
             "energy_j": self.sim.energy_j,
-            "goal_x_m": self.goal_x_m,
-            "goal_y_m": self.goal_y_m,
-            "cross_track_error_m": abs(frame["y_m"] - self.goal_y_m),
+            "goal_x_m": episode.goal_x_m,
+            "goal_y_m": episode.goal_y_m,
+            "cross_track_error_m": abs(frame["y_m"] - episode.goal_y_m),
             "is_success": reason == "goal_reached",
             "termination_reason": reason,
-            "soil": self.episode_soil,
-            "slope_deg": self.episode_slope_deg,
-            "traction_margin": self.episode_traction_margin,
+            "soil": episode.soil,
+            "slope_deg": episode.slope_deg,
+            "traction_margin": episode.traction_margin,
             "goal_tolerance_m": self.goal_tolerance_m,
+            "condition_family": self.episode_family,
         }
-        info.update(terms)
+        info.update(reward_info)
         return info
 
     def _camera(self) -> tuple[Sequence[float], Sequence[float], Sequence[float]]:
@@ -703,10 +639,25 @@ class RoverSlopeTraverseEnv(gym.Env, EzPickle):
         return chase_camera(pose.position_m, heading, self.sim.terrain.surface_normal)
 
 
-# The env's keyword arguments, with their defaults, for inspect.signature and help().
+def _checked_action(action: np.ndarray) -> np.ndarray:
+    """The action as float64, clipped to [-1, 1]; ValueError unless 8 finite real numbers."""
+    a = np.asarray(action)
+    if not (np.issubdtype(a.dtype, np.floating) or np.issubdtype(a.dtype, np.integer)):
+        raise ValueError(f"action must be real numbers, got dtype {a.dtype} ({action!r})")
+    a = a.astype(np.float64)
+    if a.shape != (8,):
+        raise ValueError(f"action must have shape (8,), got {a.shape}")
+    if not np.all(np.isfinite(a)):
+        raise ValueError(f"action must be finite, got {action!r}")
+    return np.clip(a, -1.0, 1.0)
+
+
+# The env's arguments, with their defaults, for inspect.signature and help().
 RoverSlopeTraverseEnv.__init__.__signature__ = inspect.Signature([
     inspect.Parameter("self", inspect.Parameter.POSITIONAL_OR_KEYWORD),
     inspect.Parameter("config", inspect.Parameter.POSITIONAL_OR_KEYWORD, default=None,
                       annotation="EnvConfig | None"),
+    inspect.Parameter("condition", inspect.Parameter.KEYWORD_ONLY, default=None,
+                      annotation="str | None"),
     *EnvConfig.signature_parameters(),
 ], return_annotation=None)
