@@ -18,7 +18,6 @@ import dataclasses
 import itertools
 import json
 import logging
-import math
 import time
 from collections.abc import Sequence
 from pathlib import Path
@@ -27,8 +26,9 @@ import gymnasium as gym
 
 from rover_env import ENV_ID
 from rover_env.action_scaling import DEFAULT_MAX_WHEEL_SPEED_RAD_S, ActionScaling
+from rover_env.units import PAPER_WHEEL_RPM, rad_s_to_rpm
 
-from .fixed import PAPER_WHEEL_RPM, FixedSteeringAgent
+from .fixed import FixedSteeringAgent
 from .rollout import run_episode
 
 log = logging.getLogger(__name__)
@@ -38,7 +38,7 @@ __all__ = ["SearchResult", "search_best_fixed", "DEFAULT_ANGLES_DEG"]
 #: Default grid: -10..40 deg in 5 deg steps for the front and for the rear wheels.
 DEFAULT_ANGLES_DEG: tuple[float, ...] = tuple(float(a) for a in range(-10, 41, 5))
 #: The env's max wheel speed in rpm (2.5 rad/s).
-ENV_MAX_WHEEL_RPM = DEFAULT_MAX_WHEEL_SPEED_RAD_S * 60.0 / (2.0 * math.pi)
+ENV_MAX_WHEEL_RPM = rad_s_to_rpm(DEFAULT_MAX_WHEEL_SPEED_RAD_S)
 DEFAULT_WHEEL_RPMS: tuple[float, ...] = (PAPER_WHEEL_RPM, ENV_MAX_WHEEL_RPM)
 
 

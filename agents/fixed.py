@@ -12,14 +12,9 @@ import math
 import numpy as np
 
 from rover_env.action_scaling import ActionScaling
+from rover_env.units import PAPER_WHEEL_RPM, rpm_to_rad_s
 
 __all__ = ["FixedSteeringAgent", "paper_cases", "PAPER_WHEEL_RPM"]
-
-PAPER_WHEEL_RPM = 12.0
-
-
-def _rpm_to_rad_s(rpm: float) -> float:
-    return rpm * 2.0 * math.pi / 60.0
 
 
 class FixedSteeringAgent:
@@ -37,7 +32,7 @@ class FixedSteeringAgent:
         for field, value in (("front_deg", front_deg), ("rear_deg", rear_deg)):
             if not (math.isfinite(value) and abs(value) <= limit):
                 raise ValueError(f"{field}={value!r} is invalid: must be within +-{limit} deg")
-        speed = _rpm_to_rad_s(wheel_rpm)
+        speed = rpm_to_rad_s(wheel_rpm)
         if not (math.isfinite(speed) and abs(speed) <= scaling.max_wheel_speed_rad_s + 1e-12):
             raise ValueError(f"wheel_rpm={wheel_rpm!r} is invalid: exceeds "
                              f"max_wheel_speed_rad_s={scaling.max_wheel_speed_rad_s} rad/s")

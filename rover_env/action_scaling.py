@@ -11,7 +11,9 @@ Actions are ``Box(-1, 1, (8,))``: four steering angles, then four wheel speeds.
   reachable; a freshly initialized Gaussian policy (mean 0) drives forward at the nominal speed
   instead of standing still (which the bog-down rule ends).
 
-Out-of-range actions are clipped to [-1, 1].
+Out-of-range actions are clipped to [-1, 1]. The largest steering angle and wheel speed an
+action may map to are the actuators' limits (:mod:`rover_env.rover`): the steering joint limit
+(90 deg) and the motor's speed limit (3 rad/s).
 """
 
 from __future__ import annotations
@@ -21,14 +23,20 @@ import math
 
 import numpy as np
 
+from .rover import STEER_LIMIT_RAD, WHEEL_MAX_SPEED_RAD_S
+from .units import PAPER_WHEEL_SPEED_RAD_S
+from .validation import finite, invalid
+
 __all__ = ["ActionScaling", "DEFAULT_MAX_STEERING_DEG", "DEFAULT_MAX_WHEEL_SPEED_RAD_S",
-           "DEFAULT_NOMINAL_WHEEL_SPEED_RAD_S", "PAPER_WHEEL_SPEED_RAD_S"]
+           "DEFAULT_NOMINAL_WHEEL_SPEED_RAD_S", "PAPER_WHEEL_SPEED_RAD_S",
+           "MAX_STEERING_DEG"]
 
 DEFAULT_MAX_STEERING_DEG = 45.0
 DEFAULT_MAX_WHEEL_SPEED_RAD_S = 2.5
-#: The paper's 12 rpm.
-PAPER_WHEEL_SPEED_RAD_S = 12.0 * 2.0 * math.pi / 60.0
+#: The paper's 12 rpm (``rover_env.units``; re-exported here).
 DEFAULT_NOMINAL_WHEEL_SPEED_RAD_S = PAPER_WHEEL_SPEED_RAD_S
+#: Largest ``max_steering_deg``: the steering joint limit.
+MAX_STEERING_DEG = math.degrees(STEER_LIMIT_RAD)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -36,8 +44,10 @@ class ActionScaling:
     """Action <-> command mapping (see the module docstring).
 
     Attributes:
-        max_steering_deg: steering angle at action +-1 [deg], in (0, 90].
-        max_wheel_speed_rad_s: wheel speed at action +-1 [rad/s], > 0.
+        max_steering_deg: steering angle at action +-1 [deg], in (0, 90] (the steering joint
+            limit, ``MAX_STEERING_DEG``).
+        max_wheel_speed_rad_s: wheel speed at action +-1 [rad/s], in (0, 3] (the motor limit,
+            ``rover_env.rover.WHEEL_MAX_SPEED_RAD_S``).
         nominal_wheel_speed_rad_s: wheel speed at action 0 [rad/s], in [0, max).
     """
 
@@ -46,24 +56,20 @@ class ActionScaling:
     nominal_wheel_speed_rad_s: float = DEFAULT_NOMINAL_WHEEL_SPEED_RAD_S
 
     def __post_init__(self) -> None:
+        # each field in turn; the messages quote the value given
+        steer, top, nominal = (self.max_steering_deg, self.max_wheel_speed_rad_s,
+                               self.nominal_wheel_speed_rad_s)
+        if not 0.0 < finite("max_steering_deg", steer) <= MAX_STEERING_DEG:
+            raise invalid("max_steering_deg", steer, f"must be in (0, {MAX_STEERING_DEG:g}] deg "
+                          "(the steering joint limit)")
+        if not 0.0 < finite("max_wheel_speed_rad_s", top) <= WHEEL_MAX_SPEED_RAD_S:
+            raise invalid("max_wheel_speed_rad_s", top, f"must be in (0, "
+                          f"{WHEEL_MAX_SPEED_RAD_S:g}] rad/s (the motor limit)")
+        if not 0.0 <= finite("nominal_wheel_speed_rad_s", nominal) < top:
+            raise invalid("nominal_wheel_speed_rad_s", nominal,
+                          f"must be in [0, max_wheel_speed_rad_s={float(top)!r})")
         for f in dataclasses.fields(self):
-            value = getattr(self, f.name)
-            if isinstance(value, bool) or not isinstance(value, (int, float, np.floating,
-                                                                  np.integer)):
-                raise ValueError(f"{f.name}={value!r} is invalid: must be a real number")
-            if not math.isfinite(value):
-                raise ValueError(f"{f.name}={value!r} is invalid: must be finite")
-            object.__setattr__(self, f.name, float(value))
-        if not 0.0 < self.max_steering_deg <= 90.0:
-            raise ValueError(f"max_steering_deg={self.max_steering_deg!r} is invalid: must be "
-                             "in (0, 90] deg")
-        if self.max_wheel_speed_rad_s <= 0.0:
-            raise ValueError(f"max_wheel_speed_rad_s={self.max_wheel_speed_rad_s!r} is invalid: "
-                             "must be > 0")
-        if not 0.0 <= self.nominal_wheel_speed_rad_s < self.max_wheel_speed_rad_s:
-            raise ValueError(f"nominal_wheel_speed_rad_s={self.nominal_wheel_speed_rad_s!r} is "
-                             f"invalid: must be in [0, max_wheel_speed_rad_s="
-                             f"{self.max_wheel_speed_rad_s!r})")
+            object.__setattr__(self, f.name, float(getattr(self, f.name)))
 
     @property
     def max_steering_rad(self) -> float:

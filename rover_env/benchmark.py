@@ -36,11 +36,13 @@ from pathlib import Path
 import numpy as np
 import pybullet as p
 
-from .action_scaling import PAPER_WHEEL_SPEED_RAD_S, ActionScaling
+from .action_scaling import ActionScaling
 from .cli import int_at_least, positive_float
-from .sim import RoverSim, SimConfig
+from .config import EnvConfig
+from .sim import DEFAULT_PHYSICS_DT_S, RoverSim, SimConfig
 from .terrain import SlopeTerrain
 from .terramechanics import SOIL_PRESETS
+from .units import PAPER_WHEEL_SPEED_RAD_S
 
 BLOCK = 20
 
@@ -56,12 +58,12 @@ def _median_us(fn, sim: RoverSim, snapshot: tuple, steps: int) -> float:
     return float(np.median(times) * 1e6)
 
 
-def run(steps: int = 4000, physics_dt_s: float = 1.0 / 240.0) -> dict:
+def run(steps: int = 4000, physics_dt_s: float = DEFAULT_PHYSICS_DT_S) -> dict:
     sim = RoverSim(SlopeTerrain(math.radians(10.0)), SOIL_PRESETS["ishigami_lunar_simulant"],
                    SimConfig(physics_dt_s=physics_dt_s))
     try:
         sim.reset()
-        sim.set_commands(np.zeros(4), np.full(4, 12 * 2 * math.pi / 60))
+        sim.set_commands(np.zeros(4), np.full(4, PAPER_WHEEL_SPEED_RAD_S))
         sim.step(round(1.0 / physics_dt_s))
         cid = sim.client_id
         snapshot = sim.save_state()
@@ -82,7 +84,7 @@ def run(steps: int = 4000, physics_dt_s: float = 1.0 / 240.0) -> dict:
         bare_us = float(np.median(bare))
         io_us = float(np.median(io))
         kernel_us = float(np.median(kernel))
-        steps_per_env_step = round(0.1 / sim.config.physics_dt_s)
+        steps_per_env_step = _physics_steps_per_env_step(sim.config.physics_dt_s)
         return {
             "physics_dt_s": sim.config.physics_dt_s,
             "coupled_step_us": coupled_us,
@@ -120,6 +122,11 @@ def _pybullet_io(sim: RoverSim):
     return io
 
 
+def _physics_steps_per_env_step(physics_dt_s: float) -> int:
+    """Physics steps of one env step at the env's default control period."""
+    return EnvConfig(physics_dt_s=physics_dt_s).physics_steps_per_control
+
+
 def _case_c_env(physics_dt_s: float):
     from .envs.slope_traverse import RoverSlopeTraverseEnv
 
@@ -131,7 +138,7 @@ CASE_C_ACTION = ActionScaling().action(np.radians([15.0, 15.0, 15.0, 15.0]),
                                        PAPER_WHEEL_SPEED_RAD_S)
 
 
-def env_step_ms(steps: int = 1000, physics_dt_s: float = 1.0 / 240.0) -> float:
+def env_step_ms(steps: int = 1000, physics_dt_s: float = DEFAULT_PHYSICS_DT_S) -> float:
     """Median wall time of one ``RoverSlopeTraverse-v1`` step (0.1 s: 24 physics steps at the
     default 1/240 s) [ms], driving the paper's case C on the nominal condition, resetting at
     episode ends."""
@@ -151,7 +158,7 @@ def env_step_ms(steps: int = 1000, physics_dt_s: float = 1.0 / 240.0) -> float:
         env.close()
 
 
-def profile_env_step(steps: int = 600, physics_dt_s: float = 1.0 / 240.0,
+def profile_env_step(steps: int = 600, physics_dt_s: float = DEFAULT_PHYSICS_DT_S,
                      top: int = 12) -> list[dict]:
     """The ``top`` functions by own time (cProfile ``tottime``) over ``steps`` env steps of case
     C: name, calls per env step and share of the profiled total, largest first."""
@@ -184,14 +191,14 @@ def main(argv=None) -> dict:
                         help="physics steps of each kind measured")
     parser.add_argument("--env-steps", type=int_at_least(1), default=1000,
                         help="env steps measured")
-    parser.add_argument("--physics-dt", type=positive_float, default=1.0 / 240.0,
+    parser.add_argument("--physics-dt", type=positive_float, default=DEFAULT_PHYSICS_DT_S,
                         help="physics step [s]; 0.1 s must be a multiple of it")
     parser.add_argument("--profile", action="store_true", help="add the env step's profile")
     parser.add_argument("--profile-steps", type=int_at_least(1), default=600)
     args = parser.parse_args(argv)
     result = run(args.steps, args.physics_dt)
     result["env_step_ms"] = env_step_ms(args.env_steps, args.physics_dt)
-    result["physics_steps_per_env_step"] = round(0.1 / args.physics_dt)
+    result["physics_steps_per_env_step"] = _physics_steps_per_env_step(args.physics_dt)
     result["env_step_to_bare_step_ratio"] = result["env_step_ms"] * 1e3 / result["bare_step_us"]
     if args.profile:
         result["profile"] = profile_env_step(args.profile_steps, args.physics_dt)

@@ -61,9 +61,26 @@ from .action_scaling import (
     ActionScaling,
 )
 from .sensing import SENSOR_PRESETS, SensorNoise
-from .sim import SimConfig
+from .sim import (
+    DEFAULT_PHYSICS_DT_S,
+    MIN_PHYSICS_DT_S,
+    SimConfig,
+    check_physics_dt_s,
+    physics_steps_per_period,
+)
 from .terrain import DEFAULT_HALF_EXTENT_M, MAX_SLOPE_RAD
 from .terramechanics import SOIL_PRESETS, SoilParameters, WheelGeometry, static_sinkage
+from .undulating_terrain import MAX_UNDULATION_DEG, combined_slope_ok, undulation_ok
+from .validation import (
+    bounded,
+    finite,
+    invalid,
+    is_int,
+    is_real,
+    non_negative,
+    pair,
+    positive,
+)
 
 __all__ = [
     "EnvConfig",
@@ -109,9 +126,7 @@ RENDER_MODES = (None, "human", "rgb_array")
 
 # Bounds of the task and loop arguments (the Arguments table). Beyond them the env would hang,
 # overflow or leave the simulated ground, rather than fail: each is a ValueError instead.
-#: Finest physics step: 10 kHz, 42 x the default 240 Hz. With MAX_CONTROL_PERIOD_S it keeps a
-#: control step to at most 10^4 physics steps (~0.5 s of wall time); finer steps hang the env.
-MIN_PHYSICS_DT_S = 1e-4
+# MIN_PHYSICS_DT_S, the finest physics step, is SimConfig's (rover_env.sim), re-exported here.
 #: Longest action hold: 1 s (a 1 Hz controller; rover steering loops run at 1-100 Hz).
 MAX_CONTROL_PERIOD_S = 1.0
 #: Farthest goal and widest corridor: 5 m inside the edge of the ground body (its half size,
@@ -125,74 +140,29 @@ MAX_REWARD_WEIGHT = 1e6
 #: Largest "rgb_array" frame side (a 4K frame): TinyRenderer allocates width x height buffers.
 MAX_RENDER_PX = 4096
 
-#: Wheel load the soil must carry: 1.5 x a quarter of the rover's 35 kg (the downhill wheels on
-#: a slope carry up to about 1.4 x their share).
-_BEARING_LOAD_N = 1.5 * rover_mod.ROVER_MASS_KG * 9.81 / 4
-
-
 # ---------------------------------------------------------------------- validation helpers
-def _finite(name: str, value: Any) -> float:
-    """``value`` as a float, or ValueError naming the argument if it is not a finite number."""
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)):
-        raise ValueError(f"{name}={value!r} is invalid: must be a real number")
-    number = float(value)
-    if not math.isfinite(number):
-        raise ValueError(f"{name}={value!r} is invalid: must be finite")
-    return number
-
-
-def _positive(name: str, value: Any) -> float:
-    number = _finite(name, value)
-    if number <= 0.0:
-        raise ValueError(f"{name}={value!r} is invalid: must be > 0")
-    return number
-
-
-def _non_negative(name: str, value: Any) -> float:
-    number = _finite(name, value)
-    if number < 0.0:
-        raise ValueError(f"{name}={value!r} is invalid: must be >= 0")
-    return number
-
-
-def _bounded(name: str, value: Any, low: float, high: float, unit: str = "",
-             low_open: bool = False) -> float:
-    """``value`` as a float in [low, high] (``(low, high]`` with ``low_open``), or ValueError
-    naming the argument and the value."""
-    number = _finite(name, value)
-    if not ((low < number if low_open else low <= number) and number <= high):
-        interval = f"{'(' if low_open else '['}{low:g}, {high:g}]"
-        raise ValueError(f"{name}={value!r} is invalid: must be in {interval}{unit}")
-    return number
-
-
-def _pair(name: str, value: Any) -> tuple[float, float]:
-    """A (low, high) pair of finite floats with low <= high."""
-    try:
-        low, high = value
-    except (TypeError, ValueError):
-        raise ValueError(f"{name}={value!r} is invalid: must be a pair (low, high)") from None
-    low, high = _finite(name, low), _finite(name, high)
-    if low > high:
-        raise ValueError(f"{name}={value!r} is invalid: low must be <= high")
-    return low, high
-
-
 def _slope_deg(name: str, value: Any) -> float:
-    number = _finite(name, value)
+    number = finite(name, value)
     max_deg = math.degrees(MAX_SLOPE_RAD)
     if not 0.0 <= number < max_deg:
-        raise ValueError(f"{name}={value!r} is invalid: must be in [0, {max_deg:g}) deg")
+        raise invalid(name, value, f"must be in [0, {max_deg:g}) deg")
     return number
 
 
-def _check_bearing(name: str, value: Any, soil: SoilParameters, wheel: WheelGeometry) -> None:
-    """ValueError naming the argument if ``soil`` cannot carry the rover's wheels."""
+def _bearing_load_n(gravity_m_s2: float) -> float:
+    """Wheel load the soil must carry: 1.5 x a quarter of the rover's weight (the downhill
+    wheels on a slope carry up to about 1.4 x their share)."""
+    return 1.5 * rover_mod.ROVER_MASS_KG * gravity_m_s2 / 4
+
+
+def _check_bearing(name: str, value: Any, soil: SoilParameters, wheel: WheelGeometry,
+                   gravity_m_s2: float) -> None:
+    """ValueError naming the argument if ``soil`` cannot carry the rover's wheels at the
+    configured gravity."""
     try:
-        static_sinkage(soil, wheel, _BEARING_LOAD_N)
+        static_sinkage(soil, wheel, _bearing_load_n(gravity_m_s2), gravity_m_s2=gravity_m_s2)
     except ValueError as e:
-        raise ValueError(f"{name}={value!r} is invalid: the soil cannot carry the rover "
-                         f"({e})") from None
+        raise invalid(name, value, f"the soil cannot carry the rover ({e})") from None
 
 
 def _validate_soil_ranges(ranges: Any) -> FrozenMapping:
@@ -207,7 +177,7 @@ def _validate_soil_ranges(ranges: Any) -> FrozenMapping:
                 f"soil_ranges={dict(ranges)!r} is invalid: {key!r} is not a SoilParameters "
                 f"field ({sorted(names)})"
             )
-        low, high = _pair(f"soil_ranges[{key!r}]", value)
+        low, high = pair(f"soil_ranges[{key!r}]", value)
         if low <= 0.0:
             raise ValueError(
                 f"soil_ranges[{key!r}]={value!r} is invalid: factors must be > 0"
@@ -229,7 +199,7 @@ def _validate_reward_weights(weights: Any) -> FrozenMapping:
                 f"reward_weights={dict(weights)!r} is invalid: unknown key {key!r} (known: "
                 f"{list(DEFAULT_REWARD_WEIGHTS)})"
             )
-        out[key] = _bounded(f"reward_weights[{key!r}]", value, 0.0, MAX_REWARD_WEIGHT)
+        out[key] = bounded(f"reward_weights[{key!r}]", value, 0.0, MAX_REWARD_WEIGHT)
     return FrozenMapping(out)
 
 
@@ -309,7 +279,7 @@ class EnvConfig:
     bog_arm_time_s: float = 10.0
     bog_max_slip: float = 0.9
     control_period_s: float = 0.1
-    physics_dt_s: float = 1.0 / 240.0
+    physics_dt_s: float = DEFAULT_PHYSICS_DT_S
     sim: SimConfig | Mapping[str, float] | None = None
     max_steering_deg: float = DEFAULT_MAX_STEERING_DEG
     max_wheel_speed_rad_s: float = DEFAULT_MAX_WHEEL_SPEED_RAD_S
@@ -353,7 +323,7 @@ class EnvConfig:
         put("randomize", bool(randomize))
         slope_deg_range = self.slope_deg_range
         if slope_deg_range is not None:
-            low, high = _pair("slope_deg_range", slope_deg_range)
+            low, high = pair("slope_deg_range", slope_deg_range)
             for v in (low, high):
                 try:
                     _slope_deg("slope_deg_range", v)
@@ -376,24 +346,23 @@ class EnvConfig:
         put("grouser_count", wheel.grouser_count)
         n1_range = self.n1_range
         if n1_range is not None:
-            put("n1_range", _pair("n1_range", n1_range))
+            put("n1_range", pair("n1_range", n1_range))
             for v in self.n1_range:
                 try:
                     dataclasses.replace(soil, n1=v)
                 except ValueError as e:
                     raise ValueError(f"n1_range={n1_range!r} is invalid: {e}") from None
-        _check_bearing("soil", given_soil, soil, wheel)
         # Each field is validated on its own, so the all-low and all-high soils bound them all.
         # The default ranges are checked only when they are used (randomize=True): a valid soil
         # near a physical bound (SOIL_BOUNDS) must not be rejected for factors never applied.
-        # Ranges the caller passed are always checked (an argument error either way).
+        # Ranges the caller passed are always checked (an argument error either way). Whether
+        # the soils carry the rover is checked with the gravity, once sim_config is read.
+        range_soils = []
         for end in (0, 1) if self.randomize or given_soil_ranges is not None else ():
             try:
-                scaled = scaled_soil(soil, {k: r[end] for k, r in ranges.items()})
+                range_soils.append(scaled_soil(soil, {k: r[end] for k, r in ranges.items()}))
             except ValueError as e:
-                raise ValueError(f"soil_ranges={ranges!r} is invalid: {e}") from None
-            if self.randomize:
-                _check_bearing("soil_ranges", ranges, scaled, wheel)
+                raise invalid("soil_ranges", ranges, str(e)) from None
         start_pose_noise = self.start_pose_noise
         try:
             xy_noise, yaw_noise = start_pose_noise
@@ -402,8 +371,8 @@ class EnvConfig:
                 f"start_pose_noise={start_pose_noise!r} is invalid: must be a pair "
                 "(xy_m, yaw_deg)"
             ) from None
-        xy_noise = _non_negative("start_pose_noise", xy_noise)
-        yaw_noise = _non_negative("start_pose_noise", yaw_noise)
+        xy_noise = non_negative("start_pose_noise", xy_noise)
+        yaw_noise = non_negative("start_pose_noise", yaw_noise)
         if yaw_noise > 90.0:
             raise ValueError(
                 f"start_pose_noise={start_pose_noise!r} is invalid: yaw half-range must be "
@@ -412,11 +381,11 @@ class EnvConfig:
         put("start_pose_noise", (xy_noise, yaw_noise))
         goal_distance_m, goal_tolerance_m = self.goal_distance_m, self.goal_tolerance_m
         corridor_half_width_m = self.corridor_half_width_m
-        put("goal_offset_range_m", _non_negative("goal_offset_range_m", self.goal_offset_range_m))
-        put("goal_distance_m", _bounded("goal_distance_m", goal_distance_m, 0.0, MAX_ARENA_M,
+        put("goal_offset_range_m", non_negative("goal_offset_range_m", self.goal_offset_range_m))
+        put("goal_distance_m", bounded("goal_distance_m", goal_distance_m, 0.0, MAX_ARENA_M,
                                         " m", low_open=True))
-        put("goal_tolerance_m", _positive("goal_tolerance_m", goal_tolerance_m))
-        put("corridor_half_width_m", _bounded("corridor_half_width_m", corridor_half_width_m,
+        put("goal_tolerance_m", positive("goal_tolerance_m", goal_tolerance_m))
+        put("corridor_half_width_m", bounded("corridor_half_width_m", corridor_half_width_m,
                                               0.0, MAX_ARENA_M, " m", low_open=True))
         if self.goal_tolerance_m > self.corridor_half_width_m:
             raise ValueError(
@@ -436,21 +405,18 @@ class EnvConfig:
                 f"be < goal_distance_m={goal_distance_m!r}"
             )
         max_tilt_deg = self.max_tilt_deg
-        put("max_tilt_deg", _positive("max_tilt_deg", max_tilt_deg))
+        put("max_tilt_deg", positive("max_tilt_deg", max_tilt_deg))
         if self.max_tilt_deg >= 90.0:
             raise ValueError(f"max_tilt_deg={max_tilt_deg!r} is invalid: must be in (0, 90)")
-        put("bog_window_s", _bounded("bog_window_s", self.bog_window_s, 0.0, MAX_BOG_WINDOW_S,
+        put("bog_window_s", bounded("bog_window_s", self.bog_window_s, 0.0, MAX_BOG_WINDOW_S,
                                      " s", low_open=True))
-        put("bog_min_speed_m_s", _non_negative("bog_min_speed_m_s", self.bog_min_speed_m_s))
-        put("bog_arm_distance_m", _non_negative("bog_arm_distance_m", self.bog_arm_distance_m))
-        put("bog_arm_time_s", _positive("bog_arm_time_s", self.bog_arm_time_s))
-        put("bog_max_slip", _positive("bog_max_slip", self.bog_max_slip))
+        put("bog_min_speed_m_s", non_negative("bog_min_speed_m_s", self.bog_min_speed_m_s))
+        put("bog_arm_distance_m", non_negative("bog_arm_distance_m", self.bog_arm_distance_m))
+        put("bog_arm_time_s", positive("bog_arm_time_s", self.bog_arm_time_s))
+        put("bog_max_slip", positive("bog_max_slip", self.bog_max_slip))
         physics_dt_s, control_period_s = self.physics_dt_s, self.control_period_s
-        put("physics_dt_s", _positive("physics_dt_s", physics_dt_s))
-        if self.physics_dt_s < MIN_PHYSICS_DT_S:
-            raise ValueError(f"physics_dt_s={physics_dt_s!r} is invalid: must be >= "
-                             f"{MIN_PHYSICS_DT_S:g} s")
-        put("control_period_s", _bounded("control_period_s", control_period_s, 0.0,
+        put("physics_dt_s", check_physics_dt_s(physics_dt_s))
+        put("control_period_s", bounded("control_period_s", control_period_s, 0.0,
                                          MAX_CONTROL_PERIOD_S, " s", low_open=True))
         sim_config = self.sim
         hint = ""
@@ -475,36 +441,35 @@ class EnvConfig:
             put("sim", SimConfig(**{**sim_config, "physics_dt_s": self.physics_dt_s}))
         except (TypeError, ValueError) as e:
             raise ValueError(f"sim_config={dict(sim_config)!r} is invalid: {e}") from None
-        n_sub = round(self.control_period_s / self.physics_dt_s)
-        # relative to float32's resolution (6e-8), so that np.float32 periods and steps pass
-        if n_sub < 1 or not math.isclose(n_sub * self.physics_dt_s, self.control_period_s,
-                                         rel_tol=1e-6):
-            raise ValueError(
-                f"control_period_s={control_period_s!r} is invalid: must be an integer multiple "
-                f"of physics_dt_s={physics_dt_s!r}"
-            )
-        max_steering_deg = self.max_steering_deg
-        put("max_steering_deg", _positive("max_steering_deg", max_steering_deg))
-        limit_deg = math.degrees(rover_mod.STEER_LIMIT_RAD)
-        if self.max_steering_deg > limit_deg:
-            raise ValueError(
-                f"max_steering_deg={max_steering_deg!r} is invalid: must be <= the steering "
-                f"joint limit {limit_deg:g} deg"
-            )
-        max_wheel_speed_rad_s = self.max_wheel_speed_rad_s
-        put("max_wheel_speed_rad_s", _positive("max_wheel_speed_rad_s", max_wheel_speed_rad_s))
-        if self.max_wheel_speed_rad_s > rover_mod.WHEEL_MAX_SPEED_RAD_S:
-            raise ValueError(
-                f"max_wheel_speed_rad_s={max_wheel_speed_rad_s!r} is invalid: must be <= the "
-                f"motor limit {rover_mod.WHEEL_MAX_SPEED_RAD_S:g} rad/s"
-            )
-        # ActionScaling validates the nominal speed (and makes it a float)
-        scaling = ActionScaling(self.max_steering_deg, self.max_wheel_speed_rad_s,
-                                self.nominal_wheel_speed_rad_s)
-        put("nominal_wheel_speed_rad_s", scaling.nominal_wheel_speed_rad_s)
-        put("slope_undulation_deg", _bounded("slope_undulation_deg", self.slope_undulation_deg,
-                                             0.0, 29.9, " deg"))
-        put("slope_undulation_wavelength_m", _positive("slope_undulation_wavelength_m",
+        gravity_m_s2 = self.sim.gravity_m_s2
+        _check_bearing("soil", given_soil, soil, wheel, gravity_m_s2)
+        if self.randomize:
+            for scaled in range_soils:
+                _check_bearing("soil_ranges", ranges, scaled, wheel, gravity_m_s2)
+        # the physics steps of a control step (an integer number, else a ValueError)
+        physics_steps_per_period(self.control_period_s, self.physics_dt_s, "control_period_s")
+        # the action scaling validates its three fields (steering and motor limits included)
+        # and is built once: the action_scaling property
+        scaling = self.action_scaling
+        for name in ("max_steering_deg", "max_wheel_speed_rad_s", "nominal_wheel_speed_rad_s"):
+            put(name, getattr(scaling, name))
+        slope_undulation_deg = self.slope_undulation_deg
+        put("slope_undulation_deg", finite("slope_undulation_deg", slope_undulation_deg))
+        if not undulation_ok(math.radians(self.slope_undulation_deg)):
+            raise invalid("slope_undulation_deg", slope_undulation_deg,
+                          f"must be in [0, {MAX_UNDULATION_DEG:g}) deg")
+        # the steepest slope an episode can have (the range's top when randomizing)
+        if self.randomize and self.slope_deg_range is not None:
+            steepest_name, steepest_deg = "slope_deg_range[1]", self.slope_deg_range[1]
+        else:
+            steepest_name, steepest_deg = "slope_deg", self.slope_deg
+        if not combined_slope_ok(math.radians(steepest_deg),
+                                 math.radians(self.slope_undulation_deg)):
+            raise invalid("slope_undulation_deg", slope_undulation_deg,
+                          f"{steepest_name} + slope_undulation_deg = {steepest_deg:g} + "
+                          f"{self.slope_undulation_deg:g} deg must be < "
+                          f"{math.degrees(MAX_SLOPE_RAD):g} deg")
+        put("slope_undulation_wavelength_m", positive("slope_undulation_wavelength_m",
                                                        self.slope_undulation_wavelength_m))
         sensing = self.sensing
         if isinstance(sensing, SensorNoise):
@@ -519,10 +484,13 @@ class EnvConfig:
         traction_margin_range = self.traction_margin_range
         if traction_margin_range is not None:
             try:
-                low, high = (float(v) for v in traction_margin_range)
+                low, high = traction_margin_range
             except (TypeError, ValueError):
-                raise ValueError(f"traction_margin_range={traction_margin_range!r} is invalid: "
-                                 "must be a pair (low, high)") from None
+                low = high = None
+            if not (is_real(low) and is_real(high)):
+                raise invalid("traction_margin_range", traction_margin_range,
+                              "must be a pair (low, high)")
+            low, high = float(low), float(high)
             if not (math.isfinite(low) and low <= high) or math.isnan(high):
                 raise ValueError(f"traction_margin_range={traction_margin_range!r} is invalid: "
                                  "low must be finite and <= high (high may be inf)")
@@ -538,17 +506,15 @@ class EnvConfig:
             )
         for name in ("render_width", "render_height"):
             value = getattr(self, name)
-            if (isinstance(value, bool) or not isinstance(value, (int, np.integer))
-                    or not 1 <= value <= MAX_RENDER_PX):
-                raise ValueError(f"{name}={value!r} is invalid: must be an int in "
-                                 f"[1, {MAX_RENDER_PX}]")
+            if not is_int(value) or not 1 <= value <= MAX_RENDER_PX:
+                raise invalid(name, value, f"must be an int in [1, {MAX_RENDER_PX}]")
             put(name, int(value))
 
     # ------------------------------------------------------------------ derived settings
     @functools.cached_property
     def action_scaling(self) -> ActionScaling:
         """The action <-> command mapping of ``max_steering_deg``, ``max_wheel_speed_rad_s`` and
-        ``nominal_wheel_speed_rad_s``."""
+        ``nominal_wheel_speed_rad_s`` (built, and the three validated, in ``__post_init__``)."""
         return ActionScaling(self.max_steering_deg, self.max_wheel_speed_rad_s,
                              self.nominal_wheel_speed_rad_s)
 
@@ -569,7 +535,7 @@ class EnvConfig:
     @functools.cached_property
     def physics_steps_per_control(self) -> int:
         """Physics steps per control step."""
-        return int(round(self.control_period_s / self.physics_dt_s))
+        return physics_steps_per_period(self.control_period_s, self.physics_dt_s)
 
     @functools.cached_property
     def bog_window_steps(self) -> int:

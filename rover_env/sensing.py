@@ -24,7 +24,12 @@ import math
 
 import numpy as np
 
-__all__ = ["SensorNoise", "Sensors", "SENSOR_PRESETS"]
+from .validation import bounded, non_negative
+
+__all__ = ["SensorNoise", "Sensors", "SENSOR_PRESETS", "MAX_ODOMETRY_DELAY_S"]
+
+#: Longest visual-odometry delay [s].
+MAX_ODOMETRY_DELAY_S = 5.0
 
 
 @dataclasses.dataclass(frozen=True)
@@ -35,7 +40,7 @@ class SensorNoise:
         velocity_std_m_s: VO body velocity, each axis [m/s].
         slip_ratio_std: slip ratio estimate, each wheel [-].
         slip_angle_std_rad: slip angle estimate, each wheel [rad].
-        odometry_delay_s: age of the VO quantities [s].
+        odometry_delay_s: age of the VO quantities [s], at most ``MAX_ODOMETRY_DELAY_S``.
         gravity_std: IMU gravity direction, each component of the unit vector [-].
         angular_rate_std_rad_s: gyro, each axis [rad/s].
     """
@@ -50,14 +55,11 @@ class SensorNoise:
     def __post_init__(self) -> None:
         for f in dataclasses.fields(self):
             value = getattr(self, f.name)
-            if isinstance(value, bool) or not isinstance(value, (int, float, np.floating)):
-                raise ValueError(f"{f.name}={value!r} is invalid: must be a real number")
-            if not (math.isfinite(value) and value >= 0.0):
-                raise ValueError(f"{f.name}={value!r} is invalid: must be finite and >= 0")
-            object.__setattr__(self, f.name, float(value))
-        if self.odometry_delay_s > 5.0:
-            raise ValueError(f"odometry_delay_s={self.odometry_delay_s!r} is invalid: must be "
-                             "<= 5 s")
+            if f.name == "odometry_delay_s":
+                value = bounded(f.name, value, 0.0, MAX_ODOMETRY_DELAY_S, " s")
+            else:
+                value = non_negative(f.name, value)
+            object.__setattr__(self, f.name, value)
 
     @property
     def ideal(self) -> bool:

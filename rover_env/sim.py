@@ -54,12 +54,47 @@ from . import rover as rover_mod
 from .rover import WHEEL_RADIUS_M, WHEEL_WIDTH_M, Rover
 from .terrain import SlopeTerrain, Terrain
 from .terramechanics import SoilParameters, WheelGeometry, static_sinkage
-from .terramechanics.forces import MAX_GRAVITY_M_S2
+from .terramechanics.forces import check_gravity
+from .units import EARTH_GRAVITY_M_S2
+from .validation import invalid, non_negative, positive
 from .wheel_contact import WheelSoilContact
 
 log = logging.getLogger(__name__)
 
-__all__ = ["SimConfig", "RoverSim", "WheelTelemetry", "RoverPose", "quat_to_matrix"]
+__all__ = ["SimConfig", "RoverSim", "WheelTelemetry", "RoverPose", "quat_to_matrix",
+           "DEFAULT_PHYSICS_DT_S", "MIN_PHYSICS_DT_S", "MAX_PHYSICS_DT_S", "check_physics_dt_s",
+           "physics_steps_per_period"]
+
+#: Default physics step: 240 Hz (PyBullet's default).
+DEFAULT_PHYSICS_DT_S = 1.0 / 240.0
+#: Finest physics step: 10 kHz, 42 x the default 240 Hz. With the env's longest control period
+#: (1 s, ``rover_env.config.MAX_CONTROL_PERIOD_S``) it keeps a control step to at most 10^4
+#: physics steps (~0.5 s of wall time); finer steps hang the env.
+MIN_PHYSICS_DT_S = 1e-4
+#: Coarsest physics step: 50 Hz; coarser steps make the soil contact unstable.
+MAX_PHYSICS_DT_S = 0.02
+
+
+def check_physics_dt_s(value, name: str = "physics_dt_s") -> float:
+    """A physics step [s] as a float in [MIN_PHYSICS_DT_S, MAX_PHYSICS_DT_S], else ValueError."""
+    dt = positive(name, value)
+    if dt < MIN_PHYSICS_DT_S:
+        raise invalid(name, value, f"must be >= {MIN_PHYSICS_DT_S:g} s")
+    if dt > MAX_PHYSICS_DT_S:
+        raise invalid(name, value, f"must be <= {MAX_PHYSICS_DT_S:g} s")
+    return dt
+
+
+def physics_steps_per_period(period_s: float, physics_dt_s: float,
+                             name: str = "period_s") -> int:
+    """The whole number of physics steps in ``period_s`` (e.g. a control period), else a
+    ValueError naming ``name``. The multiple is checked relative to float32's resolution (6e-8),
+    so that np.float32 periods and steps pass."""
+    n_steps = round(period_s / physics_dt_s)
+    if n_steps < 1 or not math.isclose(n_steps * physics_dt_s, period_s, rel_tol=1e-6):
+        raise invalid(name, period_s,
+                      f"must be an integer multiple of physics_dt_s={physics_dt_s!r}")
+    return int(n_steps)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -67,8 +102,10 @@ class SimConfig:
     """Numerical settings of the coupled simulation (SI units).
 
     Attributes:
-        physics_dt_s: physics time step (PyBullet fixedTimeStep).
-        gravity_m_s2: gravity magnitude (Earth: the paper's test bed), in (0, 30] m/s^2.
+        physics_dt_s: physics time step (PyBullet fixedTimeStep), in [MIN_PHYSICS_DT_S,
+            MAX_PHYSICS_DT_S].
+        gravity_m_s2: gravity magnitude (Earth, ``rover_env.units.EARTH_GRAVITY_M_S2``: the
+            paper's test bed), in (0, ``MAX_GRAVITY_M_S2``] m/s^2.
         relaxation_length_m: slip relaxation length sigma. 0.01 m, about a third of the contact
             patch length at the static sinkage: short enough that at 0.09 m/s the slip lags
             by 0.11 s, long enough that the parked-wheel soil spring is stable at 240 Hz.
@@ -87,10 +124,12 @@ class SimConfig:
             ``tanh(V / rest_speed_m_s)``: a parked wheel's patch is symmetric. 0.01 m/s is 11%
             of the paper's travel speed.
         wheel_torque_limit_nm: drive torque limit of each wheel motor.
+
+    All fields are finite and > 0 (``slip_damping_time_s`` may be 0); they are stored as floats.
     """
 
-    physics_dt_s: float = 1.0 / 240.0
-    gravity_m_s2: float = 9.81
+    physics_dt_s: float = DEFAULT_PHYSICS_DT_S
+    gravity_m_s2: float = EARTH_GRAVITY_M_S2
     relaxation_length_m: float = 0.01
     slip_damping_time_s: float = 0.02
     soil_damping_n_s_m: float = 300.0
@@ -99,18 +138,16 @@ class SimConfig:
 
     def __post_init__(self) -> None:
         for f in dataclasses.fields(self):
-            value = getattr(self, f.name)
-            if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
-                if f.name == "slip_damping_time_s" and value == 0:
-                    continue
-                raise ValueError(f"{f.name}={value!r} is invalid: must be finite and > 0")
-        if self.physics_dt_s > 0.02:
-            raise ValueError(f"physics_dt_s={self.physics_dt_s!r} is invalid: must be <= 0.02 s")
-        # Upper bound: Jupiter's cloud-top 24.8 m/s^2 is the largest gravity in the solar system
-        # (Earth 9.81, Mars 3.71, Moon 1.62); a larger value is a unit mistake, not a planet.
-        if self.gravity_m_s2 > MAX_GRAVITY_M_S2:
-            raise ValueError(f"gravity_m_s2={self.gravity_m_s2!r} is invalid: must be <= "
-                             f"{MAX_GRAVITY_M_S2:g} m/s^2")
+            name, value = f.name, getattr(self, f.name)
+            if name == "physics_dt_s":
+                value = check_physics_dt_s(value)
+            elif name == "gravity_m_s2":
+                value = check_gravity(value)
+            elif name == "slip_damping_time_s":
+                value = non_negative(name, value)
+            else:
+                value = positive(name, value)
+            object.__setattr__(self, name, value)
 
 
 class WheelTelemetry(NamedTuple):

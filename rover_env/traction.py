@@ -24,6 +24,7 @@ import math
 import numpy as np
 
 from .terramechanics import SoilParameters, WheelGeometry, contact_forces, static_sinkage
+from .validation import finite, invalid
 
 __all__ = ["traction_margin", "SLIP_GRID", "SLIP_ANGLE_GRID_RAD"]
 
@@ -36,8 +37,8 @@ def traction_margin(soil: SoilParameters, wheel: WheelGeometry, slope_rad: float
                     mass_kg: float, gravity_m_s2: float) -> float:
     """The traction margin (see the module docstring); ``inf`` on flat ground, 0 for a soil on
     which the wheel cannot roll free (F_x < 0 at every slip) or cannot be carried."""
-    if not (math.isfinite(slope_rad) and 0.0 <= slope_rad < math.pi / 2):
-        raise ValueError(f"slope_rad={slope_rad!r} is invalid: must be in [0, pi/2)")
+    if not 0.0 <= finite("slope_rad", slope_rad) < math.pi / 2:
+        raise invalid("slope_rad", slope_rad, "must be in [0, pi/2)")
     pull_n = mass_kg * gravity_m_s2 * math.sin(slope_rad) / 4.0
     if pull_n == 0.0:
         return math.inf

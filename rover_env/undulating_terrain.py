@@ -17,9 +17,26 @@ import math
 
 import numpy as np
 
-from .terrain import SlopeTerrain
+from .terrain import MAX_SLOPE_RAD, SlopeTerrain
+from .validation import finite, invalid
 
-__all__ = ["UndulatingSlopeTerrain"]
+__all__ = ["UndulatingSlopeTerrain", "MAX_UNDULATION_DEG", "MAX_UNDULATION_RAD",
+           "undulation_ok", "combined_slope_ok"]
+
+#: Undulations must lie in [0, MAX_UNDULATION_DEG) (the env's ``slope_undulation_deg`` too).
+MAX_UNDULATION_DEG = 30.0
+MAX_UNDULATION_RAD = math.radians(MAX_UNDULATION_DEG)
+
+
+def undulation_ok(undulation_rad: float) -> bool:
+    """Whether an undulation [rad] is in [0, MAX_UNDULATION_RAD)."""
+    return 0.0 <= undulation_rad < MAX_UNDULATION_RAD
+
+
+def combined_slope_ok(slope_rad: float, undulation_rad: float) -> bool:
+    """Whether the steepest local inclination, slope + undulation [rad], stays below the
+    terrain's ``MAX_SLOPE_RAD`` (60 deg)."""
+    return slope_rad + undulation_rad < MAX_SLOPE_RAD
 
 
 class UndulatingSlopeTerrain(SlopeTerrain):
@@ -32,16 +49,15 @@ class UndulatingSlopeTerrain(SlopeTerrain):
         super().__init__(slope_rad, **kwargs)
         for name, value in (("undulation_rad", undulation_rad), ("wavelength_m", wavelength_m),
                             ("phase_rad", phase_rad)):
-            if not math.isfinite(value):
-                raise ValueError(f"{name}={value!r} is invalid: must be finite")
-        if not 0.0 <= undulation_rad < math.radians(30.0):
-            raise ValueError(f"undulation_rad={undulation_rad!r} is invalid: must be in "
-                             "[0, 30 deg)")
-        if slope_rad + undulation_rad >= math.radians(60.0):
-            raise ValueError(f"undulation_rad={undulation_rad!r} is invalid: slope + undulation "
-                             "must be < 60 deg")
+            finite(name, value)
+        if not undulation_ok(undulation_rad):
+            raise invalid("undulation_rad", undulation_rad,
+                          f"must be in [0, {MAX_UNDULATION_DEG:g} deg)")
+        if not combined_slope_ok(slope_rad, undulation_rad):
+            raise invalid("undulation_rad", undulation_rad,
+                          f"slope + undulation must be < {math.degrees(MAX_SLOPE_RAD):g} deg")
         if wavelength_m <= 0.0:
-            raise ValueError(f"wavelength_m={wavelength_m!r} is invalid: must be > 0")
+            raise invalid("wavelength_m", wavelength_m, "must be > 0")
         self.undulation_rad = float(undulation_rad)
         self.wavelength_m = float(wavelength_m)
         self.phase_rad = float(phase_rad)

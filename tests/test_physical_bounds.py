@@ -114,7 +114,7 @@ def test_corner_soils_do_not_throw_the_rover(n, cohesion_pa, k_x_m, slope_deg, m
 
 @pytest.mark.parametrize("tolerance", [0.0, -1e-9, float("nan"), float("inf")])
 def test_static_sinkage_tolerance_must_be_finite_and_positive(tolerance):
-    with pytest.raises(ValueError, match=r"tolerance_m=.* is invalid: must be finite and > 0"):
+    with pytest.raises(ValueError, match=r"tolerance_m=.* is invalid: must be (finite|> 0)"):
         static_sinkage(TABLE1, WHEEL, 85.8, tolerance_m=tolerance)
 
 
@@ -137,8 +137,11 @@ def test_gravity_bound_accepts_every_planet():
 
 def test_sim_config_gravity_upper_bound():
     assert SimConfig(gravity_m_s2=24.79).gravity_m_s2 == 24.79
-    with pytest.raises(ValueError, match=r"gravity_m_s2=30.5 is invalid: must be <= 30 m/s\^2"):
+    # the same bound, and message, as the terramechanics functions'
+    with pytest.raises(ValueError, match=r"gravity_m_s2=30.5 is invalid: must be in \(0, 30\] m/s\^2"):
         SimConfig(gravity_m_s2=30.5)
+    with pytest.raises(ValueError, match=r"gravity_m_s2=30.5 is invalid: must be in \(0, 30\] m/s\^2"):
+        contact_forces(TABLE1, WHEEL, 0.02, 0.2, 0.1, 30.5)
 
 
 def test_default_soil_ranges_checked_only_when_randomizing():

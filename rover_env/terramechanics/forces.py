@@ -69,11 +69,12 @@ from __future__ import annotations
 
 import functools
 import math
-import numbers
 from typing import NamedTuple
 
 import numpy as np
 
+from ..units import MAX_GRAVITY_M_S2, STANDARD_GRAVITY_M_S2
+from ..validation import bounded, positive
 from .soil import SoilParameters, WheelGeometry
 
 __all__ = [
@@ -86,15 +87,15 @@ __all__ = [
     "BULLDOZING_FADE_RAD",
     "STANDARD_GRAVITY_M_S2",
     "MAX_GRAVITY_M_S2",
+    "check_gravity",
     "hegedus_coefficients",
 ]
 
 QUADRATURE_NODES = 8
 BULLDOZING_FADE_RAD = math.radians(2.0)
-STANDARD_GRAVITY_M_S2 = 9.80665
-#: Largest accepted gravity [m/s^2]: Jupiter's 24.8 m/s^2 at the cloud tops is the largest in the
-#: solar system, and no rover lands on a surface with more. Above it is a unit mistake.
-MAX_GRAVITY_M_S2 = 30.0
+# STANDARD_GRAVITY_M_S2 (9.80665, the default gravity of the functions below: it only enters the
+# soil weight rho*g of the bulldozing term) and MAX_GRAVITY_M_S2 are rover_env.units',
+# re-exported here; the simulation passes its own gravity (SimConfig.gravity_m_s2).
 
 _GL_X, _GL_W = np.polynomial.legendre.leggauss(QUADRATURE_NODES)
 _U = 0.5 * (_GL_X + 1.0)  # Gauss-Legendre on [0, 1]
@@ -348,19 +349,14 @@ def _check_finite(name: str, value: np.ndarray) -> None:
         raise ValueError(f"{name} must be finite, got {bad!r}")
 
 
-def _check_gravity(gravity_m_s2) -> float:
-    """``gravity_m_s2`` as a float in (0, MAX_GRAVITY_M_S2], else a ValueError naming it."""
-    if isinstance(gravity_m_s2, (bool, np.bool_)) or not isinstance(gravity_m_s2, numbers.Real):
-        raise ValueError(f"gravity_m_s2={gravity_m_s2!r} is invalid: must be a real number")
-    g = float(gravity_m_s2)
-    if not 0.0 < g <= MAX_GRAVITY_M_S2:  # NaN fails too
-        raise ValueError(f"gravity_m_s2={gravity_m_s2!r} is invalid: must be in "
-                         f"(0, {MAX_GRAVITY_M_S2:g}] m/s^2")
-    return g
+def check_gravity(gravity_m_s2, name: str = "gravity_m_s2") -> float:
+    """``gravity_m_s2`` as a float in (0, MAX_GRAVITY_M_S2], else a ValueError naming it (the
+    bound of every gravity argument, :class:`rover_env.sim.SimConfig`'s included)."""
+    return bounded(name, gravity_m_s2, 0.0, MAX_GRAVITY_M_S2, " m/s^2", low_open=True)
 
 
 def _evaluate(kernel, soil, wheel, sinkage_m, slip_ratio, slip_angle_rad, gravity_m_s2):
-    g = _check_gravity(gravity_m_s2)  # a scalar: once per call
+    g = check_gravity(gravity_m_s2)  # a scalar: once per call
     if not isinstance(soil, SoilParameters):
         raise TypeError(f"soil must be SoilParameters, got {type(soil).__name__}")
     if not isinstance(wheel, WheelGeometry):
@@ -429,9 +425,7 @@ def static_sinkage(
     ``tolerance_m``. Raises ValueError when a load is negative or cannot be carried with a
     sinkage below the wheel radius, or for a ``tolerance_m`` that is not finite and > 0.
     """
-    if (isinstance(tolerance_m, (bool, np.bool_)) or not isinstance(tolerance_m, numbers.Real)
-            or not (math.isfinite(tolerance_m) and tolerance_m > 0.0)):
-        raise ValueError(f"tolerance_m={tolerance_m!r} is invalid: must be finite and > 0")
+    positive("tolerance_m", tolerance_m)
     load = np.asarray(load_n, dtype=float)
     _check_finite("load_n", load)
     if np.any(load < 0.0):

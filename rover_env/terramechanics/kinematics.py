@@ -22,6 +22,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..validation import positive
+
 __all__ = [
     "V_EPS_M_S",
     "slip_ratio",
@@ -114,8 +116,7 @@ def relax_slip(
     """
     for name, value in (("dt_s", dt_s), ("relaxation_length_m", relaxation_length_m),
                         ("radius_m", radius_m)):
-        if not (np.isfinite(value) and value > 0.0):
-            raise ValueError(f"{name}={value!r} is invalid: must be finite and > 0")
+        positive(name, value)
     arrays = np.broadcast_arrays(*(np.asarray(a, dtype=float) for a in (
         slip_ratio_prev, tan_slip_angle_prev, omega_rad_s, v_x_m_s, v_y_m_s)))
     shape = arrays[0].shape

@@ -10,28 +10,25 @@ model turns it into forces that throw the rover at tens of m/s.
 from __future__ import annotations
 
 import math
-import numbers
 from dataclasses import dataclass, fields
 
-import numpy as np
+from ..validation import finite, invalid, is_int
 
 __all__ = ["SoilParameters", "WheelGeometry", "SOIL_PRESETS", "SOIL_BOUNDS",
            "MAX_PLATE_PRESSURE_PA"]
 
 
 def _as_float(obj, name: str) -> float:
-    """The field ``name`` of a frozen dataclass as a Python float (numpy scalars accepted)."""
-    value = getattr(obj, name)
-    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
-        raise ValueError(f"{name}={value!r} is invalid: must be a real number")
-    value = float(value)
+    """The field ``name`` of a frozen dataclass as a finite Python float (numpy scalars
+    accepted), stored back."""
+    value = finite(name, getattr(obj, name))
     object.__setattr__(obj, name, value)
     return value
 
 
 def _require(condition: bool, name: str, value: float, rule: str) -> None:
     if not condition:
-        raise ValueError(f"{name}={value!r} is invalid: {rule}")
+        raise invalid(name, value, rule)
 
 
 _DEG = math.pi / 180.0
@@ -140,8 +137,7 @@ class SoilParameters:
 
     def __post_init__(self) -> None:
         for f in fields(self):
-            value = _as_float(self, f.name)
-            _require(math.isfinite(value), f.name, value, "must be finite")
+            _as_float(self, f.name)
         _require(self.cohesion_pa >= 0.0, "cohesion_pa", self.cohesion_pa, "must be >= 0")
         _require(
             0.0 < self.friction_angle_rad < math.pi / 2,
@@ -189,15 +185,14 @@ class WheelGeometry:
 
     def __post_init__(self) -> None:
         for name in ("radius_m", "width_m", "grouser_height_m"):
-            value = _as_float(self, name)
-            _require(math.isfinite(value), name, value, "must be finite")
+            _as_float(self, name)
         for name in ("radius_m", "width_m"):
-            _require(getattr(self, name) > 0.0, name, getattr(self, name), "must be finite and > 0")
+            _require(getattr(self, name) > 0.0, name, getattr(self, name), "must be > 0")
         h, count = self.grouser_height_m, self.grouser_count
         _require(0.0 <= h <= 0.5 * self.radius_m, "grouser_height_m", h,
                  f"must be in [0, radius_m / 2 = {0.5 * self.radius_m!r}]")
-        if isinstance(count, (bool, np.bool_)) or not isinstance(count, numbers.Integral) or count < 0:
-            raise ValueError(f"grouser_count={count!r} is invalid: must be an int >= 0")
+        if not is_int(count) or count < 0:
+            raise invalid("grouser_count", count, "must be an int >= 0")
         object.__setattr__(self, "grouser_count", int(count))
         if h > 0.0 and count == 0:
             raise ValueError(f"grouser_count={count!r} is invalid: must be >= 1 when "
