@@ -120,12 +120,14 @@ def _condition(rng: np.random.Generator, soils: Sequence[str]) -> dict[str, Any]
 
 def run_soak(steps: int, seed: int = 0, *, episodes_per_env: int = 4,
              max_episode_steps: int | None = None, soils: Sequence[str] | None = None,
-             modes: Sequence[str] = ACTION_MODES, progress=None) -> dict[str, Any]:
+             modes: Sequence[str] = ACTION_MODES, progress=None,
+             progress_bar=None) -> dict[str, Any]:
     """Run the soak for ``steps`` env steps and return the report (see the module docstring).
 
     ``max_episode_steps`` overrides the registered time limit (600 steps); ``soils`` defaults to
     every preset; ``progress``, if given, is called as ``progress(report_so_far)`` about every
-    30 s of wall time.
+    30 s of wall time; ``progress_bar`` (a tqdm bar, or anything with ``update(n)`` and
+    ``n``), if given, is moved to the steps done after every episode.
     """
     if steps < 1 or episodes_per_env < 1:
         raise ValueError(f"steps={steps!r}, episodes_per_env={episodes_per_env!r}: must be >= 1")
@@ -259,6 +261,8 @@ def run_soak(steps: int, seed: int = 0, *, episodes_per_env: int = 4,
                         reason = "time_limit"
                         break
                 end_reasons[mode][reason] += 1
+                if progress_bar is not None:
+                    progress_bar.update(report["steps"] - progress_bar.n)
                 if failed:
                     break
                 if progress is not None and time.perf_counter() - last_progress > 30.0:
@@ -279,6 +283,18 @@ def _write(path: Path, report: dict[str, Any]) -> None:
     os.replace(tmp, path)
 
 
+def _progress_bar(total: int, enabled: bool):
+    """A tqdm bar of ``total`` steps, or None when disabled or tqdm is not installed (it comes
+    with the train extra, not with the env)."""
+    if not enabled:
+        return None
+    try:
+        from tqdm import tqdm
+    except ImportError:
+        return None
+    return tqdm(total=total, desc="soak", unit="step", dynamic_ncols=True)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m rover_env.soak", description=__doc__.split(
         "\n\n")[0], formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -288,6 +304,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--episodes-per-env", type=int_at_least(1), default=4)
     parser.add_argument("--max-episode-steps", type=int_at_least(1), default=None,
                         help="time limit in steps (default: the registered 600)")
+    parser.add_argument("--progress-bar", action=argparse.BooleanOptionalAction, default=True,
+                        help="show a progress bar when stdout is a terminal (default: on)")
     args = parser.parse_args(argv)
 
     def progress(report: dict[str, Any]) -> None:
@@ -296,8 +314,14 @@ def main(argv: Sequence[str] | None = None) -> int:
               f"non_finite {report['non_finite']}, exceptions {report['exceptions']}, "
               f"out_of_space {report['out_of_space']}", file=sys.stderr, flush=True)
 
-    report = run_soak(args.steps, args.seed, episodes_per_env=args.episodes_per_env,
-                      max_episode_steps=args.max_episode_steps, progress=progress)
+    bar = _progress_bar(args.steps, args.progress_bar and sys.stdout.isatty())
+    try:
+        report = run_soak(args.steps, args.seed, episodes_per_env=args.episodes_per_env,
+                          max_episode_steps=args.max_episode_steps, progress=progress,
+                          progress_bar=bar)
+    finally:
+        if bar is not None:
+            bar.close()
     _write(args.out, report)
     print(f"soak: {report['steps']} steps, {report['episodes']} episodes in {report['envs']} envs, "
           f"{report['wall_time_s']:.0f} s: non_finite {report['non_finite']}, exceptions "

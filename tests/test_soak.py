@@ -88,3 +88,33 @@ def test_short_soak_from_the_command_line(tmp_path):
     assert set(r["steps_by_mode"]) == set(soak.ACTION_MODES)
     assert set(r["steps_by_randomize"]) == {"False", "True"}
     assert len(r["steps_by_soil"]) >= 5 and r["max_speed_m_s"] < 20
+
+
+class _CountingBar:
+    """What run_soak needs of a progress bar: ``n`` and ``update(n)``."""
+
+    def __init__(self) -> None:
+        self.n = 0
+        self.updates = 0
+
+    def update(self, n: int) -> None:
+        self.n += n
+        self.updates += 1
+
+
+def test_the_progress_bar_counts_every_step():
+    bar = _CountingBar()
+    r = soak.run_soak(60, seed=1, episodes_per_env=2, max_episode_steps=10, progress_bar=bar)
+    assert bar.n == r["steps"] == 60 and bar.updates == r["episodes"] >= 6
+
+
+def test_no_bar_when_disabled_or_without_tqdm(monkeypatch, tmp_path, capsys):
+    assert soak._progress_bar(10, enabled=False) is None
+    bar = soak._progress_bar(10, enabled=True)
+    assert bar is not None and bar.total == 10
+    bar.close()
+    monkeypatch.setitem(sys.modules, "tqdm", None)  # a non-train install: import fails
+    assert soak._progress_bar(10, enabled=True) is None
+    assert soak.main(["--steps", "20", "--out", str(tmp_path / "s.json"), "--max-episode-steps",
+                      "10", "--no-progress-bar"]) == 0
+    assert json.loads((tmp_path / "s.json").read_text())["steps"] == 20
