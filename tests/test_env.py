@@ -22,16 +22,16 @@ from rover_env.envs.slope_traverse import (
     DEFAULT_REWARD_WEIGHTS,
     OBSERVATION_LAYOUT,
     PAPER_WHEEL_SPEED_RAD_S,
+    REWARD_NAMES,
     TERMINATION_REASONS,
     RoverSlopeTraverseEnv,
 )
 from rover_env.terramechanics import SOIL_PRESETS
 
-REWARD_KEYS = ("reward_progress", "reward_cross_track", "reward_energy", "reward_success",
-               "reward_failure")
+REWARD_KEYS = REWARD_NAMES
 INFO_KEYS = ("x_m", "y_m", "yaw_rad", "speed_m_s", "slip_ratio", "slip_angle_rad", "sinkage_m",
              "energy_j", "is_success", "cross_track_error_m", "goal_y_m", "termination_reason",
-             "soil", "slope_deg") + REWARD_KEYS
+             "soil", "slope_deg", "traction_margin", "condition_family") + REWARD_KEYS
 
 # Observation bounds of +-inf (velocities, goal vector) are deliberate: Gymnasium warns.
 pytestmark = pytest.mark.filterwarnings("ignore:.*Box observation space m.*:UserWarning")
