@@ -5,7 +5,8 @@ each rejects a bad value with argparse's usage error, which names the flag (``ar
 from __future__ import annotations
 
 import argparse
-import math
+
+from .validation import positive
 
 __all__ = ["int_at_least", "positive_float"]
 
@@ -34,6 +35,7 @@ def positive_float(text: str) -> float:
         value = float(text)
     except ValueError:
         raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
-    if not (math.isfinite(value) and value > 0.0):
-        raise argparse.ArgumentTypeError(f"must be finite and > 0, got {value!r}")
-    return value
+    try:
+        return positive("value", value)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be finite and > 0, got {value!r}") from None

@@ -22,6 +22,8 @@ from collections.abc import Sequence
 import numpy as np
 import pybullet as p
 
+from .validation import positive
+
 logger = logging.getLogger(__name__)
 
 #: Wheel order used by every per-wheel array in this package: front-left, front-right,
@@ -125,10 +127,8 @@ class Rover:
         urdf_path: str | pathlib.Path | None = None,
         wheel_torque_limit_nm: float = WHEEL_TORQUE_LIMIT_NM,
     ) -> None:
-        if not wheel_torque_limit_nm > 0.0:
-            raise ValueError(f"wheel_torque_limit_nm must be > 0, got {wheel_torque_limit_nm!r}")
+        self.wheel_torque_limit_nm = positive("wheel_torque_limit_nm", wheel_torque_limit_nm)
         self.client_id = int(client_id)
-        self.wheel_torque_limit_nm = float(wheel_torque_limit_nm)
         self.urdf_path = pathlib.Path(urdf_path) if urdf_path is not None else DEFAULT_URDF_PATH
         if not self.urdf_path.is_file():
             raise FileNotFoundError(f"rover URDF not found: {self.urdf_path}")

@@ -56,7 +56,7 @@ from .terrain import SlopeTerrain, Terrain
 from .terramechanics import SoilParameters, WheelGeometry, static_sinkage
 from .terramechanics.forces import check_gravity
 from .units import EARTH_GRAVITY_M_S2
-from .validation import invalid, non_negative, positive
+from .validation import finite, invalid, non_negative, positive
 from .wheel_contact import WheelSoilContact
 
 log = logging.getLogger(__name__)
@@ -269,8 +269,7 @@ class RoverSim:
         joints start at ``steering_rad`` (default 0) so no time is spent turning them.
         """
         for name, v in (("x_m", x_m), ("y_m", y_m), ("yaw_rad", yaw_rad)):
-            if not math.isfinite(v):
-                raise ValueError(f"{name} must be finite, got {v!r}")
+            finite(name, v)
         n = self.terrain.normal(x_m, y_m).reshape(3)
         h = float(self.terrain.height_m(x_m, y_m))
         # Body frame: z = n, x = heading rotated by yaw inside the tangent plane.

@@ -18,6 +18,8 @@ import math
 import numpy as np
 import pybullet as p
 
+from .validation import finite, invalid, positive
+
 logger = logging.getLogger(__name__)
 
 #: Sandy colour of the terrain body (RGBA, lunar-regolith-simulant beige).
@@ -95,14 +97,13 @@ class SlopeTerrain(Terrain):
     """
 
     def __init__(self, slope_rad: float, half_extent_m: float = DEFAULT_HALF_EXTENT_M) -> None:
-        slope_rad = float(slope_rad)
+        slope_rad = finite("slope_rad", slope_rad)
         if not (0.0 <= slope_rad < MAX_SLOPE_RAD):
-            raise ValueError(
-                f"slope_rad must be in [0, {MAX_SLOPE_RAD:.6f}) rad ([0, 60) deg), got "
-                f"{slope_rad!r} ({math.degrees(slope_rad):.3f} deg)"
-            )
-        if not (half_extent_m > 0.0 and math.isfinite(half_extent_m)):
-            raise ValueError(f"half_extent_m must be finite and > 0, got {half_extent_m!r}")
+            raise invalid("slope_rad", slope_rad,
+                          f"must be in [0, {MAX_SLOPE_RAD:.6f}) rad ([0, "
+                          f"{math.degrees(MAX_SLOPE_RAD):g}) deg); it is "
+                          f"{math.degrees(slope_rad):.3f} deg")
+        positive("half_extent_m", half_extent_m)
         self._slope_rad = slope_rad
         self.half_extent_m = float(half_extent_m)
         self._tan = math.tan(slope_rad)
@@ -223,9 +224,7 @@ class HeightfieldTerrain(Terrain):
             )
         if not np.all(np.isfinite(h)):
             raise ValueError("heights_m must be finite, got NaN or inf values")
-        cell_size_m = float(cell_size_m)
-        if not (cell_size_m > 0.0 and math.isfinite(cell_size_m)):
-            raise ValueError(f"cell_size_m must be finite and > 0, got {cell_size_m!r}")
+        cell_size_m = positive("cell_size_m", cell_size_m)
         h.setflags(write=False)
         self.heights_m = h
         self.cell_size_m = cell_size_m

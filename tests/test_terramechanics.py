@@ -22,6 +22,7 @@ from rover_env.terramechanics import (
     slip_ratio,
     static_sinkage,
 )
+from rover_env.units import PAPER_WHEEL_SPEED_RAD_S
 
 TABLE1 = SOIL_PRESETS["ishigami_lunar_simulant"]
 WHEEL = WheelGeometry(radius_m=0.09, width_m=0.11)
@@ -285,7 +286,7 @@ def test_static_sinkage_and_errors(z_static):
 def test_free_rolling_operating_point():
     """35 kg rover on four wheels: the figures reported in the README."""
     s0, z0 = free_rolling_slip(TABLE1, WHEEL, LOAD_N)
-    speed = WHEEL.radius_m * 12 * 2 * math.pi / 60 * (1 - s0)
+    speed = WHEEL.radius_m * PAPER_WHEEL_SPEED_RAD_S * (1 - s0)
     assert s0 == pytest.approx(0.189, abs=0.001)
     assert z0 == pytest.approx(0.0276, abs=0.0001)
     assert speed == pytest.approx(0.0917, abs=0.0005)
@@ -294,7 +295,7 @@ def test_free_rolling_operating_point():
     speeds = []
     for k_x in (0.014, 0.023):
         s, _ = free_rolling_slip(dataclasses.replace(TABLE1, k_x_m=k_x), WHEEL, LOAD_N)
-        speeds.append(WHEEL.radius_m * 12 * 2 * math.pi / 60 * (1 - s))
+        speeds.append(WHEEL.radius_m * PAPER_WHEEL_SPEED_RAD_S * (1 - s))
     assert speeds[0] == pytest.approx(0.102, abs=0.001) and speeds[1] == pytest.approx(0.078, abs=0.001)
 
 
