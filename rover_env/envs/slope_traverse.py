@@ -263,7 +263,8 @@ class RoverSlopeTraverseEnv(gym.Env, EzPickle):
        ``bog_max_slip`` (0.9). (A rover that stops, drives backwards or digs in.) The rule is
        armed once the rover has made ``bog_arm_distance_m`` (0.05 m) of progress along x, or
        after ``bog_arm_time_s`` (10 s) whatever it does: a careful launch (steering first,
-       creeping, backing up a little) is not ended, a rover that never gets going is.
+       creeping, backing up a little) is not ended, a rover that never gets going is
+       (:class:`rover_env.envs.task.BogDownDetector`).
 
     All but ``"goal_reached"`` are failures (``reward_failure``). ``truncated`` only by the time
     limit: the registered ``max_episode_steps=600`` (60 s at the default 0.1 s control period;
@@ -497,8 +498,9 @@ class RoverSlopeTraverseEnv(gym.Env, EzPickle):
     def reset(
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
     ) -> tuple[np.ndarray, dict[str, Any]]:
-        """Start an episode: pick the condition's family (by seed, or drawn), draw the episode
-        (if randomizing), place the rover, return the first observation and info."""
+        """Start an episode: pick the condition's family (``family_of_seed(seed)``; without a
+        seed one draw ``np_random.integers(n_families)``, multi-family conditions only), draw
+        the episode (if randomizing), place the rover, return the first observation and info."""
         super().reset(seed=seed)
         if len(self._tasks) > 1:
             self._select_family(self.condition.family_of_seed(seed) if seed is not None
