@@ -3,7 +3,7 @@ fingerprints of :mod:`tests.trajectory_fingerprint` equal the ones recorded on t
 the env was split into task and plumbing (commit 7be37f6, ``python -m
 tests.trajectory_fingerprint``)."""
 
-from tests.trajectory_fingerprint import rounded_digests
+from trajectory_fingerprint import rounded_digests
 
 #: Recorded before the refactor (values rounded to 6 significant digits, see the module).
 RECORDED = {
