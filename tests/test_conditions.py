@@ -196,7 +196,6 @@ def test_signature_and_docstring_name_the_condition_argument():
 
 def test_only_v1_is_registered():
     assert gym.spec(ENV_NAME).version == 1
-    # (with the module prefix, "rover_env:RoverSlopeTraverse-v0", Gymnasium raises
-    # NameNotFound instead: its version check does not look behind the prefix)
-    with pytest.raises(gym.error.DeprecatedEnv, match="RoverSlopeTraverse-v1"):
-        gym.make("RoverSlopeTraverse-v0")
+    for old in ("RoverSlopeTraverse-v0", "rover_env:RoverSlopeTraverse-v0"):
+        with pytest.raises(gym.error.DeprecatedEnv, match="RoverSlopeTraverse-v1"):
+            gym.make(old)

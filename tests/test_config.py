@@ -209,8 +209,8 @@ def test_copies_of_a_config_env_rebuild_it_with_their_own_client():
 
 def test_env_signature_lists_the_config_fields_and_defaults():
     params = inspect.signature(RoverSlopeTraverseEnv.__init__).parameters
-    assert list(params)[:2] == ["self", "config"]
-    assert tuple(params)[2:] == EnvConfig.kwarg_names()
+    assert list(params)[:3] == ["self", "config", "condition"]
+    assert tuple(params)[3:] == EnvConfig.kwarg_names()
     defaults = {f.name: f.default for f in dataclasses.fields(EnvConfig)}
     assert params["sim_config"].default is defaults["sim"] is None
     for name in ("slope_deg", "soil", "control_period_s", "render_width", "sensing"):

@@ -7,10 +7,10 @@ import os
 import shutil
 import subprocess
 import sys
-import tomllib
 from pathlib import Path
 
 import pytest
+import tomllib
 from setuptools import find_namespace_packages
 
 REPO = Path(__file__).resolve().parent.parent
