@@ -20,8 +20,10 @@ demo: $(VENV)/.installed
 test: $(VENV)/.installed
 	$(PY) -m pytest -m "not slow" -q
 
+# the zoo extra too: tests/test_zoo.py trains with rl-zoo3 (REQUIRE_RL_ZOO3: fail, never skip)
 test-slow: $(VENV)/.installed
-	$(PY) -m pytest -m slow -q
+	$(INSTALL) -e ".[zoo]"
+	REQUIRE_RL_ZOO3=1 $(PY) -m pytest -m slow -q
 
 lint: $(VENV)/.installed
 	$(VENV)/bin/ruff check rover_env agents train tests

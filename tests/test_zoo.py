@@ -1,6 +1,7 @@
 """rl-zoo3: train/hyperparams/zoo_ppo.yml is the zoo's format with train.train's PPO settings
-(fast, no zoo needed), and ``python -m rl_zoo3.train`` trains on it (slow, skipped without the
-``zoo`` extra)."""
+(fast, no zoo needed), and ``python -m rl_zoo3.train`` trains on it, on the benchmark's "hard"
+condition by id (slow; ``make test-slow`` installs the ``zoo`` extra and sets
+``REQUIRE_RL_ZOO3=1``, so that a missing rl_zoo3 fails there instead of skipping)."""
 
 from __future__ import annotations
 
@@ -22,11 +23,19 @@ REPO = Path(__file__).resolve().parent.parent
 ZOO_YAML = REPO / "train" / "hyperparams" / "zoo_ppo.yml"
 
 
-def _zoo_train(tmp_path, env_id: str, budget: int = 2000):
+def _require_rl_zoo3() -> None:
+    """Skip without rl_zoo3, unless REQUIRE_RL_ZOO3 is set (``make test-slow``): then fail."""
+    if os.environ.get("REQUIRE_RL_ZOO3"):
+        import rl_zoo3  # noqa: F401
+    else:
+        pytest.importorskip("rl_zoo3")
+
+
+def _zoo_train(tmp_path, env_id: str, budget: int = 2000, *extra: str):
     return subprocess.run(
         [sys.executable, "-m", "rl_zoo3.train", "--algo", "ppo", "--env", env_id,
          "--gym-packages", "rover_env", "-conf", str(ZOO_YAML), "-f", str(tmp_path / "logs"),
-         "-n", str(budget), "--seed", "0", "--num-threads", "1"],
+         "-n", str(budget), "--seed", "0", "--num-threads", "1", *extra],
         cwd=REPO, capture_output=True, text=True, timeout=900,
         env={**os.environ, "PYTHONHASHSEED": "0"})
 
@@ -51,19 +60,32 @@ def test_zoo_yaml_has_train_py_ppo_settings_and_a_valid_env():
 
 
 @pytest.mark.slow
-def test_rl_zoo3_trains_a_tiny_budget(tmp_path):
-    pytest.importorskip("rl_zoo3")
+def test_rl_zoo3_trains_a_tiny_budget_on_the_hard_condition(tmp_path):
+    """The zoo's --env-kwargs replace the YAML's (``condition: randomized``): every training
+    env is ``gym.make(id, condition="hard")``."""
+    _require_rl_zoo3()
     from stable_baselines3 import PPO
 
     from agents.rollout import run_episode
     from agents.sb3_policy import load_policy
+    from rover_env.conditions import HARD_MARGIN_BAND
 
-    proc = _zoo_train(tmp_path, ENV)
+    assert yaml.safe_load(ZOO_YAML.read_text())[ENV]["env_kwargs"] == {"condition": "randomized"}
+    proc = _zoo_train(tmp_path, ENV, 2000, "--env-kwargs", "condition:'hard'")
     assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
     run = tmp_path / "logs" / "ppo" / f"{ENV}_1"
     # the zoo saves the hyperparameters it used as an OrderedDict (a python/object YAML tag)
     saved = dict(yaml.unsafe_load((run / ENV / "config.yml").read_text()))
-    assert saved["n_envs"] == 4 and saved["env_kwargs"]["traction_margin_range"][0] == 2.0
+    assert saved["n_envs"] == 4 and saved["env_kwargs"] == {"condition": "hard"}
+    # the zoo's make_vec_env passes them to gym.make: hard's episodes
+    hard = gym.make(ENV, **saved["env_kwargs"])
+    try:
+        for seed in range(3):
+            hard.reset(seed=seed)
+            assert HARD_MARGIN_BAND[0] <= hard.unwrapped.episode_traction_margin \
+                <= HARD_MARGIN_BAND[1]
+    finally:
+        hard.close()
     model = PPO.load(run / f"{ENV}.zip", device="cpu")
     assert model.num_timesteps == 2048  # one rollout of 4 envs x 512 steps covers -n 2000
     # the project's agents load it with its statistics (README "rl-zoo3")

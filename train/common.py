@@ -319,8 +319,7 @@ def progress_bar(iterable: Iterable | None = None, *, total: int | None = None,
     """A tqdm bar (``enabled``) or an object with tqdm's ``update``/``set_description``/
     ``close`` that draws nothing (and iterates over ``iterable``)."""
     if not enabled:
-        bar = _NoBar(iterable)
-        return bar
+        return _NoBar(iterable)
     from tqdm.auto import tqdm
 
     return tqdm(iterable, total=total, desc=desc, unit=unit, dynamic_ncols=True, **kwargs)
@@ -331,11 +330,12 @@ class ProgressBars:
     ``update(key, n)`` as results come in. A no-op when not ``enabled``."""
 
     def __init__(self, totals: Mapping[str, int], *, unit: str = "it", enabled: bool = True,
-                 desc: str = "{key}") -> None:
+                 desc: str = "{key}", **bar_kwargs: Any) -> None:
         width = max((len(desc.format(key=k)) for k in totals), default=0)
+        # tqdm stacks bars open at once (under any bar already open, e.g. train.demo's)
         self.bars = {key: progress_bar(total=total, desc=desc.format(key=key).ljust(width),
-                                       unit=unit, enabled=enabled, position=k, leave=True)
-                     for k, (key, total) in enumerate(totals.items())}
+                                       unit=unit, enabled=enabled, **bar_kwargs)
+                     for key, total in totals.items()}
 
     def update(self, key: str, n: int = 1) -> None:
         self.bars[key].update(n)

@@ -22,7 +22,8 @@ energy over the episodes both finish; success by traction-margin band),
 
 Work is split into jobs of (policy, condition, at most ``--chunk-episodes`` consecutive seeds),
 run by a process pool of ``--workers`` or as Ray tasks; a seed's row does not depend on the
-split. ``python -m train.report`` merges the ``episodes.csv`` of several runs into one report.
+split. A progress bar per condition counts its episodes done (``--no-progress-bar``, or stdout
+not a terminal: none). ``python -m train.report`` merges the ``episodes.csv`` of several runs into one report.
 """
 
 from __future__ import annotations
@@ -51,6 +52,7 @@ from rover_env.cli import int_at_least
 from rover_env.conditions import CONDITION_NAMES, MARGIN_BANDS
 
 from . import stats
+from .common import ProgressBars, add_progress_bar_flag, progress_enabled
 
 log = logging.getLogger(__name__)
 
@@ -370,6 +372,40 @@ def make_jobs(specs: list[str], conditions: list[str], seeds: list[int],
     return jobs
 
 
+def _evaluate_indexed(item: tuple[int, tuple]) -> tuple[int, list[dict]]:
+    """Worker: (job index, the job's rows), so that results may come back in any order."""
+    index, job = item
+    return index, _evaluate_one(job)
+
+
+def run_jobs(jobs: list[tuple], backend: str = "local", workers: int = 1,
+             address: str | None = None, on_done=None) -> list[list[dict]]:
+    """Each job's rows (:func:`_evaluate_one`), in the order of ``jobs`` whatever the order
+    they finish in; ``on_done(job, rows)`` is called as each job finishes (the progress bars).
+    ``backend``: "local" (a process pool of ``workers``, or this process for one) or "ray"
+    (each job a Ray task, :mod:`train.scaleout.ray_backend`)."""
+    results: list[list[dict] | None] = [None] * len(jobs)
+
+    def done(index: int, rows: list[dict]) -> None:
+        results[index] = rows
+        if on_done is not None:
+            on_done(jobs[index], rows)
+
+    if backend == "ray":
+        from .scaleout import ray_backend
+
+        ray_backend.map_jobs(_evaluate_one, jobs, address=address, on_done=done)
+    elif workers > 1:
+        with mp.get_context("forkserver").Pool(workers) as pool:
+            for index, rows in pool.imap_unordered(_evaluate_indexed, enumerate(jobs),
+                                                   chunksize=1):
+                done(index, rows)
+    else:
+        for index, job in enumerate(jobs):
+            done(index, _evaluate_one(job))
+    return results
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The command line; every value is checked here, before any episode runs."""
     parser = argparse.ArgumentParser(prog="python -m train.evaluate",
@@ -402,6 +438,7 @@ def build_parser() -> argparse.ArgumentParser:
                              "the env's 1/240 s), e.g. 0.008333 to check that outcomes at "
                              "1/120 s match the default's on the same seeds")
     parser.add_argument("--out", type=Path, required=True)
+    add_progress_bar_flag(parser)
     return parser
 
 
@@ -439,15 +476,11 @@ def main(argv=None) -> dict:
     seeds = list(range(args.first_seed, args.first_seed + args.episodes))
     jobs = make_jobs(specs, args.conditions, seeds, args.chunk_episodes, overrides)
     t0 = time.perf_counter()
-    if args.backend == "ray":
-        from .scaleout import ray_backend
-
-        results = ray_backend.map_jobs(_evaluate_one, jobs, address=args.address)
-    elif args.workers > 1:
-        with mp.get_context("forkserver").Pool(args.workers) as pool:
-            results = pool.map(_evaluate_one, jobs, chunksize=1)
-    else:
-        results = [_evaluate_one(j) for j in jobs]
+    totals = {c: len(specs) * len(seeds) for c in args.conditions}
+    with ProgressBars(totals, unit="episode", enabled=progress_enabled(args.progress_bar),
+                      desc="{key}") as bars:
+        results = run_jobs(jobs, args.backend, args.workers, args.address,
+                           on_done=lambda job, rows: bars.update(job[1], len(job[2])))
     rows = [r for rs in results for r in rs]
     wall_s = time.perf_counter() - t0
     policies = [policy_label(s) for s in specs]

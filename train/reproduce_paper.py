@@ -36,13 +36,14 @@ from rover_env.rover import WHEEL_NAMES
 from rover_env.sim import RoverSim, SimConfig
 from rover_env.terrain import FlatTerrain, SlopeTerrain
 from rover_env.terramechanics import SOIL_PRESETS, SoilParameters
+from rover_env.units import PAPER_WHEEL_RPM, rpm_to_rad_s
 
 #: The paper's soil: Table 1 with k_x = 0.018 m, k_y = 0.019 m (mid-range, see soil.py).
 TABLE1 = SOIL_PRESETS["ishigami_lunar_simulant"]
 #: Table 1's ranges of the shear deformation moduli [m]: ends and the preset's mid-range value.
 K_X_RANGE_M = (0.014, 0.018, 0.023)
 K_Y_RANGE_M = (0.016, 0.019, 0.022)
-WHEEL_RPM = 12.0
+WHEEL_RPM = PAPER_WHEEL_RPM
 DURATION_S = 15.0
 SAMPLE_PERIOD_S = 0.05
 
@@ -90,7 +91,7 @@ def run_case(case: PaperCase, physics_dt_s: float = 1.0 / 240.0, duration_s: flo
     try:
         steer = np.radians([case.front_deg, case.front_deg, case.rear_deg, case.rear_deg])
         sim.reset(steering_rad=steer)
-        sim.set_commands(steer, np.full(4, WHEEL_RPM * 2 * math.pi / 60))
+        sim.set_commands(steer, np.full(4, rpm_to_rad_s(WHEEL_RPM)))
         rows = []
         n_samples = round(duration_s / sample_period_s)
         for k in range(n_samples + 1):

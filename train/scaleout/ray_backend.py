@@ -5,8 +5,9 @@
 
 Why a separate module: Ray is an optional extra (``pip install -e ".[ray]"``); ``train.evaluate``
 only dispatches to :func:`map_jobs`, and imports this module (and so Ray) only when
-``--backend ray`` is asked for. The results come back in the order of the jobs, so the CSV and
-the report are those of the local backend for the same seeds.
+``--backend ray`` is asked for. The results are handed on as they finish (the progress bars)
+and returned in the order of the jobs, so the CSV and the report are those of the local backend
+for the same seeds.
 
 On a cluster every node needs the project installed (the tasks import ``train.evaluate`` by
 name) and any model ``.zip`` at the same absolute path (a shared file system).
@@ -56,10 +57,12 @@ def init(address: str | None = None) -> bool:
 
 
 def map_jobs(fn: Callable[[Any], Any], jobs: Sequence[Any], address: str | None = None,
-             num_cpus: float = 1) -> list[Any]:
+             num_cpus: float = 1,
+             on_done: Callable[[int, Any], None] | None = None) -> list[Any]:
     """``[fn(job) for job in jobs]``, each call a Ray task reserving ``num_cpus`` CPUs; in the
-    order of ``jobs``. ``fn`` must be importable by name on the workers (a module-level
-    function). A Ray session started here is shut down at the end."""
+    order of ``jobs``. ``on_done(index, result)`` is called as each task finishes, in the order
+    they finish (a progress bar). ``fn`` must be importable by name on the workers (a
+    module-level function). A Ray session started here is shut down at the end."""
     require_ray()
     import ray
 
@@ -68,7 +71,18 @@ def map_jobs(fn: Callable[[Any], Any], jobs: Sequence[Any], address: str | None 
         task = ray.remote(num_cpus=num_cpus)(fn)
         resources = ray.cluster_resources().get("CPU", 0)
         log.info("Ray: %d jobs on %g CPUs", len(jobs), resources)
-        return ray.get([task.remote(job) for job in jobs])
+        refs = [task.remote(job) for job in jobs]
+        index_of = {ref: k for k, ref in enumerate(refs)}
+        results: list[Any] = [None] * len(refs)
+        pending = list(refs)
+        while pending:
+            ready, pending = ray.wait(pending, num_returns=1)
+            for ref in ready:
+                k = index_of[ref]
+                results[k] = ray.get(ref)
+                if on_done is not None:
+                    on_done(k, results[k])
+        return results
     finally:
         if started:
             ray.shutdown()

@@ -8,6 +8,7 @@ training), records each episode's ``info["traction_margin"]`` and outcome, and p
 success rate of each policy per margin band. Writes ``DIR/margin_study.csv`` (``policy,seed,
 traction_margin,slope_deg,success,termination_reason``) and ``DIR/margin_study.png``. The
 thresholds of the benchmark's conditions (:mod:`rover_env.conditions`) come from this table.
+A progress bar counts the episodes (``--no-progress-bar``, or stdout not a terminal: none).
 """
 
 from __future__ import annotations
@@ -21,9 +22,12 @@ import numpy as np
 
 from rover_env.cli import int_at_least
 from rover_env.conditions import FEASIBLE_MARGIN, HARD_MARGIN_BAND, MARGIN_STUDY_BANDS
+from train.common import add_progress_bar_flag, progress_bar, progress_enabled
 
 POLICIES = ("closed_loop", "best_fixed_12rpm")
 ENV_KWARGS = {"randomize": True, "slope_deg_range": (5.0, 30.0)}
+#: Episodes per worker job (the rows do not depend on it).
+CHUNK_EPISODES = 10
 
 
 def _run(job: tuple[str, list[int], str]) -> list[dict]:
@@ -70,13 +74,20 @@ def main(argv=None) -> list[dict]:
     parser.add_argument("--sensing", default="realistic")
     parser.add_argument("--workers", type=int_at_least(1), default=2)
     parser.add_argument("--out", type=Path, required=True)
+    add_progress_bar_flag(parser)
     args = parser.parse_args(argv)
     args.out.mkdir(parents=True, exist_ok=True)
     seeds = list(range(args.episodes))
-    chunks = [seeds[i::args.workers] for i in range(args.workers)]
+    # small jobs, so that the bar moves; a row does not depend on its job (sorted below)
+    chunks = [seeds[i:i + CHUNK_EPISODES] for i in range(0, len(seeds), CHUNK_EPISODES)]
     jobs = [(p, c, args.sensing) for p in POLICIES for c in chunks]
-    with mp.get_context("forkserver").Pool(args.workers) as pool:
-        rows = [r for rs in pool.map(_run, jobs, chunksize=1) for r in rs]
+    rows = []
+    with progress_bar(total=len(POLICIES) * len(seeds), desc="margin study", unit="episode",
+                      enabled=progress_enabled(args.progress_bar)) as bar, \
+            mp.get_context("forkserver").Pool(args.workers) as pool:
+        for rs in pool.imap_unordered(_run, jobs, chunksize=1):
+            rows += rs
+            bar.update(len(rs))
     rows.sort(key=lambda r: (r["policy"], r["seed"]))
     with (args.out / "margin_study.csv").open("w", newline="") as fh:
         w = csv.DictWriter(fh, fieldnames=list(rows[0]))

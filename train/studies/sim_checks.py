@@ -25,9 +25,10 @@ import numpy as np
 from rover_env.sim import RoverSim
 from rover_env.terrain import FlatTerrain, SlopeTerrain
 from rover_env.terramechanics import SOIL_PRESETS, static_sinkage
+from rover_env.units import PAPER_WHEEL_SPEED_RAD_S
 
 TABLE1 = SOIL_PRESETS["ishigami_lunar_simulant"]
-W_12RPM = 12 * 2 * math.pi / 60
+W_12RPM = PAPER_WHEEL_SPEED_RAD_S
 #: Steering that puts every wheel tangent to the circle through the four wheels.
 ON_THE_SPOT_DEG = (-45.0, 45.0, 45.0, -45.0)
 

@@ -1,0 +1,84 @@
+"""train.common's progress bars (on only with the flag and a terminal), and train.evaluate's jobs
+coming back in any order but written in the order of the jobs."""
+
+from __future__ import annotations
+
+import io
+
+import pytest
+
+from train import common, evaluate
+
+
+class _Stream(io.StringIO):
+    def __init__(self, tty: bool) -> None:
+        super().__init__()
+        self._tty = tty
+
+    def isatty(self) -> bool:
+        return self._tty
+
+
+def test_a_bar_needs_the_flag_and_a_terminal():
+    assert common.progress_enabled(True, _Stream(tty=True))
+    assert not common.progress_enabled(False, _Stream(tty=True))
+    assert not common.progress_enabled(True, _Stream(tty=False))
+    closed = io.StringIO()
+    closed.close()  # isatty() raises ValueError
+    assert not common.progress_enabled(True, closed)
+    assert not common.progress_enabled(True, object())  # no isatty at all
+
+
+def test_the_flag_defaults_to_on_and_turns_off():
+    import argparse
+
+    parser = argparse.ArgumentParser()
+    common.add_progress_bar_flag(parser)
+    assert parser.parse_args([]).progress_bar is True
+    assert parser.parse_args(["--no-progress-bar"]).progress_bar is False
+
+
+def test_a_disabled_bar_draws_nothing_and_still_iterates_and_counts():
+    bar = common.progress_bar([1, 2, 3], enabled=False)
+    assert list(bar) == [1, 2, 3]
+    with common.progress_bar(total=5, enabled=False) as bar:
+        bar.update(2)
+        bar.set_description("x")
+        assert bar.n == 2
+
+
+def test_an_enabled_bar_counts_to_its_total():
+    out = io.StringIO()
+    with common.progress_bar(total=4, desc="stage", unit="episode", file=out) as bar:
+        bar.update(3)
+        bar.update(1)
+        assert bar.n == 4
+    assert "stage" in out.getvalue() and "4/4" in out.getvalue()
+
+
+def test_one_bar_per_key():
+    out = io.StringIO()
+    with common.ProgressBars({"nominal": 4, "hard": 2}, unit="episode", file=out) as bars:
+        bars.update("hard", 2)
+        bars.update("nominal", 1)
+        assert (bars.done("nominal"), bars.done("hard")) == (1, 2)
+    text = out.getvalue()
+    assert "hard" in text and "2/2" in text and "1/4" in text
+    with common.ProgressBars({"a": 1}, enabled=False) as bars:
+        bars.update("a")
+        assert bars.done("a") == 1
+
+
+@pytest.mark.parametrize("workers", [1, 2])
+def test_evaluate_jobs_come_back_in_job_order_and_each_is_reported(workers):
+    """The long job first: with 2 workers the short ones finish before it (imap_unordered), and
+    the rows are still those of the jobs in order; on_done sees every job once."""
+    jobs = evaluate.make_jobs(["paper_A_12rpm"], ["nominal", "hard"], [3, 4, 5], 3)
+    jobs = [jobs[0], *evaluate.make_jobs(["closed_loop"], ["hard"], [0], 1, {"max_episode_steps": 5})]
+    seen = []
+    results = evaluate.run_jobs(jobs, "local", workers,
+                                on_done=lambda job, rows: seen.append((job[1], len(rows))))
+    assert [[(r["policy"], r["condition"], r["seed"]) for r in rs] for rs in results] == [
+        [("paper_A_12rpm", "nominal", s) for s in (3, 4, 5)], [("closed_loop", "hard", 0)]]
+    assert sorted(seen) == [("hard", 1), ("nominal", 3)]
+    assert results == evaluate.run_jobs(jobs, "local", 1)
