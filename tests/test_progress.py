@@ -82,3 +82,34 @@ def test_evaluate_jobs_come_back_in_job_order_and_each_is_reported(workers):
         [("paper_A_12rpm", "nominal", s) for s in (3, 4, 5)], [("closed_loop", "hard", 0)]]
     assert sorted(seen) == [("hard", 1), ("nominal", 3)]
     assert results == evaluate.run_jobs(jobs, "local", 1)
+
+
+def test_demo_runs_its_stages_in_order_and_passes_the_flag_on(monkeypatch, tmp_path, capsys):
+    """train.demo's stages (stubbed: the real ones take minutes) get their folders in order, and
+    the evaluation gets --no-progress-bar when the demo draws none (stdout is not a terminal)."""
+    from train import demo
+
+    calls = []
+    monkeypatch.setattr(demo.curves, "main", lambda argv: calls.append(("curves", argv)))
+    monkeypatch.setattr(demo.reproduce_paper, "main", lambda argv: calls.append(("paper", argv)))
+    monkeypatch.setattr(demo.evaluate, "main", lambda argv: calls.append(("evaluation", argv)))
+    demo.main(["--out", str(tmp_path), "--episodes", "3"])
+    assert [name for name, _ in calls] == ["curves", "paper", "evaluation"]
+    for (name, argv), (_, folder) in zip(calls, demo.STAGES, strict=True):
+        assert argv[argv.index("--out") + 1] == str(tmp_path.resolve() / folder), name
+    evaluation = calls[-1][1]
+    assert "--no-progress-bar" in evaluation and evaluation[evaluation.index("--episodes") + 1] == "3"
+    assert f"results written to {tmp_path.resolve()}" in capsys.readouterr().out
+    with pytest.raises(SystemExit):
+        demo.main(["--episodes", "0"])
+
+
+def test_evaluate_draws_one_bar_per_condition_when_enabled(monkeypatch, tmp_path, capsys):
+    monkeypatch.setattr(evaluate, "progress_enabled", lambda flag: flag)  # as on a terminal
+    evaluate.main(["--policy", "paper_A_12rpm", "closed_loop", "--conditions", "nominal", "hard",
+                   "--episodes", "1", "--workers", "1", "--out", str(tmp_path / "on")])
+    err = capsys.readouterr().err
+    assert "nominal" in err and "hard" in err and "2/2" in err  # 2 policies x 1 episode each
+    evaluate.main(["--policy", "paper_A_12rpm", "--conditions", "nominal", "--episodes", "1",
+                   "--workers", "1", "--out", str(tmp_path / "off"), "--no-progress-bar"])
+    assert "episode" not in capsys.readouterr().err
