@@ -26,6 +26,7 @@ import gymnasium as gym
 
 from rover_env import ENV_ID
 from rover_env.action_scaling import DEFAULT_MAX_WHEEL_SPEED_RAD_S, ActionScaling
+from rover_env.progress import add_progress_bar_flag, progress_bar, progress_enabled
 from rover_env.units import PAPER_WHEEL_RPM, rad_s_to_rpm
 
 from .fixed import FixedSteeringAgent
@@ -66,12 +67,16 @@ class SearchResult:
 def search_best_fixed(slope_deg: float = 10.0, soil: str = "ishigami_lunar_simulant",
                       angles_deg: Sequence[float] = DEFAULT_ANGLES_DEG,
                       wheel_rpms: Sequence[float] = DEFAULT_WHEEL_RPMS,
-                      env_kwargs: dict | None = None) -> list[SearchResult]:
-    """Evaluate every (front, rear, rpm) of the grid on the fixed condition; best first."""
+                      env_kwargs: dict | None = None,
+                      progress: bool = False) -> list[SearchResult]:
+    """Evaluate every (front, rear, rpm) of the grid on the fixed condition; best first.
+    ``progress``: a progress bar of the candidates (:mod:`rover_env.progress`)."""
     env = gym.make(ENV_ID, slope_deg=slope_deg, soil=soil, randomize=False, **(env_kwargs or {}))
     results = []
+    grid = list(itertools.product(angles_deg, angles_deg, wheel_rpms))
     try:
-        for front, rear, rpm in itertools.product(angles_deg, angles_deg, wheel_rpms):
+        for front, rear, rpm in progress_bar(grid, desc="best fixed", unit="candidate",
+                                             enabled=progress):
             agent = FixedSteeringAgent(front, rear, rpm, ActionScaling.from_env(env))
             out = run_episode(agent, env, seed=0)
             results.append(SearchResult(
@@ -90,9 +95,11 @@ def main(argv=None) -> SearchResult:
     parser.add_argument("--angles-deg", type=float, nargs="+", default=list(DEFAULT_ANGLES_DEG))
     parser.add_argument("--wheel-rpms", type=float, nargs="+", default=list(DEFAULT_WHEEL_RPMS))
     parser.add_argument("--out", type=Path, default=Path("results"))
+    add_progress_bar_flag(parser)
     args = parser.parse_args(argv)
     t0 = time.perf_counter()
-    results = search_best_fixed(args.slope_deg, args.soil, args.angles_deg, args.wheel_rpms)
+    results = search_best_fixed(args.slope_deg, args.soil, args.angles_deg, args.wheel_rpms,
+                                progress=progress_enabled(args.progress_bar))
     wall_s = time.perf_counter() - t0
     args.out.mkdir(parents=True, exist_ok=True)
     stem = f"best_fixed_{args.soil}_{args.slope_deg:g}deg"

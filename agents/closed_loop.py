@@ -21,12 +21,13 @@ Steering = crab angle + yaw correction, front wheels ``delta_c + delta_psi``, re
 * yaw hold: a PI controller ``delta_psi = -k_psi psi - k_psi_i integral(psi)`` keeps the body
   along the contour, so the crab angle does the work and the rover does not turn into the slope
   (a turned rover climbs or slides). The integral is needed because a rover crossing a slope
-  yaws downhill on its own (README, "What remains different from the paper").
+  yaws downhill on its own (docs/simulation.md, "What remains different from the paper").
 
 Wheel speed is constant. Gains (defaults; tuned by hand on the nominal 10 deg condition, then
 checked against a 24-candidate grid on the randomized condition with realistic sensing,
-``python -m train.tune_controller``, which found none better; see README): ``k_p = 1.0``, ``k_i = 0.5 1/s``, ``k_psi = 3.0``, ``k_psi_i = 1.0 1/s``,
-integrators clipped to +-30 deg, steering to +-40 deg.
+``python -m train.studies.tune_controller``, which found none better; see
+docs/experiments/controller_tuning.md): ``k_p = 1.0``, ``k_i = 0.5 1/s``, ``k_psi = 3.0``,
+``k_psi_i = 1.0 1/s``, integrators clipped to +-30 deg, steering to +-40 deg.
 """
 
 from __future__ import annotations

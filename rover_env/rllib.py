@@ -20,7 +20,7 @@ from __future__ import annotations
 from collections.abc import Mapping
 from typing import Any
 
-from . import ENV_NAME
+from . import ENV_ID, ENV_NAME
 
 #: The name registered by default: the Gymnasium id, so that configs read the same in both.
 
@@ -30,7 +30,7 @@ def make_env(env_config: Mapping[str, Any] | None = None):
     **env_config)`` (an RLlib ``EnvContext`` is a dict of exactly those kwargs)."""
     import gymnasium as gym
 
-    return gym.make(f"rover_env:{ENV_NAME}", **dict(env_config or {}))
+    return gym.make(ENV_ID, **dict(env_config or {}))
 
 
 def register(name: str = ENV_NAME) -> str:

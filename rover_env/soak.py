@@ -54,6 +54,7 @@ import numpy as np
 
 from . import ENV_NAME as ENV_ID
 from .cli import int_at_least
+from .progress import add_progress_bar_flag, progress_bar, progress_enabled
 from .terramechanics import SOIL_PRESETS  # importing the package registered the env
 
 __all__ = ["ACTION_MODES", "MAX_SOAK_SLOPE_DEG", "run_soak", "main"]
@@ -283,18 +284,6 @@ def _write(path: Path, report: dict[str, Any]) -> None:
     os.replace(tmp, path)
 
 
-def _progress_bar(total: int, enabled: bool):
-    """A tqdm bar of ``total`` steps, or None when disabled or tqdm is not installed (it comes
-    with the train extra, not with the env)."""
-    if not enabled:
-        return None
-    try:
-        from tqdm import tqdm
-    except ImportError:
-        return None
-    return tqdm(total=total, desc="soak", unit="step", dynamic_ncols=True)
-
-
 def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m rover_env.soak", description=__doc__.split(
         "\n\n")[0], formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -304,8 +293,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--episodes-per-env", type=int_at_least(1), default=4)
     parser.add_argument("--max-episode-steps", type=int_at_least(1), default=None,
                         help="time limit in steps (default: the registered 600)")
-    parser.add_argument("--progress-bar", action=argparse.BooleanOptionalAction, default=True,
-                        help="show a progress bar when stdout is a terminal (default: on)")
+    add_progress_bar_flag(parser)
     args = parser.parse_args(argv)
 
     def progress(report: dict[str, Any]) -> None:
@@ -314,14 +302,14 @@ def main(argv: Sequence[str] | None = None) -> int:
               f"non_finite {report['non_finite']}, exceptions {report['exceptions']}, "
               f"out_of_space {report['out_of_space']}", file=sys.stderr, flush=True)
 
-    bar = _progress_bar(args.steps, args.progress_bar and sys.stdout.isatty())
+    bar = progress_bar(total=args.steps, desc="soak", unit="step",
+                       enabled=progress_enabled(args.progress_bar))
     try:
         report = run_soak(args.steps, args.seed, episodes_per_env=args.episodes_per_env,
                           max_episode_steps=args.max_episode_steps, progress=progress,
                           progress_bar=bar)
     finally:
-        if bar is not None:
-            bar.close()
+        bar.close()
     _write(args.out, report)
     print(f"soak: {report['steps']} steps, {report['episodes']} episodes in {report['envs']} envs, "
           f"{report['wall_time_s']:.0f} s: non_finite {report['non_finite']}, exceptions "

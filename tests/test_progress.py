@@ -1,4 +1,4 @@
-"""train.common's progress bars (on only with the flag and a terminal), and train.evaluate's jobs
+"""rover_env.progress's bars (on only with the flag and a terminal), and train.evaluate's jobs
 coming back in any order but written in the order of the jobs."""
 
 from __future__ import annotations
@@ -7,7 +7,8 @@ import io
 
 import pytest
 
-from train import common, evaluate
+from rover_env import progress as common
+from train import evaluate
 
 
 class _Stream(io.StringIO):
@@ -113,3 +114,13 @@ def test_evaluate_draws_one_bar_per_condition_when_enabled(monkeypatch, tmp_path
     evaluate.main(["--policy", "paper_A_12rpm", "--conditions", "nominal", "--episodes", "1",
                    "--workers", "1", "--out", str(tmp_path / "off"), "--no-progress-bar"])
     assert "episode" not in capsys.readouterr().err
+
+
+def test_no_tqdm_means_no_bar(monkeypatch):
+    """A plain env install has no tqdm: the bar is a no-op with tqdm's methods."""
+    import sys
+
+    monkeypatch.setitem(sys.modules, "tqdm.auto", None)
+    with common.progress_bar(total=3, enabled=True) as bar:
+        bar.update(2)
+        assert bar.n == 2 and type(bar).__name__ == "_NoBar"

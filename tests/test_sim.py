@@ -14,10 +14,11 @@ import pytest
 from rover_env.sim import RoverSim, SimConfig
 from rover_env.terrain import FlatTerrain
 from rover_env.terramechanics import SOIL_PRESETS
+from rover_env.units import PAPER_WHEEL_SPEED_RAD_S
 from train.studies import sim_checks
 
 TABLE1 = SOIL_PRESETS["ishigami_lunar_simulant"]
-W_12RPM = 12 * 2 * math.pi / 60
+W_12RPM = PAPER_WHEEL_SPEED_RAD_S
 #: The largest wheel force any manoeuvre may produce, over the static wheel load.
 FORCE_BOUND = 2.0
 

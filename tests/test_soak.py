@@ -108,13 +108,9 @@ def test_the_progress_bar_counts_every_step():
     assert bar.n == r["steps"] == 60 and bar.updates == r["episodes"] >= 6
 
 
-def test_no_bar_when_disabled_or_without_tqdm(monkeypatch, tmp_path, capsys):
-    assert soak._progress_bar(10, enabled=False) is None
-    bar = soak._progress_bar(10, enabled=True)
-    assert bar is not None and bar.total == 10
-    bar.close()
+def test_soak_runs_without_tqdm_and_without_a_bar(monkeypatch, tmp_path):
     monkeypatch.setitem(sys.modules, "tqdm", None)  # a non-train install: import fails
-    assert soak._progress_bar(10, enabled=True) is None
+    monkeypatch.setitem(sys.modules, "tqdm.auto", None)
     assert soak.main(["--steps", "20", "--out", str(tmp_path / "s.json"), "--max-episode-steps",
                       "10", "--no-progress-bar"]) == 0
     assert json.loads((tmp_path / "s.json").read_text())["steps"] == 20

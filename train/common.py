@@ -1,5 +1,5 @@
-"""The library of the train commands: hyperparameter files, the algorithm classes, the VecEnvs
-train.train builds, and progress bars. Nothing here is a command.
+"""The library of the train commands: hyperparameter files, the algorithm classes and the VecEnvs
+train.train builds. Nothing here is a command (the progress bars are :mod:`rover_env.progress`).
 
 Hyperparameters (RL-Zoo style, one entry per env id): :func:`load_hyperparams` reads an entry
 (``train/hyperparams/<algo>.yml`` by default, or any file, e.g. one of
@@ -11,21 +11,15 @@ any overriding kwargs beside it.
 
 VecEnvs: :func:`make_vec_env` (as SB3's make_vec_env builds them, plus ``env_kwargs_per_env``),
 :func:`close_vec_env` (never hangs on a stuck worker), :class:`EpisodeSeeds`.
-
-Progress bars (tqdm): :func:`add_progress_bar_flag` gives a command ``--[no-]progress-bar``;
-:func:`progress_enabled` is that flag and a terminal on stdout; :func:`progress_bar` and
-:class:`ProgressBars` (one bar per key, e.g. per condition) are no-ops when disabled.
 """
 
 from __future__ import annotations
 
-import argparse
 import importlib
 import logging
 import signal
-import sys
 import time
-from collections.abc import Iterable, Mapping
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
@@ -42,8 +36,6 @@ __all__ = [
     "STOP_SIGNALS",
     "WORKER_CLOSE_TIMEOUT_S",
     "EpisodeSeeds",
-    "ProgressBars",
-    "add_progress_bar_flag",
     "algo_class",
     "algo_kwargs",
     "close_vec_env",
@@ -54,8 +46,6 @@ __all__ = [
     "make_env",
     "make_vec_env",
     "per_env_kwargs",
-    "progress_bar",
-    "progress_enabled",
     "resolve_wrapper",
 ]
 
@@ -261,95 +251,3 @@ def close_vec_env(venv, timeout_s: float = WORKER_CLOSE_TIMEOUT_S) -> None:
         remote.close()
     base.waiting = False
     base.closed = True
-
-
-# ------------------------------------------------------------------ progress bars
-
-
-def add_progress_bar_flag(parser: argparse.ArgumentParser) -> None:
-    """``--progress-bar`` / ``--no-progress-bar`` (default on; a bar is only drawn when
-    stdout is a terminal, :func:`progress_enabled`)."""
-    parser.add_argument("--progress-bar", action=argparse.BooleanOptionalAction, default=True,
-                        help="show a progress bar when stdout is a terminal (default: on)")
-
-
-def progress_enabled(flag: bool = True, stream=None) -> bool:
-    """Whether to draw a bar: ``flag`` (the command's ``--[no-]progress-bar``) and ``stream``
-    (default stdout) a terminal."""
-    stream = sys.stdout if stream is None else stream
-    try:
-        tty = bool(stream.isatty())
-    except (AttributeError, ValueError):  # no isatty, or closed
-        tty = False
-    return bool(flag) and tty
-
-
-class _NoBar:
-    """What :func:`progress_bar` returns when disabled: tqdm's methods, doing nothing."""
-
-    n = 0
-
-    def __init__(self, iterable: Iterable | None = None) -> None:
-        self._iterable = iterable
-
-    def __iter__(self):
-        return iter(self._iterable if self._iterable is not None else ())
-
-    def __enter__(self):
-        return self
-
-    def __exit__(self, *exc) -> None:
-        self.close()
-
-    def update(self, n: int = 1) -> None:
-        self.n += n
-
-    def set_description(self, desc: str | None = None, refresh: bool = True) -> None:
-        pass
-
-    def set_postfix_str(self, s: str = "", refresh: bool = True) -> None:
-        pass
-
-    def close(self) -> None:
-        pass
-
-
-def progress_bar(iterable: Iterable | None = None, *, total: int | None = None,
-                 desc: str | None = None, unit: str = "it", enabled: bool = True, **kwargs):
-    """A tqdm bar (``enabled``) or an object with tqdm's ``update``/``set_description``/
-    ``close`` that draws nothing (and iterates over ``iterable``)."""
-    if not enabled:
-        return _NoBar(iterable)
-    from tqdm.auto import tqdm
-
-    return tqdm(iterable, total=total, desc=desc, unit=unit, dynamic_ncols=True, **kwargs)
-
-
-class ProgressBars:
-    """One bar per key (e.g. per condition: episodes done / total), drawn one under another;
-    ``update(key, n)`` as results come in. A no-op when not ``enabled``."""
-
-    def __init__(self, totals: Mapping[str, int], *, unit: str = "it", enabled: bool = True,
-                 desc: str = "{key}", **bar_kwargs: Any) -> None:
-        width = max((len(desc.format(key=k)) for k in totals), default=0)
-        # tqdm stacks bars open at once (under any bar already open, e.g. train.demo's)
-        self.bars = {key: progress_bar(total=total, desc=desc.format(key=key).ljust(width),
-                                       unit=unit, enabled=enabled, **bar_kwargs)
-                     for key, total in totals.items()}
-
-    def update(self, key: str, n: int = 1) -> None:
-        self.bars[key].update(n)
-
-    def done(self, key: str) -> int:
-        """The count reached by ``key``'s bar."""
-        return self.bars[key].n
-
-    def close(self) -> None:
-        for bar in self.bars.values():
-            bar.close()
-
-    def __enter__(self) -> ProgressBars:
-        return self
-
-    def __exit__(self, *exc) -> None:
-        self.close()

@@ -19,9 +19,9 @@ import time
 from pathlib import Path
 
 from rover_env.cli import int_at_least
+from rover_env.progress import add_progress_bar_flag, progress_bar, progress_enabled
 from rover_env.terramechanics import curves
 from train import evaluate, reproduce_paper
-from train.common import add_progress_bar_flag, progress_bar, progress_enabled
 
 #: The stages, in order: (name, output folder).
 STAGES = (("single-wheel curves", "curves"), ("the paper's experiments", "paper"),

@@ -50,9 +50,9 @@ from agents.registry import (
 from rover_env import ENV_ID
 from rover_env.cli import int_at_least
 from rover_env.conditions import CONDITION_NAMES, MARGIN_BANDS
+from rover_env.progress import ProgressBars, add_progress_bar_flag, progress_enabled
 
 from . import stats
-from .common import ProgressBars, add_progress_bar_flag, progress_enabled
 
 log = logging.getLogger(__name__)
 

@@ -1,4 +1,4 @@
-"""How the traction margin sorts slope-traverse conditions by difficulty (the README's figures).
+"""How the traction margin sorts slope-traverse conditions by difficulty (docs/experiments/margin_study.md).
 
     python -m train.studies.margin_study --episodes 300 --out DIR [--sensing realistic]
 
@@ -22,7 +22,7 @@ import numpy as np
 
 from rover_env.cli import int_at_least
 from rover_env.conditions import FEASIBLE_MARGIN, HARD_MARGIN_BAND, MARGIN_STUDY_BANDS
-from train.common import add_progress_bar_flag, progress_bar, progress_enabled
+from rover_env.progress import add_progress_bar_flag, progress_bar, progress_enabled
 
 POLICIES = ("closed_loop", "best_fixed_12rpm")
 ENV_KWARGS = {"randomize": True, "slope_deg_range": (5.0, 30.0)}

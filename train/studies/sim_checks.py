@@ -1,4 +1,4 @@
-"""Stability figures of the coupled simulation, measured (the README's table comes from here).
+"""Stability figures of the coupled simulation, measured (docs/simulation.md's table comes from here).
 
     python -m train.studies.sim_checks          # prints JSON
 
