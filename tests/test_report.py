@@ -108,3 +108,25 @@ def test_bad_inputs_name_the_flag(two_runs, tmp_path, capsys):
     not_csv.write_text("a,b\n1,2\n")
     with pytest.raises(ValueError, match="is not a train.evaluate episodes.csv"):
         report.main(["--episodes-csv", str(not_csv), "--out", str(tmp_path / "z")])
+
+
+def test_report_draws_the_trajectories_of_the_runs_it_merges(two_runs, tmp_path):
+    """Each run saved its recorded nominal episodes; the merged report draws them (relabelled
+    like their rows), so the figure shows the same episodes as the table."""
+    a = str(two_runs / "a" / "episodes.csv")
+    saved = evaluate.read_trajectories(two_runs / "a" / evaluate.TRAJECTORIES_JSON)
+    assert {(r["policy"], r["seed"]) for r in saved} == {
+        (p, s) for p in ("closed_loop", "paper_A_12rpm") for s in (2, 3)}
+    rows = {(r["policy"], r["seed"]): r for r in report.read_rows(Path(a))}
+    for r in saved:
+        assert r["success"] == rows[(r["policy"], r["seed"])]["success"]
+        assert len(r["trajectory"][0]) == len(r["trajectory"][1]) > 10
+    report.main(["--episodes-csv", a, str(two_runs / "b" / "episodes.csv"),
+                 "--rename", f"{a}:paper_A_12rpm=case_A", "--out", str(tmp_path)])
+    assert "](trajectories_nominal.png)" in (tmp_path / "report.md").read_text()
+    assert (tmp_path / "trajectories_nominal.png").stat().st_size > 10_000
+    recorded = report._recorded_trajectories(
+        [Path(a), two_runs / "b" / "episodes.csv"], [{"paper_A_12rpm": "case_A"}, {}],
+        ["closed_loop", "case_A", "paper_C_12rpm"])
+    assert {(r["policy"], r["seed"]) for r in recorded} == {
+        (p, s) for p in ("closed_loop", "case_A", "paper_C_12rpm") for s in (2, 3)}

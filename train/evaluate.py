@@ -18,6 +18,8 @@ rates with Wilson 95% intervals, error/time/energy over successful episodes, end
 paired comparisons with the best baseline of the condition: success difference with its 95%
 interval, episodes won/lost, the exact McNemar p-value, paired differences of error, time and
 energy over the episodes both finish; success by traction-margin band),
+``DIR/trajectories.json`` (the first ``TRAJECTORIES_PER_POLICY`` nominal episodes of each
+policy: x, y and goal per control step; :func:`write_trajectories`),
 ``DIR/trajectories_nominal.png`` and ``DIR/success_and_error.png``.
 
 Work is split into jobs of (policy, condition, at most ``--chunk-episodes`` consecutive seeds),
@@ -30,6 +32,7 @@ from __future__ import annotations
 
 import argparse
 import csv
+import json
 import logging
 import math
 import multiprocessing as mp
@@ -287,6 +290,27 @@ def plot(rows, summary, policies: list[str], conditions: list[str], out: Path) -
     plot_success_and_error(summary, policies, conditions, out)
 
 
+#: The recorded episodes of a run, beside its episodes.csv (train.report reads them).
+TRAJECTORIES_JSON = "trajectories.json"
+
+
+def write_trajectories(rows: list[dict], path: Path) -> None:
+    """The rows with a recorded trajectory: policy, condition, seed, success, goal and the
+    (x, y) of every control step, as JSON."""
+    keep = [{"policy": r["policy"], "condition": r["condition"], "seed": r["seed"],
+             "success": r["success"], "goal_m": list(r["goal_m"]),
+             "x_m": r["trajectory"][0], "y_m": r["trajectory"][1]}
+            for r in rows if "trajectory" in r]
+    path.write_text(json.dumps(keep))
+
+
+def read_trajectories(path: Path) -> list[dict]:
+    """The rows of :func:`write_trajectories`, with ``trajectory`` and ``goal_m`` as
+    :func:`plot_trajectories` reads them."""
+    return [{**r, "trajectory": (r["x_m"], r["y_m"]), "goal_m": tuple(r["goal_m"])}
+            for r in json.loads(Path(path).read_text())]
+
+
 def plot_trajectories(rows, policies: list[str], out: Path) -> None:
     """The recorded nominal trajectories of each policy (rows with a ``trajectory``)."""
     import matplotlib
@@ -486,6 +510,7 @@ def main(argv=None) -> dict:
     policies = [policy_label(s) for s in specs]
     summary = summarize(rows)
     write_csv(rows, args.out / "episodes.csv")
+    write_trajectories(rows, args.out / TRAJECTORIES_JSON)
     command = "python -m train.evaluate " + " ".join(
         str(a) for a in (argv if argv is not None else sys.argv[1:]))
     write_report(summary, policies, args.conditions, seeds, args.out / "report.md",

@@ -11,8 +11,10 @@ same seeds (a policy evaluated on fewer conditions is left out of the others' se
 that the paired comparisons (exact McNemar, paired differences) and the gap to the privileged
 planner are computed exactly as in one run: e.g. an expensive planner run reused for
 policies trained later (``--rename`` relabels a file's policy, e.g. an old ``shipped``).
-Writes ``DIR/report.md``, ``DIR/episodes.csv`` (the merged rows) and
-``DIR/success_and_error.png`` (the CSVs keep no trajectories, so no trajectory figure).
+Writes ``DIR/report.md``, ``DIR/episodes.csv`` (the merged rows), ``DIR/success_and_error.png``
+and, when the runs saved their recorded nominal episodes (``trajectories.json`` beside an
+``episodes.csv``), ``DIR/trajectories_nominal.png`` from them: the trajectories of the same
+episodes as the table's.
 """
 
 from __future__ import annotations
@@ -48,6 +50,22 @@ def read_rows(path: Path) -> list[dict]:
                                      "is not a number") from None
             rows.append(row)
     return rows
+
+
+def _recorded_trajectories(csv_paths: list[Path], renames: list[dict[str, str]],
+                           policies: list[str]) -> list[dict]:
+    """The recorded episodes saved beside the given CSVs (relabelled as their rows are), of
+    the kept policies; first file first for a (policy, seed) recorded twice."""
+    out: dict[tuple[str, int], dict] = {}
+    for path, rename in zip(csv_paths, renames):
+        saved = Path(path).parent / evaluate.TRAJECTORIES_JSON
+        if not saved.is_file():
+            continue
+        for r in evaluate.read_trajectories(saved):
+            r["policy"] = rename.get(r["policy"], r["policy"])
+            if r["policy"] in policies:
+                out.setdefault((r["policy"], r["seed"]), r)
+    return list(out.values())
 
 
 def merge(tables: list[list[dict]], names: list[str]) -> list[dict]:
@@ -149,9 +167,12 @@ def main(argv=None) -> dict:
     command = "python -m train.report " + " ".join(
         str(a) for a in (argv if argv is not None else sys.argv[1:]))
     sources = ", ".join(f"`{p}`" for p in args.episodes_csv)
+    recorded = _recorded_trajectories(args.episodes_csv, renames, policies)
+    figures = ("trajectories_nominal.png",) * bool(recorded) + ("success_and_error.png",)
     evaluate.write_report(summary, policies, conditions, seeds, args.out / "report.md",
-                          f"Merged from {sources} by `{command}`.",
-                          figures=("success_and_error.png",))
+                          f"Merged from {sources} by `{command}`.", figures=figures)
+    if recorded:
+        evaluate.plot_trajectories(recorded, policies, args.out)
     evaluate.plot_success_and_error(summary, policies, conditions, args.out)
     print(f"{len(policies)} policies x {len(conditions)} conditions x {len(seeds)} episodes; "
           f"report: {args.out / 'report.md'}")
