@@ -20,5 +20,6 @@ SLOPE_TRAVERSE_MAX_EPISODE_STEPS = 600
 gymnasium.register(
     id=ENV_NAME,
     entry_point="rover_env.envs.slope_traverse:RoverSlopeTraverseEnv",
+    vector_entry_point="rover_env.vector:RoverSlopeTraverseVectorEnv",
     max_episode_steps=SLOPE_TRAVERSE_MAX_EPISODE_STEPS,
 )

@@ -1,0 +1,301 @@
+"""N slope-traverse rovers stepped in one process: a native ``gymnasium.vector.VectorEnv``.
+
+    envs = gym.make_vec("rover_env:RoverSlopeTraverse-v1", num_envs=16,
+                        vectorization_mode="vector_entry_point", condition="randomized")
+
+:class:`RoverSlopeTraverseVectorEnv` holds N :class:`~rover_env.envs.slope_traverse.
+RoverSlopeTraverseEnv` sub-envs, each with its own headless (DIRECT) PyBullet client, terrain,
+soil, task, sensors and ``np_random``, and steps them together:
+
+* the physics: one :class:`~rover_env.sim_batch.SimBatch` step per control step, i.e. one call
+  of the compiled wheel-soil kernel for all ``4 N`` wheels per physics step (soil and numerical
+  parameters per wheel row, so sub-envs on different soils, conditions or settings batch
+  together), then each client's forces, ``stepSimulation`` and joint readings;
+* the episode draw, placement, observation (sensing), reward, termination and ``info`` of each
+  sub-env: the single env's own code (task, observation and sensor modules) per sub-env. They
+  cost a few percent of a control step (24 physics steps), so vectorizing them across sub-envs
+  would gain little and risk the equivalence below.
+
+Why one client per sub-env rather than N rovers in one world: separate clients keep each
+sub-env's physics exactly the single env's (same gravity, solver and contact set, no bodies to
+keep apart, positions not offset), so sub-env i reset with seed s follows ``gym.make(ENV_ID,
+**its kwargs)`` reset with seed s step for step (the tests check it, autoresets included). A
+shared world would save only the ``stepSimulation`` call overhead per client; the solver's work
+grows with the bodies either way, and PyBullet's per-body calls (``getLinkStates``,
+``applyExternalForce``) are per body in both.
+
+Gymnasium conventions (as :class:`gymnasium.vector.SyncVectorEnv` with ``autoreset_mode=
+SAME_STEP``): spaces are ``batch_space`` of the single env's; ``reset(seed=s)`` seeds sub-env i
+with ``s + i``, ``reset(seed=[s_0, ..., s_{N-1}])`` each one; the time limit
+(``max_episode_steps``, the registered 600 steps by default) truncates each sub-env as
+``gym.make``'s ``TimeLimit`` does; a sub-env whose episode ends is reset in the same step
+(without a seed: its ``np_random`` continues as a single env's would), the returned observation
+is the new episode's first, and ``info["final_obs"]`` / ``info["final_info"]`` (with their
+``_final_obs`` / ``_final_info`` masks) hold the ended episode's last observation and info;
+every other info key is an array over the sub-envs with its ``_key`` mask
+(``VectorEnv._add_info``). Actions are clipped to [-1, 1] as in the single env; an action batch
+of the wrong shape or dtype, a non-finite action in any sub-env, or a seed list of the wrong
+length is a ``ValueError`` naming it, raised before any sub-env steps or resets.
+
+Per sub-env arguments: ``env_kwargs_per_env`` is a list whose entry ``i % len`` updates sub-env
+i's keyword arguments (a mapping, or a condition name standing for ``{"condition": name}``), so
+that mixtures (``[{}, {"traction_margin_range": (2.0, 2.5)}]``) and every ``condition=`` work.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from gymnasium.vector import AutoresetMode, VectorEnv
+from gymnasium.vector.utils import batch_space
+
+from . import SLOPE_TRAVERSE_MAX_EPISODE_STEPS
+from .envs.slope_traverse import RoverSlopeTraverseEnv
+from .sim_batch import SimBatch
+
+__all__ = ["RoverSlopeTraverseVectorEnv", "sub_env_kwargs"]
+
+
+def sub_env_kwargs(num_envs: int, env_kwargs: Mapping[str, Any],
+                   env_kwargs_per_env: Sequence[Mapping[str, Any] | str] | None
+                   ) -> list[dict[str, Any]]:
+    """The keyword arguments of each sub-env: ``env_kwargs`` updated with entry ``i % len`` of
+    ``env_kwargs_per_env`` (a mapping, or a condition name for ``{"condition": name}``)."""
+    if env_kwargs_per_env is None:
+        return [dict(env_kwargs) for _ in range(num_envs)]
+    if isinstance(env_kwargs_per_env, (str, Mapping)) or not isinstance(
+            env_kwargs_per_env, Sequence) or len(env_kwargs_per_env) == 0:
+        raise ValueError(f"env_kwargs_per_env={env_kwargs_per_env!r} is invalid: must be a "
+                         "non-empty list of mappings or condition names (sub-env i gets entry "
+                         "i % len)")
+    entries = []
+    for k, entry in enumerate(env_kwargs_per_env):
+        if isinstance(entry, str):
+            entries.append({"condition": entry})
+        elif isinstance(entry, Mapping):
+            entries.append(dict(entry))
+        else:
+            raise ValueError(f"env_kwargs_per_env[{k}]={entry!r} is invalid: must be a mapping "
+                             "of keyword arguments or a condition name")
+    return [{**env_kwargs, **entries[i % len(entries)]} for i in range(num_envs)]
+
+
+def _is_int(value) -> bool:
+    return isinstance(value, (int, np.integer)) and not isinstance(value, (bool, np.bool_))
+
+
+class RoverSlopeTraverseVectorEnv(VectorEnv):
+    """``num_envs`` :class:`RoverSlopeTraverseEnv` sub-envs stepped together (module docstring).
+
+    Args:
+        num_envs: number of sub-envs, >= 1.
+        max_episode_steps: time limit of each sub-env's episodes in control steps (the
+            registered 600 by default, which ``gym.make_vec`` passes); None: no limit.
+        env_kwargs_per_env: per sub-env updates of the keyword arguments (module docstring).
+        **env_kwargs: the single env's keyword arguments (``condition=`` included), common to
+            all sub-envs. ``render_mode`` may be None or "rgb_array" (one GUI per process).
+    """
+
+    metadata = {"autoreset_mode": AutoresetMode.SAME_STEP, "render_modes": ["rgb_array"],
+                "render_fps": 10}
+
+    def __init__(self, num_envs: int = 1, *,
+                 max_episode_steps: int | None = SLOPE_TRAVERSE_MAX_EPISODE_STEPS,
+                 env_kwargs_per_env: Sequence[Mapping[str, Any] | str] | None = None,
+                 **env_kwargs: Any) -> None:
+        if not _is_int(num_envs) or num_envs < 1:
+            raise ValueError(f"num_envs={num_envs!r} is invalid: must be an integer >= 1")
+        if max_episode_steps is not None and (not _is_int(max_episode_steps)
+                                              or max_episode_steps < 1):
+            raise ValueError(f"max_episode_steps={max_episode_steps!r} is invalid: must be an "
+                             "integer >= 1 or None")
+        kwargs_list = sub_env_kwargs(int(num_envs), env_kwargs, env_kwargs_per_env)
+        for k, kw in enumerate(kwargs_list):
+            if kw.get("render_mode") not in (None, "rgb_array"):
+                raise ValueError(f"render_mode={kw['render_mode']!r} (sub-env {k}) is invalid: "
+                                 "the vector env renders None or 'rgb_array' (one PyBullet GUI "
+                                 "per process)")
+        envs: list[RoverSlopeTraverseEnv] = []
+        try:
+            for k, kw in enumerate(kwargs_list):
+                try:
+                    envs.append(RoverSlopeTraverseEnv(**kw))
+                except ValueError as e:
+                    raise ValueError(f"sub-env {k}: {e}") from e
+        except Exception:
+            for env in envs:
+                env.close()
+            raise
+        self.envs: tuple[RoverSlopeTraverseEnv, ...] = tuple(envs)
+        #: Each sub-env's keyword arguments.
+        self.env_kwargs: tuple[dict[str, Any], ...] = tuple(kwargs_list)
+        self.num_envs = int(num_envs)
+        self.max_episode_steps = None if max_episode_steps is None else int(max_episode_steps)
+        first = self.envs[0]
+        for k, env in enumerate(self.envs):
+            if env.action_space != first.action_space or (
+                    env.observation_space != first.observation_space):
+                raise ValueError(f"sub-env {k} has other spaces than sub-env 0")
+        self.single_action_space = first.action_space
+        self.single_observation_space = first.observation_space
+        self.action_space = batch_space(self.single_action_space, self.num_envs)
+        self.observation_space = batch_space(self.single_observation_space, self.num_envs)
+        self.render_mode = first.render_mode
+        self.metadata = dict(self.metadata, render_fps=first.metadata["render_fps"])
+        self._action_shape = (self.num_envs, *self.single_action_space.shape)
+        self._elapsed_steps = np.zeros(self.num_envs, dtype=np.int64)
+        self._observations = np.zeros(self.observation_space.shape,
+                                      dtype=self.observation_space.dtype)
+        self._needs_reset = True
+        self._batch: SimBatch | None = None
+
+    # ------------------------------------------------------------------ gymnasium API
+    def reset(self, *, seed: int | Sequence[int | None] | None = None,
+              options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict[str, Any]]:
+        """Reset the sub-envs (``options["reset_mask"]``: only those where the mask is True)."""
+        seeds = self._seeds(seed)
+        options = dict(options) if options is not None else None
+        mask = np.ones(self.num_envs, dtype=bool)
+        if options is not None and "reset_mask" in options:
+            mask = options.pop("reset_mask")
+            if not (isinstance(mask, np.ndarray) and mask.dtype == np.bool_
+                    and mask.shape == (self.num_envs,) and mask.any()):
+                raise ValueError(f"options['reset_mask']={mask!r} is invalid: must be a bool "
+                                 f"array of shape ({self.num_envs},) with a True")
+        if self._needs_reset and not mask.all():
+            raise ValueError("options['reset_mask'] needs a full reset() first")
+        infos: dict[str, Any] = {}
+        for i in np.flatnonzero(mask):
+            obs, info = self.envs[i].reset(seed=seeds[i], options=options)
+            self._observations[i] = obs
+            self._elapsed_steps[i] = 0
+            infos = self._add_info(infos, info, int(i))
+        self._needs_reset = False
+        return self._observations.copy(), infos
+
+    def step(self, actions) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray,
+                                     dict[str, Any]]:
+        """One control step of every sub-env (module docstring: autoreset, info, checks)."""
+        if self._needs_reset:
+            raise gym.error.ResetNeeded("call reset() before step()")
+        actions = self._checked_actions(actions)
+        envs = self.envs
+        for env, action in zip(envs, actions, strict=True):
+            env.sim.set_commands(*env.action_scaling.commands(action))
+        self._sim_batch().step([env.physics_steps_per_control for env in envs])
+        rewards = np.zeros(self.num_envs, dtype=np.float64)
+        terminations = np.zeros(self.num_envs, dtype=np.bool_)
+        truncations = np.zeros(self.num_envs, dtype=np.bool_)
+        infos: dict[str, Any] = {}
+        self._elapsed_steps += 1
+        for i, env in enumerate(envs):
+            # RoverSlopeTraverseEnv.step after its physics, as it does it
+            state = env._read_state()
+            reward, reward_info, reason = env.task.after_step(state.frame, env.sim.energy_j,
+                                                              state.telemetry.slip_ratio)
+            obs = env._observation(state)
+            info = env._info(state, reward_info, reason)
+            rewards[i] = reward
+            terminations[i] = reason is not None
+            truncations[i] = (self.max_episode_steps is not None
+                              and self._elapsed_steps[i] >= self.max_episode_steps)
+            if terminations[i] or truncations[i]:
+                infos = self._add_info(infos, {"final_obs": obs, "final_info": info}, i)
+                obs, info = env.reset()
+                self._elapsed_steps[i] = 0
+            self._observations[i] = obs
+            infos = self._add_info(infos, info, i)
+        return self._observations.copy(), rewards, terminations, truncations, infos
+
+    def render(self) -> tuple[np.ndarray | None, ...]:
+        """Each sub-env's frame ("rgb_array"), as SyncVectorEnv renders."""
+        return tuple(env.render() for env in self.envs)
+
+    def close_extras(self, **kwargs: Any) -> None:
+        """Close every sub-env (disconnect its PyBullet client)."""
+        for env in getattr(self, "envs", ()):  # (also from __del__ of a failed constructor)
+            env.close()
+        self._batch = None
+        self._needs_reset = True
+
+    # ------------------------------------------------------------------ sub-env access
+    def call(self, name: str, *args: Any, **kwargs: Any) -> tuple[Any, ...]:
+        """Call (or read, if not callable) attribute ``name`` of each sub-env."""
+        results = []
+        for env in self.envs:
+            attr = getattr(env, name)
+            results.append(attr(*args, **kwargs) if callable(attr) else attr)
+        return tuple(results)
+
+    def get_attr(self, name: str) -> tuple[Any, ...]:
+        """Attribute ``name`` of each sub-env."""
+        return tuple(getattr(env, name) for env in self.envs)
+
+    def set_attr(self, name: str, values: list[Any] | tuple[Any, ...] | Any) -> None:
+        """Set attribute ``name`` of each sub-env (one value for all, or one per sub-env)."""
+        if not isinstance(values, (list, tuple)):
+            values = [values] * self.num_envs
+        if len(values) != self.num_envs:
+            raise ValueError(f"values must have one entry per sub-env ({self.num_envs}), got "
+                             f"{len(values)}")
+        for env, value in zip(self.envs, values, strict=True):
+            setattr(env, name, value)
+
+    @property
+    def np_random_seed(self) -> tuple[int, ...]:
+        """Each sub-env's ``np_random_seed``."""
+        return self.get_attr("np_random_seed")
+
+    @property
+    def np_random(self) -> tuple[np.random.Generator, ...]:
+        """Each sub-env's ``np_random``."""
+        return self.get_attr("np_random")
+
+    # ------------------------------------------------------------------ internals
+    def _seeds(self, seed) -> list[int | None]:
+        n = self.num_envs
+        if seed is None:
+            return [None] * n
+        if _is_int(seed):
+            return [int(seed) + i for i in range(n)]
+        if isinstance(seed, (str, bytes, Mapping)) or not isinstance(seed, (Sequence,
+                                                                          np.ndarray)):
+            raise ValueError(f"seed={seed!r} is invalid: must be None, an int or a list of "
+                             f"{n} ints or None")
+        seeds = list(seed)
+        if len(seeds) != n:
+            raise ValueError(f"seed list has length {len(seeds)}, but num_envs={n}: pass one "
+                             "seed (int or None) per sub-env, or one int")
+        for k, s in enumerate(seeds):
+            if s is not None and (not _is_int(s) or s < 0):
+                raise ValueError(f"seed[{k}]={s!r} is invalid: must be a non-negative int or "
+                                 "None")
+        return [None if s is None else int(s) for s in seeds]
+
+    def _checked_actions(self, actions) -> np.ndarray:
+        """The actions as float64 (num_envs, 8), clipped to [-1, 1]; ValueError (before any
+        sub-env is touched) unless real, of that shape and finite."""
+        a = np.asarray(actions)
+        if not (np.issubdtype(a.dtype, np.floating) or np.issubdtype(a.dtype, np.integer)):
+            raise ValueError(f"actions must be real numbers, got dtype {a.dtype}")
+        if a.shape != self._action_shape:
+            raise ValueError(f"actions must have shape {self._action_shape} (num_envs, action "
+                             f"size), got {a.shape}")
+        a = a.astype(np.float64)
+        finite = np.isfinite(a).all(axis=1)
+        if not finite.all():
+            bad = np.flatnonzero(~finite).tolist()
+            raise ValueError(f"actions must be finite: sub-env(s) {bad} got "
+                             f"{a[bad[0]].tolist()!r}")
+        return np.clip(a, -1.0, 1.0)
+
+    def _sim_batch(self) -> SimBatch:
+        """The batch of the sub-envs' simulations (rebuilt if a sub-env rebuilt its sim)."""
+        batch = self._batch
+        if batch is None or any(s is not env.sim for s, env in zip(batch.sims, self.envs,
+                                                                    strict=True)):
+            batch = self._batch = SimBatch([env.sim for env in self.envs])
+        return batch
