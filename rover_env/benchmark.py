@@ -14,7 +14,9 @@ env step would have if it did nothing else), and the real-time factor of the
 coupled simulation (wall-clock seconds per simulated second, < 1 = faster than real time); and
 the median cost of one env step of ``RoverSlopeTraverse-v1`` (``env_step_ms``) with its ratio
 to the median bare step of the same run, ``env_step_to_bare_step_ratio`` (machines of this kind
-differ 2-3x in speed from day to day; the ratio does not).
+differ 2-3x in speed from day to day; the ratio does not); and the same ratio per sub-env step
+of the native vector env (:mod:`rover_env.vector`) at 16 sub-envs,
+``vector_env_step_to_bare_step_ratio`` (the median vector step over 16, same bare step).
 
 ``--physics-dt S`` measures another physics step (the env's control period stays 0.1 s, so an
 env step is 0.1 / S physics steps). ``--profile`` adds ``profile``: where an env step's time
@@ -158,6 +160,33 @@ def env_step_ms(steps: int = 1000, physics_dt_s: float = DEFAULT_PHYSICS_DT_S) -
         env.close()
 
 
+#: Sub-envs of the vector env measured for ``vector_env_step_to_bare_step_ratio``.
+VECTOR_NUM_ENVS = 16
+
+
+def vector_env_step_ms(num_envs: int = VECTOR_NUM_ENVS, steps: int = 1000,
+                       physics_dt_s: float = DEFAULT_PHYSICS_DT_S) -> float:
+    """Median wall time per sub-env step of the native vector env
+    (:class:`rover_env.vector.RoverSlopeTraverseVectorEnv`, ``num_envs`` sub-envs driving case
+    C on the nominal condition, seeds 0..num_envs-1, same-step autoresets) [ms]: the median
+    vector step over ``num_envs``, from about ``steps`` sub-env steps in all."""
+    from .vector import RoverSlopeTraverseVectorEnv
+
+    venv = RoverSlopeTraverseVectorEnv(num_envs, physics_dt_s=physics_dt_s)
+    try:
+        venv.reset(seed=0)
+        action = np.tile(CASE_C_ACTION, (num_envs, 1))
+        venv.step(action)  # warm up (numba compiles the batched kernel on its first call)
+        times = np.empty(max(steps // num_envs, 5))
+        for i in range(times.size):
+            t0 = time.perf_counter()
+            venv.step(action)
+            times[i] = time.perf_counter() - t0
+        return float(np.median(times) * 1e3 / num_envs)
+    finally:
+        venv.close()
+
+
 def profile_env_step(steps: int = 600, physics_dt_s: float = DEFAULT_PHYSICS_DT_S,
                      top: int = 12) -> list[dict]:
     """The ``top`` functions by own time (cProfile ``tottime``) over ``steps`` env steps of case
@@ -200,6 +229,9 @@ def main(argv=None) -> dict:
     result["env_step_ms"] = env_step_ms(args.env_steps, args.physics_dt)
     result["physics_steps_per_env_step"] = _physics_steps_per_env_step(args.physics_dt)
     result["env_step_to_bare_step_ratio"] = result["env_step_ms"] * 1e3 / result["bare_step_us"]
+    # per sub-env step of the native vector env at VECTOR_NUM_ENVS sub-envs, same bare step
+    result["vector_env_step_to_bare_step_ratio"] = vector_env_step_ms(
+        VECTOR_NUM_ENVS, args.env_steps, args.physics_dt) * 1e3 / result["bare_step_us"]
     if args.profile:
         result["profile"] = profile_env_step(args.profile_steps, args.physics_dt)
     print(json.dumps(result, indent=2))

@@ -39,6 +39,11 @@ up to ``--total-timesteps``; if the run already has that many steps nothing is t
 file is touched. Only ``--total-timesteps``, ``--device`` and ``--[no-]progress-bar`` may be
 given with ``--resume`` (and ``--torch-threads``): the other flags are the run's own.
 
+``--vec-env native`` runs the training envs in this process as one
+:class:`rover_env.vector.RoverSlopeTraverseVectorEnv` (one batched wheel-soil step for all of
+them, :mod:`train.native_vec_env`; the default ``sb3`` is SB3's SubprocVecEnv / DummyVecEnv);
+the evaluation env, VecNormalize and the checkpoints are the same either way.
+
 All randomness is seeded from ``--seed`` (SB3's ``set_random_seed``, the env seeds and the
 evaluation seeds). SubprocVecEnv children re-create the env with ``gym.make("rover_env:...")``,
 which imports and registers the package.
@@ -126,6 +131,10 @@ class TrainConfig:
     n_envs: int | None = _flag(
         None, "parallel environments, SubprocVecEnv if > 1 (default: the YAML's n_envs)",
         type=int_at_least(1))
+    vec_env: str = _flag(
+        "sb3", "how the training envs run: sb3 (SB3's SubprocVecEnv if n_envs > 1, else "
+        "DummyVecEnv) or native (rover_env.vector: all n_envs in this process, one batched "
+        "wheel-soil step; train.native_vec_env)", choices=("sb3", "native"))
     out: str = _flag("runs", "folder in which the run folder is created")
     run_name: str | None = _flag(
         None, "name of the run folder (default: <algo>_<env>_s<seed>_<time>)", type=_folder_name)
@@ -338,6 +347,11 @@ def _callbacks(cfg: TrainConfig, run_dir: Path, eval_venv, n_envs: int, normaliz
     return eval_cb, CallbackList([StopOnRequest(), eval_cb, ckpt_cb])
 
 
+def wrapper_spec_of(hp: dict[str, Any]) -> dict | None:
+    """The hyperparameters' ``env_wrapper`` (None or empty: none)."""
+    return hp.get("env_wrapper") or None
+
+
 def train(cfg: TrainConfig) -> Path:
     """Run one training (or continue one, ``cfg.resume``); returns the run folder.
 
@@ -380,6 +394,9 @@ def train(cfg: TrainConfig) -> Path:
     normalize = hp.get("normalize", False)
     norm_kwargs = normalize if isinstance(normalize, dict) else {}
     normalize = bool(normalize)
+    if cfg.vec_env == "native" and wrapper_spec_of(hp):
+        raise ValueError(f"--vec-env native cannot apply the YAML's env_wrapper "
+                         f"{hp['env_wrapper']!r} (a wrapper of single envs); use --vec-env sb3")
     if state is None:
         run_dir.mkdir(parents=True, exist_ok=False)
         resolved = {"flags": dataclasses.asdict(cfg), "hyperparams": hp,
@@ -404,8 +421,14 @@ def train(cfg: TrainConfig) -> Path:
     venv = eval_venv = None
     with StopRequest() as stop:
         try:
-            venv = make_vec_env(cfg.env_id, n_envs, cfg.seed, env_kwargs, monitor_dir, wrapper,
-                                env_kwargs_per_env=kwargs_per_env)
+            if cfg.vec_env == "native":
+                from .native_vec_env import make_native_vec_env
+
+                venv = make_native_vec_env(cfg.env_id, n_envs, cfg.seed, env_kwargs, monitor_dir,
+                                           env_kwargs_per_env=kwargs_per_env)
+            else:
+                venv = make_vec_env(cfg.env_id, n_envs, cfg.seed, env_kwargs, monitor_dir,
+                                    wrapper, env_kwargs_per_env=kwargs_per_env)
             eval_venv = make_vec_env(cfg.env_id, 1, cfg.eval_seed, eval_kwargs,
                                      env_wrapper=wrapper, seed_each_episode=True)
             algo_cls = algo_class(cfg.algo)
