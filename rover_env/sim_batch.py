@@ -4,11 +4,10 @@ step for all of their wheels (the physics loop of :mod:`rover_env.vector`).
 Each simulation keeps its own PyBullet client (DIRECT), terrain, soil and slip states, so each
 one's physics is exactly the single simulation's: :meth:`SimBatch.step` does what
 :meth:`RoverSim.step` does for every simulation, in the same order per simulation, except that
-the contact step of all ``4 N`` wheels is one call of :func:`batched_wheel_contact`, the
-row-wise twin of :func:`rover_env.wheel_contact.wheel_contact` (same source line by line, with
-the soil and numerical parameters given per wheel row instead of once; the tests check that its
-rows are bit-identical to the single step's), and the terrain under the wheels of uniform
-slopes is read for all of them at once. Afterwards every simulation's state (slip states,
+the contact step of all ``4 N`` wheels is one call of
+:func:`rover_env.wheel_contact.wheel_contact` (it takes the soil and numerical parameters per
+wheel row, and a row's result does not depend on the other rows), and the terrain under the
+wheels of uniform slopes is read for all of them at once. Afterwards every simulation's state (slip states,
 telemetry, drive energy, clock, last joint readings) is what its own ``step`` would have left.
 """
 
@@ -21,100 +20,13 @@ import pybullet as p
 
 from .sim import RoverSim
 from .terrain import SlopeTerrain
-from .terramechanics.forces import QUADRATURE_TABLE, _forces_one
-from .wheel_contact import _N_TELEMETRY, REST_WEIGHT_FLOOR, _cross, _jit, _relax, _rowdot
+from .terramechanics.forces import QUADRATURE_TABLE
+from .wheel_contact import _N_TELEMETRY, wheel_contact
 
-__all__ = ["SimBatch", "batched_wheel_contact"]
+__all__ = ["SimBatch"]
 
 #: Wheels of one rover.
 WHEELS = 4
-
-
-def _contact_step_rows(state, normal, ground_m, slip_state, tan_beta_state, sim_rows,
-                       soil_rows, nodes):
-    """:func:`rover_env.wheel_contact._contact_step` with per-row parameters: ``sim_rows``
-    (N, 5) and ``soil_rows`` (N, 18) hold the parameters of each wheel row (its rover's). The
-    same operations in the same order, element by element, so each row's result equals the
-    single step's bit for bit. Returns ``(force_world (N, 3), torque_world (N, 3), telemetry
-    (13, N))`` as the single step does."""
-    dt_s, relaxation_m, damping_time_s = sim_rows[:, 0], sim_rows[:, 1], sim_rows[:, 2]
-    soil_damping_n_s_m, rest_speed_m_s = sim_rows[:, 3], sim_rows[:, 4]
-    r = soil_rows[:, 0]
-    m = state.shape[0]
-    pos = state[:, 0:3]
-    qx, qy, qz, qw = state[:, 3], state[:, 4], state[:, 5], state[:, 6]
-    vel = state[:, 7:10]
-    ang = state[:, 10:13]
-    axle = np.empty_like(pos)
-    axle[:, 0] = 2.0 * (qx * qy - qw * qz)
-    axle[:, 1] = 1.0 - 2.0 * (qx * qx + qz * qz)
-    axle[:, 2] = 2.0 * (qy * qz + qw * qx)
-
-    a_dot_n = _rowdot(axle, normal)
-    e_x = _cross(axle, normal)
-    e_x_norm = np.sqrt(_rowdot(e_x, e_x))
-    e_x = e_x / np.maximum(e_x_norm, 1e-12).reshape(-1, 1)
-    e_y = _cross(normal, e_x)
-    height = (pos[:, 2] - ground_m) * normal[:, 2]
-    sinkage = r * np.sqrt(np.maximum(1.0 - a_dot_n * a_dot_n, 0.0)) - height
-
-    v_x = _rowdot(vel, e_x)
-    v_y = _rowdot(vel, e_y)
-    v_n = _rowdot(vel, normal)
-    w_r = _rowdot(ang, axle) * r
-
-    s_new, tb_new, direction, speed = _relax(slip_state, tan_beta_state, w_r, v_x, v_y,
-                                             dt_s / relaxation_m)
-    damp = damping_time_s / relaxation_m
-    slip = s_new + damp * (direction * (w_r - v_x) - speed * s_new)
-    slip = np.minimum(np.maximum(slip, -1.0), 1.0)
-    beta = np.arctan(tb_new + damp * (v_y - np.abs(v_x) * tb_new))
-
-    rest = 1.0 - np.tanh(speed / rest_speed_m_s)
-    f_x = np.empty(m)
-    f_y = np.empty(m)
-    f_z = np.empty(m)
-    torque = np.empty(m)
-    m_al = np.empty(m)
-    m_ov = np.empty(m)
-    for i in range(m):
-        (f_x[i], f_y[i], f_z[i], torque[i], _, _, m_al[i],
-         m_ov[i]) = _forces_one(sinkage[i], slip[i], beta[i], soil_rows[i], nodes)
-    for i in range(m):
-        if rest[i] > REST_WEIGHT_FLOOR:
-            f_x0, _, _, t0, _, _, _, _ = _forces_one(sinkage[i], 0.0, beta[i], soil_rows[i],
-                                                     nodes)
-            f_x[i] -= rest[i] * f_x0
-            torque[i] -= rest[i] * t0
-    f_x = direction * f_x
-    torque = direction * torque
-    m_align = direction * (1.0 - rest) * m_al
-    m_over = m_ov
-    f_n = np.where(sinkage > 0.0, np.maximum(f_z - soil_damping_n_s_m * v_n, 0.0), 0.0)
-
-    force = (f_x.reshape(-1, 1) * e_x + f_y.reshape(-1, 1) * e_y
-             + f_n.reshape(-1, 1) * normal)
-    torque_world = (-torque.reshape(-1, 1) * e_y + m_align.reshape(-1, 1) * normal
-                    + m_over.reshape(-1, 1) * e_x)
-    telemetry = np.empty((13, m))
-    telemetry[0] = slip
-    telemetry[1] = beta
-    telemetry[2] = np.maximum(sinkage, 0.0)
-    telemetry[3] = f_x
-    telemetry[4] = f_y
-    telemetry[5] = f_n
-    telemetry[6] = torque
-    telemetry[7] = m_align
-    telemetry[8] = m_over
-    telemetry[9] = v_x
-    telemetry[10] = v_y
-    telemetry[11] = s_new
-    telemetry[12] = tb_new
-    return force, torque_world, telemetry
-
-
-#: The row-wise contact step, compiled by numba when it is installed (cached).
-batched_wheel_contact = _jit(_contact_step_rows)
 
 
 def _is_uniform_slope(terrain) -> bool:
@@ -151,14 +63,14 @@ class SimBatch:
         changed = False
         for i, sim in enumerate(self.sims):
             contact = sim.contact
-            key = (id(contact._soil_params), id(contact._sim_params), id(sim.terrain))
+            key = (id(contact._soil_rows), id(contact._sim_rows), id(sim.terrain))
             if key == self._keys[i]:
                 continue
             changed = True
             self._keys[i] = key
             rows = slice(WHEELS * i, WHEELS * (i + 1))
-            self._sim_rows[rows] = contact._sim_params
-            self._soil_rows[rows] = contact._soil_params
+            self._sim_rows[rows] = contact._sim_rows
+            self._soil_rows[rows] = contact._soil_rows
             if _is_uniform_slope(sim.terrain):
                 # y * tan and the constant normal, as SlopeTerrain.height_and_normal gives them
                 self._tan_rows[rows] = float(sim.terrain.height_m(0.0, 1.0))
@@ -228,8 +140,8 @@ class SimBatch:
                 s_prev, tb_prev = slip, tan_beta
             else:
                 s_prev, tb_prev = slip[idx], tan_beta[idx]
-            force, torque, tel = batched_wheel_contact(state, normal, ground, s_prev, tb_prev,
-                                                       sim_rows, soil_rows, QUADRATURE_TABLE)
+            force, torque, tel = wheel_contact(state, normal, ground, s_prev, tb_prev, sim_rows,
+                                               soil_rows, QUADRATURE_TABLE)
             if idx is None:
                 slip, tan_beta = tel[_N_TELEMETRY], tel[_N_TELEMETRY + 1]
                 tel_rows = tel[:_N_TELEMETRY]

@@ -37,7 +37,7 @@ from typing import NamedTuple
 import numpy as np
 
 from .terramechanics.forces import QUADRATURE_TABLE, kernel_parameters
-from .terramechanics.forces import _kernel_fast as _forces_kernel
+from .terramechanics.forces import kernel_rows as _forces_kernel
 from .terramechanics.kinematics import relax_slip_kernel
 from .terramechanics.soil import SoilParameters, WheelGeometry
 
@@ -102,20 +102,23 @@ def _rowdot(a, b):
 _relax = _jit(relax_slip_kernel)
 
 
-def _contact_step(state, normal, ground_m, slip_state, tan_beta_state, sim_params, soil_params,
+def _contact_step(state, normal, ground_m, slip_state, tan_beta_state, sim_rows, soil_rows,
                   nodes):
     """state: (N, 13) rows [position(3), quaternion xyzw(4), velocity(3), angular velocity(3)];
     normal: (N, 3) unit terrain normals; ground_m: (N,) terrain heights under the centres;
     slip_state, tan_beta_state: (N,) relaxed slip states before the step;
-    sim_params: [dt_s, relaxation_length_m, slip_damping_time_s, soil_damping_n_s_m,
-    rest_speed_m_s]; soil_params, nodes: the terramechanics kernel's parameter and node arrays.
+    sim_rows (N, 5): each wheel's [dt_s, relaxation_length_m, slip_damping_time_s,
+    soil_damping_n_s_m, rest_speed_m_s]; soil_rows (N, P): each wheel's terramechanics kernel
+    parameters (``kernel_parameters``); nodes: the quadrature nodes. Parameters come per wheel
+    so that the wheels of several rovers (other soils, other settings) go through one call
+    (:mod:`rover_env.sim_batch`); each row's result is the same whatever the other rows are.
 
     Returns (force_world (N, 3), torque_world (N, 3), telemetry (13, N)): the telemetry rows are
     the :class:`ContactTelemetry` fields, then the new slip ratio and tan(slip angle) states.
     """
-    dt_s, relaxation_m, damping_time_s = sim_params[0], sim_params[1], sim_params[2]
-    soil_damping_n_s_m, rest_speed_m_s = sim_params[3], sim_params[4]
-    r = soil_params[0]
+    dt_s, relaxation_m, damping_time_s = sim_rows[:, 0], sim_rows[:, 1], sim_rows[:, 2]
+    soil_damping_n_s_m, rest_speed_m_s = sim_rows[:, 3], sim_rows[:, 4]
+    r = soil_rows[:, 0]
     m = state.shape[0]
     pos = state[:, 0:3]
     qx, qy, qz, qw = state[:, 3], state[:, 4], state[:, 5], state[:, 6]
@@ -155,7 +158,8 @@ def _contact_step(state, normal, ground_m, slip_state, tan_beta_state, sim_param
     z2 = np.concatenate((sinkage, sinkage[at_rest]))
     s2 = np.concatenate((slip, np.zeros(at_rest.size)))
     b2 = np.concatenate((beta, beta[at_rest]))
-    f_x2, f_y2, f_z2, t2, _, _, m_al2, m_ov2 = _forces_kernel(z2, s2, b2, soil_params, nodes)
+    p2 = np.concatenate((soil_rows, soil_rows[at_rest]))
+    f_x2, f_y2, f_z2, t2, _, _, m_al2, m_ov2 = _forces_kernel(z2, s2, b2, p2, nodes)
     f_x = f_x2[:m].copy()
     torque = t2[:m].copy()
     for k in range(at_rest.size):
@@ -223,8 +227,10 @@ class WheelSoilContact:
         self._wheel = wheel
         self.gravity_m_s2 = float(gravity_m_s2)
         self.n_wheels = int(n_wheels)
-        self._sim_params = np.array([dt_s, relaxation_length_m, slip_damping_time_s,
-                                     soil_damping_n_s_m, rest_speed_m_s], dtype=float)
+        #: Each wheel's numerical parameters, a row of the contact step's ``sim_rows``.
+        self._sim_rows = np.tile(np.array([dt_s, relaxation_length_m, slip_damping_time_s,
+                                           soil_damping_n_s_m, rest_speed_m_s], dtype=float),
+                                 (self.n_wheels, 1))
         self.soil = soil
         self.reset()
 
@@ -242,7 +248,9 @@ class WheelSoilContact:
         if not isinstance(soil, SoilParameters):
             raise ValueError(f"soil must be SoilParameters, got {soil!r}")
         self._soil = soil
-        self._soil_params = kernel_parameters(soil, self._wheel, self.gravity_m_s2)
+        #: Each wheel's soil parameters, a row of the contact step's ``soil_rows``.
+        self._soil_rows = np.tile(kernel_parameters(soil, self._wheel, self.gravity_m_s2),
+                                  (self.n_wheels, 1))
 
     def reset(self) -> None:
         """Zero the slip states (wheels at rest, soil undeformed sideways) and the telemetry."""
@@ -276,7 +284,7 @@ class WheelSoilContact:
         under each wheel centre. The contact state is in :attr:`telemetry` afterwards.
         """
         force, torque, tel = wheel_contact(link_states, normal, ground_m, self._slip,
-                                           self._tan_beta, self._sim_params, self._soil_params,
+                                           self._tan_beta, self._sim_rows, self._soil_rows,
                                            QUADRATURE_TABLE)
         self._slip, self._tan_beta = tel[_N_TELEMETRY], tel[_N_TELEMETRY + 1]
         self._telemetry_rows = tel[:_N_TELEMETRY]

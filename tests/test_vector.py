@@ -17,7 +17,7 @@ from gymnasium.vector.utils import batch_space
 
 from rover_env import ENV_ID, SLOPE_TRAVERSE_MAX_EPISODE_STEPS
 from rover_env.sim import RoverSim
-from rover_env.sim_batch import SimBatch, batched_wheel_contact
+from rover_env.sim_batch import SimBatch
 from rover_env.terrain import SlopeTerrain
 from rover_env.terramechanics import SOIL_PRESETS
 from rover_env.terramechanics.forces import QUADRATURE_TABLE
@@ -301,7 +301,9 @@ def test_step_before_reset_and_bad_constructor_arguments():
 # ------------------------------------------------------------------ the batched physics
 
 
-def test_batched_contact_rows_equal_the_single_contact_step_bit_for_bit():
+def test_contact_rows_of_several_rovers_equal_each_rovers_own_step_bit_for_bit():
+    """Three rovers on different slopes and soils in one contact-step call: each rover's rows
+    are what the call with its own four rows gives."""
     base = SOIL_PRESETS["ishigami_lunar_simulant"]
     sims, inputs = [], []
     for k in range(3):
@@ -316,14 +318,15 @@ def test_batched_contact_rows_equal_the_single_contact_step_bit_for_bit():
         stacked = [np.concatenate([x[j] for x in inputs]) for j in range(3)]
         slip = np.concatenate([s.contact._slip for s in sims])
         tan_beta = np.concatenate([s.contact._tan_beta for s in sims])
-        sim_rows = np.repeat([s.contact._sim_params for s in sims], 4, axis=0)
-        soil_rows = np.repeat([s.contact._soil_params for s in sims], 4, axis=0)
-        force, torque, tel = batched_wheel_contact(*stacked, slip, tan_beta, sim_rows, soil_rows,
-                                                   QUADRATURE_TABLE)
+        sim_rows = np.concatenate([s.contact._sim_rows for s in sims])
+        soil_rows = np.concatenate([s.contact._soil_rows for s in sims])
+        assert len(np.unique(soil_rows, axis=0)) == 3
+        force, torque, tel = wheel_contact(*stacked, slip, tan_beta, sim_rows, soil_rows,
+                                           QUADRATURE_TABLE)
         for k, sim in enumerate(sims):
             c = sim.contact
-            f1, t1, tel1 = wheel_contact(*inputs[k], c._slip, c._tan_beta, c._sim_params,
-                                         c._soil_params, QUADRATURE_TABLE)
+            f1, t1, tel1 = wheel_contact(*inputs[k], c._slip, c._tan_beta, c._sim_rows,
+                                         c._soil_rows, QUADRATURE_TABLE)
             rows = slice(4 * k, 4 * k + 4)
             np.testing.assert_array_equal(force[rows], f1)
             np.testing.assert_array_equal(torque[rows], t1)

@@ -42,8 +42,9 @@ def test_compiled_and_interpreted_wheel_contact_agree(wheel):
         params = kernel_parameters(soil, wheel, 9.81)
         for _ in range(20):
             args = _random_inputs(rng)
-            fast = wheel_contact(*args, SIM, params, QUADRATURE_TABLE)
-            ref = wheel_contact_numpy(*args, SIM, params, QUADRATURE_TABLE)
+            rows = (np.tile(SIM, (4, 1)), np.tile(params, (4, 1)))
+            fast = wheel_contact(*args, *rows, QUADRATURE_TABLE)
+            ref = wheel_contact_numpy(*args, *rows, QUADRATURE_TABLE)
             for a, b in zip(fast, ref):
                 np.testing.assert_allclose(a, b, rtol=1e-9, atol=1e-9, err_msg=name)
 
@@ -112,3 +113,24 @@ def test_contact_object_state_and_errors():
         contact.soil = "sand"
     contact.soil = SOIL_PRESETS["dry_sand_lll"]
     assert contact.soil is SOIL_PRESETS["dry_sand_lll"]
+
+
+def test_row_kernel_numpy_and_compiled_agree_on_mixed_soils():
+    """The forces of wheels on different soils in one call: the numpy form (one vectorized
+    call per distinct soil) and the per-wheel loop give each wheel the same forces."""
+    from rover_env.terramechanics.forces import (
+        _kernel,
+        _kernel_rows_loops,
+        _kernel_rows_numpy,
+    )
+
+    rng = np.random.default_rng(5)
+    soils = list(SOIL_PRESETS.values())[:3]
+    rows = np.array([kernel_parameters(soils[k % 3], WHEEL, 9.81) for k in range(9)])
+    z, s, beta = rng.uniform(0.005, 0.03, 9), rng.uniform(-0.3, 0.6, 9), rng.uniform(-0.4, 0.4, 9)
+    grouped = np.array(_kernel_rows_numpy(z, s, beta, rows, QUADRATURE_TABLE))
+    looped = np.array(_kernel_rows_loops(z, s, beta, rows, QUADRATURE_TABLE))
+    np.testing.assert_allclose(grouped, looped, rtol=1e-9, atol=1e-12)
+    for k in range(3):  # each soil's wheels as a call of their own
+        own = np.array(_kernel(z[k::3], s[k::3], beta[k::3], rows[k], QUADRATURE_TABLE))
+        np.testing.assert_array_equal(grouped[:, k::3], own)

@@ -309,14 +309,40 @@ def _kernel_loops(z, s, beta, params, nodes):
     return out[0], out[1], out[2], out[3], out[4], out[5], out[6], out[7]
 
 
+def _kernel_rows_loops(z, s, beta, param_rows, nodes):
+    """:func:`_kernel_loops` with the parameters of each wheel in its own row of
+    ``param_rows`` (M, P): wheels of several rovers on different soils in one call."""
+    m = z.shape[0]
+    out = np.empty((8, m))
+    for i in range(m):
+        (out[0, i], out[1, i], out[2, i], out[3, i], out[4, i], out[5, i], out[6, i],
+         out[7, i]) = _forces_one(z[i], s[i], beta[i], param_rows[i], nodes)
+    return out[0], out[1], out[2], out[3], out[4], out[5], out[6], out[7]
+
+
+def _kernel_rows_numpy(z, s, beta, param_rows, nodes):
+    """:func:`_kernel_rows_loops` in numpy: :func:`_kernel` once per distinct parameter row
+    (element by element the same arithmetic, so the grouping does not change a result)."""
+    unique, group = np.unique(param_rows, axis=0, return_inverse=True)
+    group = group.reshape(-1)
+    out = np.empty((8, z.shape[0]))
+    for k, params in enumerate(unique):
+        rows = np.nonzero(group == k)[0]
+        out[:, rows] = np.array(_kernel(z[rows], s[rows], beta[rows], params, nodes))
+    return tuple(out)
+
+
 try:  # numba is optional (extra "fast"); the numpy path is the reference the tests compare with.
     import numba as _numba
 
     _forces_one = _numba.njit(cache=True)(_forces_one)
     _kernel_fast = _numba.njit(cache=True)(_kernel_loops)
+    #: The forces of wheels with per-row parameters (the wheel contact's kernel).
+    kernel_rows = _numba.njit(cache=True)(_kernel_rows_loops)
     HAVE_NUMBA = True
 except ImportError:  # pragma: no cover - exercised only without the extra
     _kernel_fast = _kernel
+    kernel_rows = _kernel_rows_numpy
     HAVE_NUMBA = False
 
 
