@@ -55,6 +55,7 @@ from gymnasium.vector.utils import batch_space
 from . import SLOPE_TRAVERSE_MAX_EPISODE_STEPS
 from .envs.slope_traverse import RoverSlopeTraverseEnv
 from .sim_batch import SimBatch
+from .validation import is_int
 
 __all__ = ["RoverSlopeTraverseVectorEnv", "sub_env_kwargs"]
 
@@ -83,10 +84,6 @@ def sub_env_kwargs(num_envs: int, env_kwargs: Mapping[str, Any],
     return [{**env_kwargs, **entries[i % len(entries)]} for i in range(num_envs)]
 
 
-def _is_int(value) -> bool:
-    return isinstance(value, (int, np.integer)) and not isinstance(value, (bool, np.bool_))
-
-
 class RoverSlopeTraverseVectorEnv(VectorEnv):
     """``num_envs`` :class:`RoverSlopeTraverseEnv` sub-envs stepped together (module docstring).
 
@@ -106,9 +103,9 @@ class RoverSlopeTraverseVectorEnv(VectorEnv):
                  max_episode_steps: int | None = SLOPE_TRAVERSE_MAX_EPISODE_STEPS,
                  env_kwargs_per_env: Sequence[Mapping[str, Any] | str] | None = None,
                  **env_kwargs: Any) -> None:
-        if not _is_int(num_envs) or num_envs < 1:
+        if not is_int(num_envs) or num_envs < 1:
             raise ValueError(f"num_envs={num_envs!r} is invalid: must be an integer >= 1")
-        if max_episode_steps is not None and (not _is_int(max_episode_steps)
+        if max_episode_steps is not None and (not is_int(max_episode_steps)
                                               or max_episode_steps < 1):
             raise ValueError(f"max_episode_steps={max_episode_steps!r} is invalid: must be an "
                              "integer >= 1 or None")
@@ -259,7 +256,7 @@ class RoverSlopeTraverseVectorEnv(VectorEnv):
         n = self.num_envs
         if seed is None:
             return [None] * n
-        if _is_int(seed):
+        if is_int(seed):
             return [int(seed) + i for i in range(n)]
         if isinstance(seed, (str, bytes, Mapping)) or not isinstance(seed, (Sequence,
                                                                           np.ndarray)):
@@ -270,7 +267,7 @@ class RoverSlopeTraverseVectorEnv(VectorEnv):
             raise ValueError(f"seed list has length {len(seeds)}, but num_envs={n}: pass one "
                              "seed (int or None) per sub-env, or one int")
         for k, s in enumerate(seeds):
-            if s is not None and (not _is_int(s) or s < 0):
+            if s is not None and (not is_int(s) or s < 0):
                 raise ValueError(f"seed[{k}]={s!r} is invalid: must be a non-negative int or "
                                  "None")
         return [None if s is None else int(s) for s in seeds]

@@ -27,6 +27,7 @@ import gymnasium as gym
 import yaml
 
 from rover_env import ENV_ID, ENV_NAME
+from rover_env.vector import sub_env_kwargs
 
 __all__ = [
     "ALGOS",
@@ -124,13 +125,11 @@ def resolve_wrapper(spec: dict[str, dict] | None):
 
 
 def per_env_kwargs(spec) -> list[dict[str, Any]] | None:
-    """The YAML's ``env_kwargs_per_env``: None, or a non-empty list of mappings."""
+    """The YAML's ``env_kwargs_per_env``: None, or a non-empty list of mappings (validated by
+    the rule both VecEnv paths share, :func:`rover_env.vector.sub_env_kwargs`)."""
     if spec is None:
         return None
-    if not isinstance(spec, list) or not spec or not all(isinstance(d, dict) for d in spec):
-        raise ValueError(f"env_kwargs_per_env={spec!r} is invalid: must be a non-empty list of "
-                         "mappings (env i gets entry i % len)")
-    return [dict(d) for d in spec]
+    return sub_env_kwargs(len(spec) if isinstance(spec, list) else 1, {}, spec)
 
 
 # ------------------------------------------------------------------ envs
@@ -196,10 +195,10 @@ def make_vec_env(env_id: str, n_envs: int, seed: int, env_kwargs: dict[str, Any]
     if monitor_dir is not None:
         Path(monitor_dir).mkdir(parents=True, exist_ok=True)
 
+    kwargs_of_rank = sub_env_kwargs(n_envs, env_kwargs, env_kwargs_per_env)
+
     def env_fn(rank: int):
-        kwargs = dict(env_kwargs)
-        if env_kwargs_per_env:
-            kwargs.update(env_kwargs_per_env[rank % len(env_kwargs_per_env)])
+        kwargs = kwargs_of_rank[rank]
 
         def init() -> gym.Env:
             env = make_env(env_id, subprocess, seed_each_episode, **kwargs)
