@@ -7,7 +7,7 @@
 RoverSlopeTraverseEnv` sub-envs, each with its own headless (DIRECT) PyBullet client, terrain,
 soil, task, sensors and ``np_random``, and steps them together:
 
-* the physics: one :class:`~rover_env.sim_batch.SimBatch` step per control step, i.e. one call
+* the physics: one :class:`~rover_env.sim.SimBatch` step per control step, i.e. one call
   of the compiled wheel-soil kernel for all ``4 N`` wheels per physics step (soil and numerical
   parameters per wheel row, so sub-envs on different soils, conditions or settings batch
   together), then each client's forces, ``stepSimulation`` and joint readings;
@@ -54,7 +54,7 @@ from gymnasium.vector.utils import batch_space
 
 from . import SLOPE_TRAVERSE_MAX_EPISODE_STEPS
 from .envs.slope_traverse import RoverSlopeTraverseEnv
-from .sim_batch import SimBatch
+from .sim import SimBatch
 from .validation import is_int
 
 __all__ = ["RoverSlopeTraverseVectorEnv", "sub_env_kwargs"]

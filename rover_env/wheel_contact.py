@@ -111,7 +111,7 @@ def _contact_step(state, normal, ground_m, slip_state, tan_beta_state, sim_rows,
     soil_damping_n_s_m, rest_speed_m_s]; soil_rows (N, P): each wheel's terramechanics kernel
     parameters (``kernel_parameters``); nodes: the quadrature nodes. Parameters come per wheel
     so that the wheels of several rovers (other soils, other settings) go through one call
-    (:mod:`rover_env.sim_batch`); each row's result is the same whatever the other rows are.
+    (:class:`rover_env.sim.SimBatch`); each row's result is the same whatever the other rows are.
 
     Returns (force_world (N, 3), torque_world (N, 3), telemetry (13, N)): the telemetry rows are
     the :class:`ContactTelemetry` fields, then the new slip ratio and tan(slip angle) states.

@@ -16,8 +16,7 @@ from gymnasium.vector import AutoresetMode
 from gymnasium.vector.utils import batch_space
 
 from rover_env import ENV_ID, SLOPE_TRAVERSE_MAX_EPISODE_STEPS
-from rover_env.sim import RoverSim
-from rover_env.sim_batch import SimBatch
+from rover_env.sim import RoverSim, SimBatch
 from rover_env.terrain import SlopeTerrain
 from rover_env.terramechanics import SOIL_PRESETS
 from rover_env.terramechanics.forces import QUADRATURE_TABLE
