@@ -57,8 +57,8 @@ from .terrain import SlopeTerrain, Terrain
 from .terramechanics import SoilParameters, WheelGeometry, static_sinkage
 from .terramechanics.forces import QUADRATURE_TABLE, check_gravity
 from .units import EARTH_GRAVITY_M_S2
-from .validation import finite, invalid, non_negative, positive
-from .wheel_contact import _N_TELEMETRY, WheelSoilContact, wheel_contact
+from .validation import finite, invalid, is_int, non_negative, positive
+from .wheel_contact import _N_TELEMETRY, VERTICAL_SCHEMES, WheelSoilContact, wheel_contact
 
 log = logging.getLogger(__name__)
 
@@ -74,6 +74,8 @@ DEFAULT_PHYSICS_DT_S = 1.0 / 240.0
 MIN_PHYSICS_DT_S = 1e-4
 #: Coarsest physics step: 50 Hz; coarser steps make the soil contact unstable.
 MAX_PHYSICS_DT_S = 0.02
+#: Most sub-steps of ``SimConfig.vertical_scheme="substep"`` (each is a force evaluation).
+MAX_VERTICAL_SUBSTEPS = 64
 
 
 def check_physics_dt_s(value, name: str = "physics_dt_s") -> float:
@@ -125,8 +127,19 @@ class SimConfig:
             ``tanh(V / rest_speed_m_s)``: a parked wheel's patch is symmetric. 0.01 m/s is 11%
             of the paper's travel speed.
         wheel_torque_limit_nm: drive torque limit of each wheel motor.
+        vertical_scheme: time integration of the vertical soil force (opt-in study,
+            docs/experiments/vertical_scheme.md): "explicit" (the default: ``F_z(z) - c_z v_n``
+            from the state at the step's start), "semi_implicit" (a linearised backward-Euler
+            step of each wheel's vertical degree of freedom, dF_z/dz by finite difference) or
+            "substep" (``vertical_substeps`` sub-steps of that degree of freedom against the
+            nonlinear F_z, the averaged force applied); see
+            :func:`rover_env.wheel_contact._vertical_force`.
+        vertical_mass_kg: effective mass of a wheel's vertical degree of freedom in those two
+            schemes (9 kg: a quarter of the rover); unused by "explicit".
+        vertical_substeps: sub-steps of "substep", an int in [1, MAX_VERTICAL_SUBSTEPS].
 
-    All fields are finite and > 0 (``slip_damping_time_s`` may be 0); they are stored as floats.
+    The numerical fields are finite and > 0 (``slip_damping_time_s`` may be 0); they are stored
+    as floats (``vertical_substeps`` as an int).
     """
 
     physics_dt_s: float = DEFAULT_PHYSICS_DT_S
@@ -136,10 +149,23 @@ class SimConfig:
     soil_damping_n_s_m: float = 300.0
     rest_speed_m_s: float = 0.01
     wheel_torque_limit_nm: float = rover_mod.WHEEL_TORQUE_LIMIT_NM
+    vertical_scheme: str = "explicit"
+    vertical_mass_kg: float = 9.0
+    vertical_substeps: int = 4
 
     def __post_init__(self) -> None:
         for f in dataclasses.fields(self):
             name, value = f.name, getattr(self, f.name)
+            if name == "vertical_scheme":
+                if not isinstance(value, str) or value not in VERTICAL_SCHEMES:
+                    raise invalid(name, value, f"must be one of {sorted(VERTICAL_SCHEMES)}")
+                continue
+            if name == "vertical_substeps":
+                if not is_int(value) or not 1 <= value <= MAX_VERTICAL_SUBSTEPS:
+                    raise invalid(name, value,
+                                  f"must be an int in [1, {MAX_VERTICAL_SUBSTEPS}]")
+                object.__setattr__(self, name, int(value))
+                continue
             if name == "physics_dt_s":
                 value = check_physics_dt_s(value)
             elif name == "gravity_m_s2":
@@ -217,7 +243,8 @@ class RoverSim:
             soil, wheel, dt_s=cfg.physics_dt_s, relaxation_length_m=cfg.relaxation_length_m,
             slip_damping_time_s=cfg.slip_damping_time_s,
             soil_damping_n_s_m=cfg.soil_damping_n_s_m, rest_speed_m_s=cfg.rest_speed_m_s,
-            gravity_m_s2=cfg.gravity_m_s2, n_wheels=4)
+            gravity_m_s2=cfg.gravity_m_s2, n_wheels=4, vertical_scheme=cfg.vertical_scheme,
+            vertical_mass_kg=cfg.vertical_mass_kg, vertical_substeps=cfg.vertical_substeps)
         self.client_id = p.connect(p.GUI if gui else p.DIRECT)
         cid = self.client_id
         try:
@@ -471,7 +498,10 @@ class SimBatch:
         if n < 1:
             raise ValueError("SimBatch needs at least one simulation")
         rows = WHEELS * n
-        self._sim_rows = np.empty((rows, 5))
+        # 5 columns unless a simulation uses an opt-in vertical scheme (its rows are wider;
+        # the others' extra columns are 0, the explicit code)
+        width = max(sim.contact._sim_rows.shape[1] for sim in self.sims)
+        self._sim_rows = np.zeros((rows, width))
         self._soil_rows = np.empty((rows, 18))
         self._tan_rows = np.zeros(rows)
         self._normal_rows = np.zeros((rows, 3))
@@ -492,7 +522,7 @@ class SimBatch:
             changed = True
             self._keys[i] = key
             rows = slice(WHEELS * i, WHEELS * (i + 1))
-            self._sim_rows[rows] = contact._sim_rows
+            self._sim_rows[rows, :contact._sim_rows.shape[1]] = contact._sim_rows
             self._soil_rows[rows] = contact._soil_rows
             if _is_uniform_slope(sim.terrain):
                 # y * tan and the constant normal, as SlopeTerrain.height_and_normal gives them

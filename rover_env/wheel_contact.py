@@ -42,7 +42,7 @@ from .terramechanics.kinematics import relax_slip_kernel
 from .terramechanics.soil import SoilParameters, WheelGeometry
 
 __all__ = ["WheelSoilContact", "ContactTelemetry", "wheel_contact", "wheel_contact_numpy",
-           "HAVE_NUMBA"]
+           "HAVE_NUMBA", "VERTICAL_SCHEMES"]
 
 try:
     import numba as _numba
@@ -101,6 +101,72 @@ def _rowdot(a, b):
 
 _relax = _jit(relax_slip_kernel)
 
+#: Columns of a default ``sim_rows`` row (the explicit vertical force); a wider row carries the
+#: opt-in vertical scheme: [..., scheme code, effective vertical mass kg, sub-steps].
+_N_SIM_COLUMNS = 5
+#: Codes of SimConfig.vertical_scheme in column 5 of ``sim_rows``.
+VERTICAL_SCHEMES = {"explicit": 0, "semi_implicit": 1, "substep": 2}
+#: Sinkage increment of the finite difference dF_z/dz of the semi-implicit scheme [m].
+_DZ_FD_M = 1e-5
+
+
+@_jit
+def _vertical_force(sinkage, v_n, f_z, slip, beta, soil_rows, sim_rows, nodes):
+    """The normal force of each wheel under the opt-in vertical schemes (column 5 of
+    ``sim_rows``: 0 explicit, 1 semi-implicit, 2 sub-stepped; column 6 the effective vertical
+    mass m [kg] of a wheel, column 7 the number of sub-steps k).
+
+    Both replace the explicit ``F_z(z) - c v_n`` by the average force over the step of a local
+    model of the wheel's vertical degree of freedom, ``m du/dt = F_z(z) - c u - F_z(z_0)``,
+    ``dz/dt = -u`` (u = v_n, upwards; the rest of the rover is assumed to hold the load the
+    soil carries at the step's start, ``F_z(z_0)``), so that PyBullet's explicit step of the
+    wheel sees the velocity change the local model integrates stably:
+
+    * semi-implicit: one linearised backward-Euler step with ``K = dF_z/dz`` from a finite
+      difference, i.e. ``F_z(z_0) - c_eff u_0`` with
+      ``c_eff = (c + K h) / (1 + h c / m + h^2 K / m)`` (-> c as h -> 0; at most m / h);
+    * substep: k symplectic-Euler sub-steps of h / k against the nonlinear F_z(z) (one force
+      evaluation per sub-step), the force ``F_z(z_0) + m (u_k - u_0) / h``.
+    """
+    h_s, c = sim_rows[:, 0], sim_rows[:, 3]
+    code, mass = sim_rows[:, 5], sim_rows[:, 6]
+    f_n = f_z - c * v_n
+    semi = np.nonzero((code == 1.0) & (sinkage > 0.0))[0]
+    if semi.size:
+        dz = np.full(semi.size, _DZ_FD_M)
+        _, _, f_up, _, _, _, _, _ = _forces_kernel(sinkage[semi] + dz, slip[semi], beta[semi],
+                                                   soil_rows[semi], nodes)
+        for j in range(semi.size):
+            i = semi[j]
+            stiff = max((f_up[j] - f_z[i]) / _DZ_FD_M, 0.0)
+            h, mi = h_s[i], mass[i]
+            c_eff = (c[i] + stiff * h) / (1.0 + h * c[i] / mi + h * h * stiff / mi)
+            f_n[i] = f_z[i] - c_eff * v_n[i]
+    sub = np.nonzero((code == 2.0) & (sinkage > 0.0))[0]
+    if sub.size:
+        k_sub = int(sim_rows[sub[0], 7])
+        for j in range(sub.size):
+            k_sub = max(k_sub, int(sim_rows[sub[j], 7]))
+        z = sinkage[sub].copy()
+        u = v_n[sub].copy()
+        f_cur = f_z[sub].copy()
+        for step in range(k_sub):
+            for j in range(sub.size):
+                i = sub[j]
+                if step < int(sim_rows[i, 7]):
+                    hk = h_s[i] / sim_rows[i, 7]
+                    force = f_cur[j] if z[j] > 0.0 else 0.0
+                    u[j] += hk / mass[i] * (force - f_z[i] - c[i] * u[j])
+                    z[j] -= hk * u[j]
+            if step + 1 < k_sub:
+                _, _, f_new, _, _, _, _, _ = _forces_kernel(np.maximum(z, 0.0), slip[sub],
+                                                            beta[sub], soil_rows[sub], nodes)
+                f_cur = f_new
+        for j in range(sub.size):
+            i = sub[j]
+            f_n[i] = f_z[i] + mass[i] * (u[j] - v_n[i]) / h_s[i]
+    return np.where(sinkage > 0.0, np.maximum(f_n, 0.0), 0.0)
+
 
 def _contact_step(state, normal, ground_m, slip_state, tan_beta_state, sim_rows, soil_rows,
                   nodes):
@@ -108,7 +174,8 @@ def _contact_step(state, normal, ground_m, slip_state, tan_beta_state, sim_rows,
     normal: (N, 3) unit terrain normals; ground_m: (N,) terrain heights under the centres;
     slip_state, tan_beta_state: (N,) relaxed slip states before the step;
     sim_rows (N, 5): each wheel's [dt_s, relaxation_length_m, slip_damping_time_s,
-    soil_damping_n_s_m, rest_speed_m_s]; soil_rows (N, P): each wheel's terramechanics kernel
+    soil_damping_n_s_m, rest_speed_m_s] (or (N, 8), with [vertical scheme code, vertical mass,
+    sub-steps] after them: :func:`_vertical_force`); soil_rows (N, P): each wheel's terramechanics kernel
     parameters (``kernel_parameters``); nodes: the quadrature nodes. Parameters come per wheel
     so that the wheels of several rovers (other soils, other settings) go through one call
     (:class:`rover_env.sim.SimBatch`); each row's result is the same whatever the other rows are.
@@ -175,7 +242,12 @@ def _contact_step(state, normal, ground_m, slip_state, tan_beta_state, sim_rows,
     # the axle.
     m_align = direction * (1.0 - rest) * m_al2[:m]
     m_over = m_ov2[:m]
-    f_n = np.where(sinkage > 0.0, np.maximum(f_z2[:m] - soil_damping_n_s_m * v_n, 0.0), 0.0)
+    if sim_rows.shape[1] > _N_SIM_COLUMNS:
+        # opt-in vertical schemes (SimConfig.vertical_scheme); rows of code 0 stay explicit
+        f_n = _vertical_force(sinkage, v_n, f_z2[:m], slip, beta, soil_rows, sim_rows, nodes)
+    else:
+        f_n = np.where(sinkage > 0.0, np.maximum(f_z2[:m] - soil_damping_n_s_m * v_n, 0.0),
+                       0.0)
 
     force = (f_x.reshape(-1, 1) * e_x + f_y.reshape(-1, 1) * e_y
              + f_n.reshape(-1, 1) * normal)
@@ -216,21 +288,30 @@ class WheelSoilContact:
         rest_speed_m_s: speed scale of the rest correction of F_x and T [m/s].
         gravity_m_s2: gravity for the soil weight in the bulldozing term.
         n_wheels: number of wheels (4 for the rover).
+        vertical_scheme, vertical_mass_kg, vertical_substeps: the time integration of the
+            vertical soil force (see :class:`rover_env.sim.SimConfig`); "explicit" (the
+            default) ignores the other two.
     """
 
     def __init__(self, soil: SoilParameters, wheel: WheelGeometry, *, dt_s: float,
                  relaxation_length_m: float, slip_damping_time_s: float,
                  soil_damping_n_s_m: float, rest_speed_m_s: float, gravity_m_s2: float,
-                 n_wheels: int = 4) -> None:
+                 n_wheels: int = 4, vertical_scheme: str = "explicit",
+                 vertical_mass_kg: float = 9.0, vertical_substeps: int = 4) -> None:
         if not isinstance(wheel, WheelGeometry):
             raise ValueError(f"wheel must be WheelGeometry, got {wheel!r}")
         self._wheel = wheel
         self.gravity_m_s2 = float(gravity_m_s2)
         self.n_wheels = int(n_wheels)
         #: Each wheel's numerical parameters, a row of the contact step's ``sim_rows``.
-        self._sim_rows = np.tile(np.array([dt_s, relaxation_length_m, slip_damping_time_s,
-                                           soil_damping_n_s_m, rest_speed_m_s], dtype=float),
-                                 (self.n_wheels, 1))
+        row = [dt_s, relaxation_length_m, slip_damping_time_s, soil_damping_n_s_m,
+               rest_speed_m_s]
+        if vertical_scheme not in VERTICAL_SCHEMES:
+            raise ValueError(f"vertical_scheme={vertical_scheme!r} is invalid: must be one of "
+                             f"{sorted(VERTICAL_SCHEMES)}")
+        if vertical_scheme != "explicit":  # the default row stays 5 wide (bit-identical path)
+            row += [VERTICAL_SCHEMES[vertical_scheme], vertical_mass_kg, vertical_substeps]
+        self._sim_rows = np.tile(np.array(row, dtype=float), (self.n_wheels, 1))
         self.soil = soil
         self.reset()
 

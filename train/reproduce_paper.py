@@ -78,16 +78,20 @@ COLUMNS = BASE_COLUMNS + WHEEL_COLUMNS
 
 def run_case(case: PaperCase, physics_dt_s: float = 1.0 / 240.0, duration_s: float = DURATION_S,
              sample_period_s: float = SAMPLE_PERIOD_S,
-             soil: SoilParameters = TABLE1) -> dict[str, np.ndarray]:
+             soil: SoilParameters = TABLE1,
+             sim_config: SimConfig | None = None) -> dict[str, np.ndarray]:
     """Simulate one case from rest on ``soil`` (default: the Table-1 preset); returns the CSV
-    columns as arrays (sampled every ``sample_period_s``, a multiple of the physics step)."""
+    columns as arrays (sampled every ``sample_period_s``, a multiple of the physics step).
+    ``sim_config`` (default: SimConfig's defaults) gives the other numerical settings; its
+    physics step is replaced by ``physics_dt_s``."""
     steps_per_sample = round(sample_period_s / physics_dt_s)
     if steps_per_sample < 1 or not math.isclose(steps_per_sample * physics_dt_s, sample_period_s,
                                                 rel_tol=1e-9):
         raise ValueError(f"sample_period_s={sample_period_s!r} is not a multiple of "
                          f"physics_dt_s={physics_dt_s!r}")
     terrain = SlopeTerrain(math.radians(case.slope_deg)) if case.slope_deg else FlatTerrain()
-    sim = RoverSim(terrain, soil, SimConfig(physics_dt_s=physics_dt_s))
+    config = dataclasses.replace(sim_config or SimConfig(), physics_dt_s=physics_dt_s)
+    sim = RoverSim(terrain, soil, config)
     try:
         steer = np.radians([case.front_deg, case.front_deg, case.rear_deg, case.rear_deg])
         sim.reset(steering_rad=steer)
@@ -142,12 +146,17 @@ def shear_modulus_sensitivity(cases=("slope-A", "slope-C")) -> list[dict[str, fl
 
 
 def convergence_gaps(fine_dt_s: float = 1.0 / 480.0,
-                     coarse_dt_s: float = 1.0 / 240.0) -> dict[str, dict[str, float]]:
+                     coarse_dt_s: float = 1.0 / 240.0,
+                     fine_config: SimConfig | None = None,
+                     coarse_config: SimConfig | None = None) -> dict[str, dict[str, float]]:
     """Per case, the largest gap between the trajectories at two time steps: position [mm]
-    and yaw [deg] over the 15 s (sampled every 0.05 s)."""
+    and yaw [deg] over the 15 s (sampled every 0.05 s). ``fine_config`` and ``coarse_config``
+    (default: SimConfig's defaults) are the other numerical settings of each run (e.g. its
+    ``vertical_scheme``)."""
     gaps = {}
     for name, case in PAPER_CASES.items():
-        fine, coarse = run_case(case, fine_dt_s), run_case(case, coarse_dt_s)
+        fine = run_case(case, fine_dt_s, sim_config=fine_config)
+        coarse = run_case(case, coarse_dt_s, sim_config=coarse_config)
         gaps[name] = {
             "position_gap_mm": 1000 * float(np.hypot(fine["x_m"] - coarse["x_m"],
                                                      fine["y_m"] - coarse["y_m"]).max()),
