@@ -32,9 +32,11 @@ bench: $(VENV)/.installed
 	$(PY) -m rover_env.terramechanics.benchmark
 	$(PY) -m rover_env.benchmark
 
-# 1,000,000 env steps over slopes, soils, action modes and randomize on/off (~35 min, one core)
+# 1,000,000 env steps over slopes, soils, action modes and randomize on/off (~35 min, one core),
+# then 1,000,000 sub-env steps of the same matrix through the native vector env (16 sub-envs)
 soak: $(VENV)/.installed
 	$(PY) -m rover_env.soak --steps 1000000 --out $(RESULTS)/soak.json
+	$(PY) -m rover_env.soak --num-envs 16 --steps 1000000 --out $(RESULTS)/soak_vector.json
 
 clean:
 	rm -rf $(VENV) $(RESULTS) build *.egg-info

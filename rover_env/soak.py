@@ -2,6 +2,7 @@
 action modes, counting everything that should never happen.
 
     python -m rover_env.soak --steps 1000000 --out results/soak.json   # make soak
+    python -m rover_env.soak --num-envs 16 --steps 1000000 --out results/soak_vector.json
 
 The matrix, drawn from one ``numpy.random.Generator`` seeded by ``--seed`` (default 0), so a run
 is reproducible step for step:
@@ -32,6 +33,32 @@ sinkage below the wheel radius, and raises ``ValueError`` otherwise (snow_us sin
 whatever the slope). That is the env refusing an impossible task, which is what it should do, so
 the soak records such a condition under ``skipped`` (with the message) and draws another; it is
 not an exception. Any other error at construction is.
+
+**The vector env** (``--num-envs N``, N >= 2; N = 1, the default, is the single-env soak above).
+The same matrix drives :class:`rover_env.vector.RoverSlopeTraverseVectorEnv`, built with
+``gym.make_vec(..., num_envs=N, vectorization_mode="vector_entry_point")`` and one condition
+per sub-env (``env_kwargs_per_env``; a condition the env refuses is skipped and redrawn, as
+above). It is reset with one seed per sub-env drawn from the generator and then stepped with
+same-step autoreset: each sub-env's episode has its own action mode (taken in turn, as above)
+and direction, its actions are stacked into the (N, 8) batch, and an autoreset sub-env starts
+its next episode with the next mode. Once every sub-env has ended an episode and
+``--episodes-per-env`` x N episodes have ended, the vector env is closed and rebuilt on N new
+conditions (so that long episodes on gentle slopes end too, while the sub-envs on steep slopes,
+whose episodes end within seconds, go through many). Differences in the report:
+
+* ``steps`` counts sub-env steps (N per vector step; the budget is rounded up to a multiple of
+  N), ``vector_steps`` the vector steps, ``envs`` the vector envs built, ``sub_envs`` their
+  sub-envs; ``autoresets`` counts the sub-envs reset in the step their episode ended;
+* every sub-env's observation is checked in the single observation space, and so is the final
+  observation (``info["final_obs"]``) of each autoreset sub-env, with its ``final_info`` and
+  reward as the ended episode's last step (the new episode's first observation and info are
+  checked as a reset); ``unfinished`` episodes are those cut short by the budget or the rebuild;
+* ``memory``: the process's resident set size (``/proc/self/statm``, else the peak from
+  ``resource.getrusage``) after the first reset (``rss_start_mb``), after every
+  ``--memory-block`` autoresets (default 1000; ``samples``: ``[autoresets, rss_mb]``) and at the
+  end, before the last vector env is closed (``rss_end_mb``; ``rss_after_close_mb`` after);
+  ``rss_growth_mb`` = end - start, ``rss_growth_after_first_block_mb`` = end - the first
+  block's sample (past one-off warm-up allocations; None before a block).
 """
 
 from __future__ import annotations
@@ -54,10 +81,12 @@ import numpy as np
 
 from . import ENV_NAME as ENV_ID
 from .cli import int_at_least
+from .config import EnvConfig
 from .progress import add_progress_bar_flag, progress_bar, progress_enabled
 from .terramechanics import SOIL_PRESETS  # importing the package registered the env
 
-__all__ = ["ACTION_MODES", "MAX_SOAK_SLOPE_DEG", "run_soak", "main"]
+__all__ = ["ACTION_MODES", "MAX_SOAK_SLOPE_DEG", "MEMORY_BLOCK_AUTORESETS", "main", "rss_mb",
+           "run_soak", "run_vector_soak"]
 
 #: Steepest slope of the matrix [deg] (the env accepts [0, 60)).
 MAX_SOAK_SLOPE_DEG = 59.0
@@ -69,6 +98,8 @@ ACTION_MODES: tuple[str, ...] = (
     "max_forward",
 )
 _SAMPLES = 20  # exception / non-finite samples kept in the report
+#: Autoresets between two memory samples of the vector soak (``--memory-block``).
+MEMORY_BLOCK_AUTORESETS = 1000
 
 
 def _action(mode: str, rng: np.random.Generator, step: int, sign: float) -> np.ndarray:
@@ -122,14 +153,23 @@ def _condition(rng: np.random.Generator, soils: Sequence[str]) -> dict[str, Any]
 def run_soak(steps: int, seed: int = 0, *, episodes_per_env: int = 4,
              max_episode_steps: int | None = None, soils: Sequence[str] | None = None,
              modes: Sequence[str] = ACTION_MODES, progress=None,
-             progress_bar=None) -> dict[str, Any]:
+             progress_bar=None, num_envs: int = 1,
+             memory_block: int = MEMORY_BLOCK_AUTORESETS) -> dict[str, Any]:
     """Run the soak for ``steps`` env steps and return the report (see the module docstring).
 
     ``max_episode_steps`` overrides the registered time limit (600 steps); ``soils`` defaults to
     every preset; ``progress``, if given, is called as ``progress(report_so_far)`` about every
     30 s of wall time; ``progress_bar`` (a tqdm bar, or anything with ``update(n)`` and
-    ``n``), if given, is moved to the steps done after every episode.
+    ``n``), if given, is moved to the steps done after every episode. ``num_envs`` >= 2 runs
+    :func:`run_vector_soak` (``memory_block`` is its argument); 1 is the single env.
     """
+    if not isinstance(num_envs, int) or isinstance(num_envs, bool) or num_envs < 1:
+        raise ValueError(f"num_envs={num_envs!r} is invalid: must be an integer >= 1")
+    if num_envs > 1:
+        return run_vector_soak(steps, seed, num_envs=num_envs, episodes_per_env=episodes_per_env,
+                               max_episode_steps=max_episode_steps, soils=soils, modes=modes,
+                               progress=progress, progress_bar=progress_bar,
+                               memory_block=memory_block)
     if steps < 1 or episodes_per_env < 1:
         raise ValueError(f"steps={steps!r}, episodes_per_env={episodes_per_env!r}: must be >= 1")
     soils = tuple(sorted(SOIL_PRESETS) if soils is None else soils)
@@ -139,7 +179,7 @@ def run_soak(steps: int, seed: int = 0, *, episodes_per_env: int = 4,
     rng = np.random.default_rng(seed)
     make_kwargs = {} if max_episode_steps is None else {"max_episode_steps": max_episode_steps}
     report: dict[str, Any] = {
-        "env_id": ENV_ID, "seed": seed, "requested_steps": steps,
+        "env_id": ENV_ID, "num_envs": 1, "seed": seed, "requested_steps": steps,
         "episodes_per_env": episodes_per_env, "max_episode_steps": max_episode_steps,
         "steps": 0, "episodes": 0, "envs": 0, "non_finite": 0, "out_of_space": 0,
         "exceptions": 0, "max_speed_m_s": 0.0, "max_speed_at": None,
@@ -277,6 +317,280 @@ def run_soak(steps: int, seed: int = 0, *, episodes_per_env: int = 4,
     return snapshot()
 
 
+def rss_mb() -> tuple[float, str]:
+    """The process's resident set size [MB] and where it came from: ``/proc/self/statm``
+    (current RSS) where there is one, else ``resource.getrusage`` (peak RSS)."""
+    try:
+        with open("/proc/self/statm") as f:
+            pages = int(f.read().split()[1])
+        return pages * os.sysconf("SC_PAGE_SIZE") / 2**20, "/proc/self/statm"
+    except (OSError, ValueError, IndexError, AttributeError):
+        import resource
+
+        peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss  # kB on Linux, B on macOS
+        return peak / (2**20 if sys.platform == "darwin" else 2**10), "getrusage_peak"
+
+
+def _sub_info(infos: dict[str, Any], i: int) -> dict[str, Any]:
+    """Sub-env ``i``'s entries of a vector env's ``info`` (``_key`` masks applied, the
+    ``final_obs`` / ``final_info`` of autoresets left out)."""
+    out = {}
+    for key, value in infos.items():
+        if key.startswith("_") or key in ("final_obs", "final_info"):
+            continue
+        mask = infos.get("_" + key)
+        if isinstance(value, np.ndarray) and (mask is None or bool(mask[i])):
+            out[key] = value[i]
+    return out
+
+
+def run_vector_soak(steps: int, seed: int = 0, *, num_envs: int = 16,
+                    episodes_per_env: int = 4, max_episode_steps: int | None = None,
+                    soils: Sequence[str] | None = None, modes: Sequence[str] = ACTION_MODES,
+                    progress=None, progress_bar=None,
+                    memory_block: int = MEMORY_BLOCK_AUTORESETS) -> dict[str, Any]:
+    """The soak through the native vector env (module docstring, "The vector env"): ``steps``
+    sub-env steps (rounded up to a multiple of ``num_envs``), the other arguments as
+    :func:`run_soak`'s; ``memory_block``: autoresets between two RSS samples."""
+    if steps < 1 or episodes_per_env < 1 or memory_block < 1:
+        raise ValueError(f"steps={steps!r}, episodes_per_env={episodes_per_env!r}, "
+                         f"memory_block={memory_block!r}: must be >= 1")
+    if not isinstance(num_envs, int) or isinstance(num_envs, bool) or num_envs < 1:
+        raise ValueError(f"num_envs={num_envs!r} is invalid: must be an integer >= 1")
+    n = num_envs
+    soils = tuple(sorted(SOIL_PRESETS) if soils is None else soils)
+    modes = tuple(modes)
+    for mode in modes:
+        _action(mode, np.random.default_rng(0), 0, 1.0)  # validates the name
+    rng = np.random.default_rng(seed)
+    make_kwargs = {} if max_episode_steps is None else {"max_episode_steps": max_episode_steps}
+    report: dict[str, Any] = {
+        "env_id": ENV_ID, "num_envs": n, "seed": seed, "requested_steps": steps,
+        "episodes_per_env": episodes_per_env, "max_episode_steps": max_episode_steps,
+        "steps": 0, "vector_steps": 0, "episodes": 0, "autoresets": 0, "envs": 0,
+        "sub_envs": 0, "non_finite": 0, "out_of_space": 0, "exceptions": 0,
+        "max_speed_m_s": 0.0, "max_speed_at": None,
+    }
+    end_reasons: dict[str, Counter] = {m: Counter() for m in modes}
+    steps_by_mode: Counter = Counter()
+    steps_by_soil: Counter = Counter()
+    steps_by_randomize: Counter = Counter()
+    steps_by_slope_band: Counter = Counter()
+    skipped: dict[str, dict[str, Any]] = {}
+    exception_samples: list[dict[str, Any]] = []
+    non_finite_samples: list[dict[str, Any]] = []
+    memory: dict[str, Any] = {"rss_source": None, "block_autoresets": memory_block,
+                              "rss_start_mb": None, "rss_end_mb": None, "rss_max_mb": None,
+                              "rss_growth_mb": None, "rss_growth_after_first_block_mb": None,
+                              "samples": []}
+    mode_index = int(rng.integers(len(modes)))
+    # each sub-env's episode: action mode, direction, step, slope band
+    sub_modes, signs, ks, bands = [modes[0]] * n, [1.0] * n, [0] * n, [0] * n
+    start = last_progress = time.perf_counter()
+
+    def begin_episode(i: int, info_i: dict[str, Any], condition: dict[str, Any]) -> None:
+        nonlocal mode_index
+        sub_modes[i] = modes[mode_index % len(modes)]
+        mode_index += 1
+        signs[i] = float(rng.choice([-1.0, 1.0]))
+        ks[i] = 0
+        bands[i] = min(int(float(info_i.get("slope_deg", condition["slope_deg"])) // 10), 5)
+        report["episodes"] += 1
+
+    def sample_memory() -> float:
+        rss, source = rss_mb()
+        memory["rss_source"] = source
+        memory["rss_max_mb"] = round(max(memory["rss_max_mb"] or 0.0, rss), 1)
+        return round(rss, 1)
+
+    def snapshot(final: bool = False) -> dict[str, Any]:
+        wall = time.perf_counter() - start
+        if memory["rss_start_mb"] is not None:
+            end = memory["rss_end_mb"] if final else sample_memory()
+            memory["rss_growth_mb"] = round(end - memory["rss_start_mb"], 1)
+            if memory["samples"]:
+                memory["rss_growth_after_first_block_mb"] = round(
+                    end - memory["samples"][0][1], 1)
+            if not final:
+                memory["rss_end_mb"] = end
+        mem = dict(memory, samples=[list(x) for x in memory["samples"]])
+        if final:
+            mem["rss_after_close_mb"] = round(rss_mb()[0], 1)
+        return {
+            **report, "wall_time_s": round(wall, 1),
+            "steps_per_s": round(report["steps"] / wall, 1) if wall > 0 else None,
+            "end_reasons": {m: dict(sorted(c.items())) for m, c in end_reasons.items()},
+            "steps_by_mode": dict(steps_by_mode),
+            "steps_by_soil": dict(sorted(steps_by_soil.items())),
+            "steps_by_randomize": {str(k): v for k, v in sorted(steps_by_randomize.items())},
+            "steps_by_slope_band_deg": {f"{10 * k}-{10 * k + 10}": v
+                                        for k, v in sorted(steps_by_slope_band.items())},
+            "skipped_combinations": sum(s["count"] for s in skipped.values()),
+            "skipped": skipped,
+            "exception_samples": exception_samples,
+            "non_finite_samples": non_finite_samples,
+            "memory": mem,
+        }
+
+    def record_exception(where: str, condition: Any, mode: str | None) -> None:
+        report["exceptions"] += 1
+        if len(exception_samples) < _SAMPLES:
+            exception_samples.append({
+                "where": where, "condition": condition, "mode": mode, "step": report["steps"],
+                "error": "".join(traceback.format_exception_only(*sys.exc_info()[:2])).strip(),
+            })
+
+    def check(obs, reward, info, where, condition, mode, space) -> None:
+        keys = _non_finite_info(info)
+        if not np.all(np.isfinite(obs)):
+            keys.append("observation")
+        if reward is not None and not math.isfinite(float(reward)):
+            keys.append("reward")
+        if keys:
+            report["non_finite"] += 1
+            if len(non_finite_samples) < _SAMPLES:
+                non_finite_samples.append({"where": where, "keys": keys, "condition": condition,
+                                           "mode": mode, "step": report["steps"]})
+        if not space.contains(obs):
+            report["out_of_space"] += 1
+        speed = info.get("speed_m_s")
+        if speed is not None and math.isfinite(speed) and speed > report["max_speed_m_s"]:
+            report["max_speed_m_s"] = float(speed)
+            slope = info.get("slope_deg")
+            report["max_speed_at"] = {"condition": condition, "mode": mode,
+                                      "slope_deg": None if slope is None else float(slope)}
+
+    def skip(condition: dict[str, Any], error: Exception) -> None:
+        key = f"{condition['soil']}|randomize={condition['randomize']}"
+        entry = skipped.setdefault(key, {"count": 0, "error": str(error)[:300]})
+        entry["count"] += 1
+        if sum(s["count"] for s in skipped.values()) > 1000 + 10 * report["sub_envs"]:
+            raise RuntimeError(f"the soak skipped every condition: {skipped}") from None
+
+    def draw_condition() -> dict[str, Any]:
+        """A condition the env accepts (its config is checked without building an env)."""
+        while True:
+            condition = _condition(rng, soils)
+            try:
+                EnvConfig.from_kwargs(**condition)
+            except ValueError as e:
+                skip(condition, e)
+                continue
+            return condition
+
+    def make_vec(conditions: list[dict[str, Any]]):
+        """The vector env on ``conditions`` (one refused by the env itself is redrawn)."""
+        while True:
+            try:
+                with warnings.catch_warnings():
+                    warnings.simplefilter("ignore")
+                    return gym.make_vec(ENV_ID, num_envs=n,
+                                        vectorization_mode="vector_entry_point",
+                                        env_kwargs_per_env=conditions, **make_kwargs)
+            except ValueError as e:
+                head = str(e).split(":", 1)[0]
+                if not head.startswith("sub-env ") or not head[8:].isdigit():
+                    raise
+                k = int(head[8:])
+                skip(conditions[k], e)
+                conditions[k] = draw_condition()
+
+    while report["steps"] < steps:
+        conditions = [draw_condition() for _ in range(n)]
+        try:
+            envs = make_vec(conditions)
+        except Exception:
+            record_exception("make", conditions, None)
+            continue
+        report["envs"] += 1
+        report["sub_envs"] += n
+        space = envs.single_observation_space
+        cut_short = True  # whether the sub-envs' current episodes end unfinished
+        try:
+            try:
+                with warnings.catch_warnings():
+                    warnings.simplefilter("ignore")
+                    obs, infos = envs.reset(seed=[int(s) for s in rng.integers(2**31 - 1,
+                                                                               size=n)])
+            except Exception:
+                record_exception("reset", conditions, None)
+                continue
+            for i in range(n):
+                info_i = _sub_info(infos, i)
+                begin_episode(i, info_i, conditions[i])
+                check(obs[i], None, info_i, "reset", conditions[i], sub_modes[i], space)
+            if memory["rss_start_mb"] is None:
+                memory["rss_start_mb"] = sample_memory()
+            ended, ended_by_sub_env = 0, np.zeros(n, dtype=bool)
+            while report["steps"] < steps and not (ended >= episodes_per_env * n
+                                                   and ended_by_sub_env.all()):
+                actions = np.stack([_action(sub_modes[i], rng, ks[i], signs[i])
+                                    for i in range(n)])
+                try:
+                    with warnings.catch_warnings():
+                        warnings.simplefilter("ignore")
+                        obs, rewards, terminations, truncations, infos = envs.step(actions)
+                except Exception:
+                    record_exception("step", conditions, None)
+                    for mode in sub_modes:
+                        end_reasons[mode]["exception"] += 1
+                    cut_short = False
+                    break
+                report["vector_steps"] += 1
+                report["steps"] += n
+                final_mask = infos.get("_final_obs", np.zeros(n, dtype=bool))
+                final_infos = infos.get("final_info", {})
+                for i in range(n):
+                    mode, condition = sub_modes[i], conditions[i]
+                    ks[i] += 1
+                    steps_by_mode[mode] += 1
+                    steps_by_soil[condition["soil"]] += 1
+                    steps_by_randomize[condition["randomize"]] += 1
+                    steps_by_slope_band[bands[i]] += 1
+                    info_i = _sub_info(infos, i)
+                    done = bool(terminations[i] or truncations[i])
+                    if not done:
+                        check(obs[i], rewards[i], info_i, "step", condition, mode, space)
+                        continue
+                    if final_mask[i]:
+                        final_i = _sub_info(final_infos, i)
+                        check(np.asarray(infos["final_obs"][i]), rewards[i], final_i, "final",
+                              condition, mode, space)
+                        reason = (str(final_i.get("termination_reason")) if terminations[i]
+                                  else "time_limit")
+                    else:  # an ended episode must come with its final observation
+                        reason = "no_final_obs"
+                        report["exceptions"] += 1
+                        if len(exception_samples) < _SAMPLES:
+                            exception_samples.append({
+                                "where": "autoreset", "condition": condition, "mode": mode,
+                                "step": report["steps"], "error": f"sub-env {i} ended its "
+                                "episode without info['final_obs']"})
+                    end_reasons[mode][reason] += 1
+                    ended += 1
+                    ended_by_sub_env[i] = True
+                    report["autoresets"] += 1
+                    begin_episode(i, info_i, condition)
+                    check(obs[i], None, info_i, "reset", condition, sub_modes[i], space)
+                    if report["autoresets"] % memory_block == 0:
+                        memory["samples"].append([report["autoresets"], sample_memory()])
+                if progress_bar is not None:
+                    progress_bar.update(report["steps"] - progress_bar.n)
+                if progress is not None and time.perf_counter() - last_progress > 30.0:
+                    last_progress = time.perf_counter()
+                    progress(snapshot())
+            memory["rss_end_mb"] = sample_memory()  # (the vector env still open)
+            if cut_short:  # the episodes cut short by the budget or the rebuild
+                for mode in sub_modes:
+                    end_reasons[mode]["unfinished"] += 1
+        finally:
+            try:
+                envs.close()
+            except Exception:
+                record_exception("close", conditions, None)
+    return snapshot(final=True)
+
+
 def _write(path: Path, report: dict[str, Any]) -> None:
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_suffix(path.suffix + ".tmp")
@@ -287,7 +601,15 @@ def _write(path: Path, report: dict[str, Any]) -> None:
 def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m rover_env.soak", description=__doc__.split(
         "\n\n")[0], formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--steps", type=int_at_least(1), required=True, help="env steps")
+    parser.add_argument("--steps", type=int_at_least(1), required=True,
+                        help="env steps (sub-env steps with --num-envs N >= 2)")
+    parser.add_argument("--num-envs", type=int_at_least(1), default=1,
+                        help="1 (default): the single env; N >= 2: the native vector env with "
+                             "N sub-envs")
+    parser.add_argument("--memory-block", type=int_at_least(1),
+                        default=MEMORY_BLOCK_AUTORESETS,
+                        help="vector env: autoresets between two RSS samples (default "
+                             f"{MEMORY_BLOCK_AUTORESETS})")
     parser.add_argument("--out", type=Path, required=True, help="JSON report")
     parser.add_argument("--seed", type=int, default=0, help="seed of the matrix (default 0)")
     parser.add_argument("--episodes-per-env", type=int_at_least(1), default=4)
@@ -307,10 +629,22 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         report = run_soak(args.steps, args.seed, episodes_per_env=args.episodes_per_env,
                           max_episode_steps=args.max_episode_steps, progress=progress,
-                          progress_bar=bar)
+                          progress_bar=bar, num_envs=args.num_envs,
+                          memory_block=args.memory_block)
     finally:
         bar.close()
     _write(args.out, report)
+    if args.num_envs > 1:
+        mem = report["memory"]
+        print(f"soak (vector env, {args.num_envs} sub-envs): {report['steps']} sub-env steps, "
+              f"{report['episodes']} episodes ({report['autoresets']} autoresets) in "
+              f"{report['envs']} vector envs, {report['wall_time_s']:.0f} s: non_finite "
+              f"{report['non_finite']}, exceptions {report['exceptions']}, out_of_space "
+              f"{report['out_of_space']}, skipped {report['skipped_combinations']}, max speed "
+              f"{report['max_speed_m_s']:.2f} m/s, RSS {mem['rss_start_mb']} -> "
+              f"{mem['rss_end_mb']} MB (growth {mem['rss_growth_mb']} MB) -> {args.out}")
+        return 0 if report["non_finite"] == report["exceptions"] == report["out_of_space"] == 0 \
+            else 1
     print(f"soak: {report['steps']} steps, {report['episodes']} episodes in {report['envs']} envs, "
           f"{report['wall_time_s']:.0f} s: non_finite {report['non_finite']}, exceptions "
           f"{report['exceptions']}, out_of_space {report['out_of_space']}, skipped "

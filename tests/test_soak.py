@@ -114,3 +114,94 @@ def test_soak_runs_without_tqdm_and_without_a_bar(monkeypatch, tmp_path):
     assert soak.main(["--steps", "20", "--out", str(tmp_path / "s.json"), "--max-episode-steps",
                       "10", "--no-progress-bar"]) == 0
     assert json.loads((tmp_path / "s.json").read_text())["steps"] == 20
+
+
+# ---------------------------------------------------------------- the native vector env
+
+
+def test_vector_soak_counts_sub_env_steps_and_autoresets():
+    r = soak.run_soak(200, seed=3, num_envs=4, max_episode_steps=5, memory_block=10)
+    assert r["num_envs"] == 4 and r["steps"] == 200 and r["vector_steps"] == 50
+    assert r["non_finite"] == r["exceptions"] == r["out_of_space"] == 0
+    assert r["autoresets"] >= 30  # 5-step episodes: every sub-env resets every 5 steps
+    assert r["episodes"] == r["autoresets"] + r["sub_envs"]  # one start per reset
+    assert sum(sum(c.values()) for c in r["end_reasons"].values()) == r["episodes"]
+    assert set().union(*r["end_reasons"].values()) <= _ENDS
+    assert sum(r["steps_by_mode"].values()) == sum(r["steps_by_soil"].values()) == 200
+    assert set(r["steps_by_mode"]) == set(soak.ACTION_MODES)  # modes per sub-env episode
+    assert 0 < r["max_speed_m_s"] < 20
+    mem = r["memory"]  # RSS growth reported (no bound on it: a short run is all warm-up)
+    assert mem["block_autoresets"] == 10 and len(mem["samples"]) == r["autoresets"] // 10
+    assert isinstance(mem["rss_growth_mb"], float) and mem["rss_start_mb"] > 0
+    assert mem["rss_growth_mb"] == pytest.approx(mem["rss_end_mb"] - mem["rss_start_mb"],
+                                                 abs=0.11)
+    assert isinstance(mem["rss_growth_after_first_block_mb"], float)
+
+
+def test_vector_soak_is_reproducible():
+    a = soak.run_soak(120, seed=5, num_envs=4, max_episode_steps=6)
+    b = soak.run_soak(120, seed=5, num_envs=4, max_episode_steps=6)
+    counts = ("steps", "vector_steps", "episodes", "autoresets", "envs", "non_finite",
+              "out_of_space", "exceptions", "max_speed_m_s", "end_reasons", "steps_by_mode",
+              "steps_by_soil", "steps_by_randomize", "steps_by_slope_band_deg", "skipped")
+    assert {k: a[k] for k in counts} == {k: b[k] for k in counts}
+    c = soak.run_soak(120, seed=6, num_envs=4, max_episode_steps=6)
+    assert {k: c[k] for k in counts} != {k: a[k] for k in counts}
+
+
+def test_vector_soak_rebuilds_after_its_episodes_and_rounds_the_budget_up():
+    r = soak.run_soak(30, seed=0, num_envs=4, episodes_per_env=1, max_episode_steps=3,
+                      soils=("lunar_nominal",))
+    assert r["steps"] == 32 and r["vector_steps"] == 8  # 30 rounded up to a multiple of 4
+    assert r["envs"] >= 2  # 4 ended episodes (3 steps each) rebuild the vector env
+
+
+def test_vector_soak_skips_a_soil_that_cannot_carry_the_rover():
+    r = soak.run_soak(40, seed=0, num_envs=4, max_episode_steps=5,
+                      soils=("snow_us", "lunar_nominal"))
+    assert r["skipped_combinations"] >= 1 and r["exceptions"] == 0
+    assert all(key.startswith("snow_us|") for key in r["skipped"])
+    assert set(r["steps_by_soil"]) == {"lunar_nominal"}
+
+
+def test_vector_soak_counts_non_finite_final_observations_and_exceptions(monkeypatch):
+    from rover_env.vector import RoverSlopeTraverseVectorEnv
+
+    original = RoverSlopeTraverseVectorEnv.step
+    calls = {"n": 0}
+
+    def faulty(self, actions):
+        calls["n"] += 1
+        obs, rewards, terminations, truncations, infos = original(self, actions)
+        if calls["n"] == 2:
+            raise RuntimeError("injected")
+        if "final_obs" in infos and calls["n"] > 3 and not calls.get("nan"):
+            i = int(np.flatnonzero(infos["_final_obs"])[0])
+            infos["final_obs"][i] = np.full_like(infos["final_obs"][i], np.nan)
+            calls["nan"] = True
+        return obs, rewards, terminations, truncations, infos
+
+    monkeypatch.setattr(RoverSlopeTraverseVectorEnv, "step", faulty)
+    r = soak.run_soak(80, seed=0, num_envs=2, max_episode_steps=4, soils=("lunar_nominal",))
+    assert r["exceptions"] == 1 and "RuntimeError: injected" in r["exception_samples"][0]["error"]
+    assert r["non_finite"] == 1 and r["out_of_space"] == 1
+    assert r["non_finite_samples"][0]["where"] == "final"
+    assert r["non_finite_samples"][0]["keys"] == ["observation"]
+    assert r["steps"] == 80  # the soak went on with a new vector env
+
+
+def test_num_envs_one_is_the_single_env_soak():
+    a = soak.run_soak(40, seed=2, episodes_per_env=2, max_episode_steps=10)
+    b = soak.run_soak(40, seed=2, episodes_per_env=2, max_episode_steps=10, num_envs=1)
+    assert _fixed(a) == _fixed(b) and a["num_envs"] == 1 and "memory" not in a
+    with pytest.raises(ValueError, match="num_envs=0"):
+        soak.run_soak(10, num_envs=0)
+
+
+def test_vector_soak_from_main(tmp_path):
+    out = tmp_path / "v.json"
+    assert soak.main(["--num-envs", "4", "--steps", "40", "--max-episode-steps", "5",
+                      "--memory-block", "4", "--out", str(out), "--no-progress-bar"]) == 0
+    r = json.loads(out.read_text())
+    assert r["num_envs"] == 4 and r["steps"] == 40 and r["autoresets"] >= 8
+    assert r["memory"]["samples"] and "rss_growth_mb" in r["memory"]
