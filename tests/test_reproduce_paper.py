@@ -61,13 +61,14 @@ def test_slope_c_crabs_uphill_without_yaw(summary):
 def test_lateral_moments_are_what_removes_the_slope_yaw(monkeypatch):
     """Without the aligning and overturning moments (the wrench of round 1) slope-C yaws by
     about -10 deg: the moments, not a retuned parameter, bring it within 5 deg."""
-    from rover_env import wheel_contact
+    from rover_env import sim, wheel_contact
 
     def forces_without_lateral_moments(*args):
         out = wheel_contact._forces_kernel(*args)
         return (*out[:6], 0.0 * out[6], 0.0 * out[7])
 
-    monkeypatch.setattr(wheel_contact, "wheel_contact",
+    # the contact step the physics loop (rover_env.sim.SimBatch) calls
+    monkeypatch.setattr(sim, "wheel_contact",
                         _interpreted_step_with(wheel_contact, forces_without_lateral_moments))
     c = rp.summarize(rp.run_case(rp.PAPER_CASES["slope-C"], duration_s=15.0))
     assert c["yaw_change_deg"] < -7.0
