@@ -4,8 +4,8 @@
 
 1. single-wheel curves on the paper's soil (``rover_env.terramechanics.curves``) -> ``curves/``;
 2. the paper's five steering experiments (``train.reproduce_paper``) -> ``paper/``;
-3. the shipped policy against every baseline on the nominal, randomized and held-out
-   conditions (``train.evaluate``, ``--episodes`` per condition) -> ``evaluation/``.
+3. the shipped policy against every baseline on the four benchmark conditions
+   (``train.evaluate``, ``--episodes`` per condition) -> ``evaluation/``.
 
 A progress bar counts the stages (and the evaluation its episodes per condition);
 ``--no-progress-bar``, or stdout not a terminal: none.
