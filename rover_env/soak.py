@@ -150,6 +150,104 @@ def _condition(rng: np.random.Generator, soils: Sequence[str]) -> dict[str, Any]
     return kwargs
 
 
+class _Tally:
+    """What both soaks count: the report's counters, end reasons, steps by mode, soil,
+    randomize and slope band, skipped conditions, and samples of exceptions and non-finite
+    values (one implementation for the single env and the vector env)."""
+
+    def __init__(self, report: dict[str, Any], modes: Sequence[str]) -> None:
+        self.report = report
+        self.end_reasons: dict[str, Counter] = {m: Counter() for m in modes}
+        self.steps_by_mode: Counter = Counter()
+        self.steps_by_soil: Counter = Counter()
+        self.steps_by_randomize: Counter = Counter()
+        self.steps_by_slope_band: Counter = Counter()
+        self.skipped: dict[str, dict[str, Any]] = {}
+        self.exception_samples: list[dict[str, Any]] = []
+        self.non_finite_samples: list[dict[str, Any]] = []
+        self.start = time.perf_counter()
+
+    def count_step(self, mode: str, condition: dict[str, Any], slope_band: int) -> None:
+        self.steps_by_mode[mode] += 1
+        self.steps_by_soil[condition["soil"]] += 1
+        self.steps_by_randomize[condition["randomize"]] += 1
+        self.steps_by_slope_band[slope_band] += 1
+
+    def record_exception(self, where: str, condition: Any, mode: str | None,
+                         error: str | None = None) -> None:
+        """An exception (``error``: its text; default the one being handled)."""
+        self.report["exceptions"] += 1
+        if len(self.exception_samples) < _SAMPLES:
+            if error is None:
+                error = "".join(traceback.format_exception_only(*sys.exc_info()[:2])).strip()
+            self.exception_samples.append({"where": where, "condition": condition, "mode": mode,
+                                           "step": self.report["steps"], "error": error})
+
+    def check(self, obs, reward, info, where, condition, mode, space) -> None:
+        """Count non-finite values and observations outside ``space``; track the top speed."""
+        report = self.report
+        keys = _non_finite_info(info)
+        if not np.all(np.isfinite(obs)):
+            keys.append("observation")
+        if reward is not None and not math.isfinite(float(reward)):
+            keys.append("reward")
+        if keys:
+            report["non_finite"] += 1
+            if len(self.non_finite_samples) < _SAMPLES:
+                self.non_finite_samples.append({"where": where, "keys": keys,
+                                                "condition": condition, "mode": mode,
+                                                "step": report["steps"]})
+        if not space.contains(obs):
+            report["out_of_space"] += 1
+        speed = info.get("speed_m_s")
+        if speed is not None and math.isfinite(speed) and speed > report["max_speed_m_s"]:
+            report["max_speed_m_s"] = float(speed)
+            slope = info.get("slope_deg")
+            report["max_speed_at"] = {"condition": condition, "mode": mode,
+                                      "slope_deg": None if slope is None else float(slope)}
+
+    def skip(self, condition: dict[str, Any], error: Exception, built: int) -> None:
+        """A condition the env refuses (not an exception); RuntimeError when nearly every
+        condition is refused (``built``: envs built so far)."""
+        key = f"{condition['soil']}|randomize={condition['randomize']}"
+        entry = self.skipped.setdefault(key, {"count": 0, "error": str(error)[:300]})
+        entry["count"] += 1
+        if sum(s["count"] for s in self.skipped.values()) > 1000 + 10 * built:
+            raise RuntimeError(f"the soak skipped every condition: {self.skipped}") from None
+
+    def snapshot(self, **extra: Any) -> dict[str, Any]:
+        """The report so far (``extra`` entries appended)."""
+        report = self.report
+        wall = time.perf_counter() - self.start
+        return {
+            **report, "wall_time_s": round(wall, 1),
+            "steps_per_s": round(report["steps"] / wall, 1) if wall > 0 else None,
+            "end_reasons": {m: dict(sorted(c.items())) for m, c in self.end_reasons.items()},
+            "steps_by_mode": dict(self.steps_by_mode),
+            "steps_by_soil": dict(sorted(self.steps_by_soil.items())),
+            "steps_by_randomize": {str(k): v
+                                   for k, v in sorted(self.steps_by_randomize.items())},
+            "steps_by_slope_band_deg": {f"{10 * k}-{10 * k + 10}": v
+                                        for k, v in sorted(self.steps_by_slope_band.items())},
+            "skipped_combinations": sum(s["count"] for s in self.skipped.values()),
+            "skipped": self.skipped,
+            "exception_samples": self.exception_samples,
+            "non_finite_samples": self.non_finite_samples,
+            **extra,
+        }
+
+
+def _setup(seed: int, soils: Sequence[str] | None, modes: Sequence[str],
+           max_episode_steps: int | None):
+    """(soils, modes, rng, gym.make kwargs) of a soak; ValueError on an unknown mode."""
+    modes = tuple(modes)
+    for mode in modes:
+        _action(mode, np.random.default_rng(0), 0, 1.0)  # validates the name
+    make_kwargs = {} if max_episode_steps is None else {"max_episode_steps": max_episode_steps}
+    return (tuple(sorted(SOIL_PRESETS) if soils is None else soils), modes,
+            np.random.default_rng(seed), make_kwargs)
+
+
 def run_soak(steps: int, seed: int = 0, *, episodes_per_env: int = 4,
              max_episode_steps: int | None = None, soils: Sequence[str] | None = None,
              modes: Sequence[str] = ACTION_MODES, progress=None,
@@ -172,75 +270,16 @@ def run_soak(steps: int, seed: int = 0, *, episodes_per_env: int = 4,
                                memory_block=memory_block)
     if steps < 1 or episodes_per_env < 1:
         raise ValueError(f"steps={steps!r}, episodes_per_env={episodes_per_env!r}: must be >= 1")
-    soils = tuple(sorted(SOIL_PRESETS) if soils is None else soils)
-    modes = tuple(modes)
-    for mode in modes:
-        _action(mode, np.random.default_rng(0), 0, 1.0)  # validates the name
-    rng = np.random.default_rng(seed)
-    make_kwargs = {} if max_episode_steps is None else {"max_episode_steps": max_episode_steps}
+    soils, modes, rng, make_kwargs = _setup(seed, soils, modes, max_episode_steps)
     report: dict[str, Any] = {
         "env_id": ENV_ID, "num_envs": 1, "seed": seed, "requested_steps": steps,
         "episodes_per_env": episodes_per_env, "max_episode_steps": max_episode_steps,
         "steps": 0, "episodes": 0, "envs": 0, "non_finite": 0, "out_of_space": 0,
         "exceptions": 0, "max_speed_m_s": 0.0, "max_speed_at": None,
     }
-    end_reasons: dict[str, Counter] = {m: Counter() for m in modes}
-    steps_by_mode: Counter = Counter()
-    steps_by_soil: Counter = Counter()
-    steps_by_randomize: Counter = Counter()
-    steps_by_slope_band: Counter = Counter()
-    skipped: dict[str, dict[str, Any]] = {}
-    exception_samples: list[dict[str, Any]] = []
-    non_finite_samples: list[dict[str, Any]] = []
+    tally = _Tally(report, modes)
     mode_index = int(rng.integers(len(modes)))
-    start = last_progress = time.perf_counter()
-
-    def snapshot() -> dict[str, Any]:
-        wall = time.perf_counter() - start
-        return {
-            **report, "wall_time_s": round(wall, 1),
-            "steps_per_s": round(report["steps"] / wall, 1) if wall > 0 else None,
-            "end_reasons": {m: dict(sorted(c.items())) for m, c in end_reasons.items()},
-            "steps_by_mode": dict(steps_by_mode),
-            "steps_by_soil": dict(sorted(steps_by_soil.items())),
-            "steps_by_randomize": {str(k): v for k, v in sorted(steps_by_randomize.items())},
-            "steps_by_slope_band_deg": {f"{10 * k}-{10 * k + 10}": v
-                                        for k, v in sorted(steps_by_slope_band.items())},
-            "skipped_combinations": sum(s["count"] for s in skipped.values()),
-            "skipped": skipped,
-            "exception_samples": exception_samples,
-            "non_finite_samples": non_finite_samples,
-        }
-
-    def record_exception(where: str, condition: dict[str, Any], mode: str | None) -> None:
-        report["exceptions"] += 1
-        if len(exception_samples) < _SAMPLES:
-            exception_samples.append({
-                "where": where, "condition": condition, "mode": mode, "step": report["steps"],
-                "error": "".join(traceback.format_exception_only(*sys.exc_info()[:2])).strip(),
-            })
-
-    def record_non_finite(where: str, keys: list[str], condition, mode) -> None:
-        report["non_finite"] += 1
-        if len(non_finite_samples) < _SAMPLES:
-            non_finite_samples.append({"where": where, "keys": keys, "condition": condition,
-                                       "mode": mode, "step": report["steps"]})
-
-    def check(obs, reward, info, where, condition, mode, space) -> None:
-        keys = _non_finite_info(info)
-        if not np.all(np.isfinite(obs)):
-            keys.append("observation")
-        if reward is not None and not math.isfinite(float(reward)):
-            keys.append("reward")
-        if keys:
-            record_non_finite(where, keys, condition, mode)
-        if not space.contains(obs):
-            report["out_of_space"] += 1
-        speed = info.get("speed_m_s")
-        if speed is not None and math.isfinite(speed) and speed > report["max_speed_m_s"]:
-            report["max_speed_m_s"] = float(speed)
-            report["max_speed_at"] = {"condition": condition, "mode": mode,
-                                      "slope_deg": info.get("slope_deg")}
+    last_progress = tally.start
 
     while report["steps"] < steps:
         condition = _condition(rng, soils)
@@ -249,14 +288,10 @@ def run_soak(steps: int, seed: int = 0, *, episodes_per_env: int = 4,
                 warnings.simplefilter("ignore")  # the passive checker's space warnings
                 env = gym.make(ENV_ID, **condition, **make_kwargs)
         except ValueError as e:  # the env refuses the condition: skipped, not an exception
-            key = f"{condition['soil']}|randomize={condition['randomize']}"
-            entry = skipped.setdefault(key, {"count": 0, "error": str(e)[:300]})
-            entry["count"] += 1
-            if sum(s["count"] for s in skipped.values()) > 1000 + 10 * report["envs"]:
-                raise RuntimeError(f"the soak skipped every condition: {skipped}") from None
+            tally.skip(condition, e, report["envs"])
             continue
         except Exception:
-            record_exception("make", condition, None)
+            tally.record_exception("make", condition, None)
             continue
         report["envs"] += 1
         space = env.observation_space
@@ -272,9 +307,9 @@ def run_soak(steps: int, seed: int = 0, *, episodes_per_env: int = 4,
                         warnings.simplefilter("ignore")
                         obs, info = env.reset(seed=int(rng.integers(2**31 - 1)))
                 except Exception:
-                    record_exception("reset", condition, mode)
+                    tally.record_exception("reset", condition, mode)
                     break
-                check(obs, None, info, "reset", condition, mode, space)
+                tally.check(obs, None, info, "reset", condition, mode, space)
                 report["episodes"] += 1
                 slope_band = min(int(info.get("slope_deg", condition["slope_deg"]) // 10), 5)
                 reason, k, failed = "unfinished", 0, False
@@ -285,36 +320,33 @@ def run_soak(steps: int, seed: int = 0, *, episodes_per_env: int = 4,
                             warnings.simplefilter("ignore")
                             obs, reward, terminated, truncated, info = env.step(action)
                     except Exception:
-                        record_exception("step", condition, mode)
+                        tally.record_exception("step", condition, mode)
                         reason, failed = "exception", True
                         break
                     k += 1
                     report["steps"] += 1
-                    steps_by_mode[mode] += 1
-                    steps_by_soil[condition["soil"]] += 1
-                    steps_by_randomize[condition["randomize"]] += 1
-                    steps_by_slope_band[slope_band] += 1
-                    check(obs, reward, info, "step", condition, mode, space)
+                    tally.count_step(mode, condition, slope_band)
+                    tally.check(obs, reward, info, "step", condition, mode, space)
                     if terminated:
                         reason = str(info.get("termination_reason"))
                         break
                     if truncated:
                         reason = "time_limit"
                         break
-                end_reasons[mode][reason] += 1
+                tally.end_reasons[mode][reason] += 1
                 if progress_bar is not None:
                     progress_bar.update(report["steps"] - progress_bar.n)
                 if failed:
                     break
                 if progress is not None and time.perf_counter() - last_progress > 30.0:
                     last_progress = time.perf_counter()
-                    progress(snapshot())
+                    progress(tally.snapshot())
         finally:
             try:
                 env.close()
             except Exception:
-                record_exception("close", condition, None)
-    return snapshot()
+                tally.record_exception("close", condition, None)
+    return tally.snapshot()
 
 
 def rss_mb() -> tuple[float, str]:
@@ -358,12 +390,7 @@ def run_vector_soak(steps: int, seed: int = 0, *, num_envs: int = 16,
     if not isinstance(num_envs, int) or isinstance(num_envs, bool) or num_envs < 1:
         raise ValueError(f"num_envs={num_envs!r} is invalid: must be an integer >= 1")
     n = num_envs
-    soils = tuple(sorted(SOIL_PRESETS) if soils is None else soils)
-    modes = tuple(modes)
-    for mode in modes:
-        _action(mode, np.random.default_rng(0), 0, 1.0)  # validates the name
-    rng = np.random.default_rng(seed)
-    make_kwargs = {} if max_episode_steps is None else {"max_episode_steps": max_episode_steps}
+    soils, modes, rng, make_kwargs = _setup(seed, soils, modes, max_episode_steps)
     report: dict[str, Any] = {
         "env_id": ENV_ID, "num_envs": n, "seed": seed, "requested_steps": steps,
         "episodes_per_env": episodes_per_env, "max_episode_steps": max_episode_steps,
@@ -371,14 +398,7 @@ def run_vector_soak(steps: int, seed: int = 0, *, num_envs: int = 16,
         "sub_envs": 0, "non_finite": 0, "out_of_space": 0, "exceptions": 0,
         "max_speed_m_s": 0.0, "max_speed_at": None,
     }
-    end_reasons: dict[str, Counter] = {m: Counter() for m in modes}
-    steps_by_mode: Counter = Counter()
-    steps_by_soil: Counter = Counter()
-    steps_by_randomize: Counter = Counter()
-    steps_by_slope_band: Counter = Counter()
-    skipped: dict[str, dict[str, Any]] = {}
-    exception_samples: list[dict[str, Any]] = []
-    non_finite_samples: list[dict[str, Any]] = []
+    tally = _Tally(report, modes)
     memory: dict[str, Any] = {"rss_source": None, "block_autoresets": memory_block,
                               "rss_start_mb": None, "rss_end_mb": None, "rss_max_mb": None,
                               "rss_growth_mb": None, "rss_growth_after_first_block_mb": None,
@@ -386,7 +406,7 @@ def run_vector_soak(steps: int, seed: int = 0, *, num_envs: int = 16,
     mode_index = int(rng.integers(len(modes)))
     # each sub-env's episode: action mode, direction, step, slope band
     sub_modes, signs, ks, bands = [modes[0]] * n, [1.0] * n, [0] * n, [0] * n
-    start = last_progress = time.perf_counter()
+    last_progress = tally.start
 
     def begin_episode(i: int, info_i: dict[str, Any], condition: dict[str, Any]) -> None:
         nonlocal mode_index
@@ -404,7 +424,6 @@ def run_vector_soak(steps: int, seed: int = 0, *, num_envs: int = 16,
         return round(rss, 1)
 
     def snapshot(final: bool = False) -> dict[str, Any]:
-        wall = time.perf_counter() - start
         if memory["rss_start_mb"] is not None:
             end = memory["rss_end_mb"] if final else sample_memory()
             memory["rss_growth_mb"] = round(end - memory["rss_start_mb"], 1)
@@ -416,56 +435,7 @@ def run_vector_soak(steps: int, seed: int = 0, *, num_envs: int = 16,
         mem = dict(memory, samples=[list(x) for x in memory["samples"]])
         if final:
             mem["rss_after_close_mb"] = round(rss_mb()[0], 1)
-        return {
-            **report, "wall_time_s": round(wall, 1),
-            "steps_per_s": round(report["steps"] / wall, 1) if wall > 0 else None,
-            "end_reasons": {m: dict(sorted(c.items())) for m, c in end_reasons.items()},
-            "steps_by_mode": dict(steps_by_mode),
-            "steps_by_soil": dict(sorted(steps_by_soil.items())),
-            "steps_by_randomize": {str(k): v for k, v in sorted(steps_by_randomize.items())},
-            "steps_by_slope_band_deg": {f"{10 * k}-{10 * k + 10}": v
-                                        for k, v in sorted(steps_by_slope_band.items())},
-            "skipped_combinations": sum(s["count"] for s in skipped.values()),
-            "skipped": skipped,
-            "exception_samples": exception_samples,
-            "non_finite_samples": non_finite_samples,
-            "memory": mem,
-        }
-
-    def record_exception(where: str, condition: Any, mode: str | None) -> None:
-        report["exceptions"] += 1
-        if len(exception_samples) < _SAMPLES:
-            exception_samples.append({
-                "where": where, "condition": condition, "mode": mode, "step": report["steps"],
-                "error": "".join(traceback.format_exception_only(*sys.exc_info()[:2])).strip(),
-            })
-
-    def check(obs, reward, info, where, condition, mode, space) -> None:
-        keys = _non_finite_info(info)
-        if not np.all(np.isfinite(obs)):
-            keys.append("observation")
-        if reward is not None and not math.isfinite(float(reward)):
-            keys.append("reward")
-        if keys:
-            report["non_finite"] += 1
-            if len(non_finite_samples) < _SAMPLES:
-                non_finite_samples.append({"where": where, "keys": keys, "condition": condition,
-                                           "mode": mode, "step": report["steps"]})
-        if not space.contains(obs):
-            report["out_of_space"] += 1
-        speed = info.get("speed_m_s")
-        if speed is not None and math.isfinite(speed) and speed > report["max_speed_m_s"]:
-            report["max_speed_m_s"] = float(speed)
-            slope = info.get("slope_deg")
-            report["max_speed_at"] = {"condition": condition, "mode": mode,
-                                      "slope_deg": None if slope is None else float(slope)}
-
-    def skip(condition: dict[str, Any], error: Exception) -> None:
-        key = f"{condition['soil']}|randomize={condition['randomize']}"
-        entry = skipped.setdefault(key, {"count": 0, "error": str(error)[:300]})
-        entry["count"] += 1
-        if sum(s["count"] for s in skipped.values()) > 1000 + 10 * report["sub_envs"]:
-            raise RuntimeError(f"the soak skipped every condition: {skipped}") from None
+        return tally.snapshot(memory=mem)
 
     def draw_condition() -> dict[str, Any]:
         """A condition the env accepts (its config is checked without building an env)."""
@@ -474,7 +444,7 @@ def run_vector_soak(steps: int, seed: int = 0, *, num_envs: int = 16,
             try:
                 EnvConfig.from_kwargs(**condition)
             except ValueError as e:
-                skip(condition, e)
+                tally.skip(condition, e, report["sub_envs"])
                 continue
             return condition
 
@@ -492,7 +462,7 @@ def run_vector_soak(steps: int, seed: int = 0, *, num_envs: int = 16,
                 if not head.startswith("sub-env ") or not head[8:].isdigit():
                     raise
                 k = int(head[8:])
-                skip(conditions[k], e)
+                tally.skip(conditions[k], e, report["sub_envs"])
                 conditions[k] = draw_condition()
 
     while report["steps"] < steps:
@@ -500,7 +470,7 @@ def run_vector_soak(steps: int, seed: int = 0, *, num_envs: int = 16,
         try:
             envs = make_vec(conditions)
         except Exception:
-            record_exception("make", conditions, None)
+            tally.record_exception("make", conditions, None)
             continue
         report["envs"] += 1
         report["sub_envs"] += n
@@ -513,12 +483,12 @@ def run_vector_soak(steps: int, seed: int = 0, *, num_envs: int = 16,
                     obs, infos = envs.reset(seed=[int(s) for s in rng.integers(2**31 - 1,
                                                                                size=n)])
             except Exception:
-                record_exception("reset", conditions, None)
+                tally.record_exception("reset", conditions, None)
                 continue
             for i in range(n):
                 info_i = _sub_info(infos, i)
                 begin_episode(i, info_i, conditions[i])
-                check(obs[i], None, info_i, "reset", conditions[i], sub_modes[i], space)
+                tally.check(obs[i], None, info_i, "reset", conditions[i], sub_modes[i], space)
             if memory["rss_start_mb"] is None:
                 memory["rss_start_mb"] = sample_memory()
             ended, ended_by_sub_env = 0, np.zeros(n, dtype=bool)
@@ -531,9 +501,9 @@ def run_vector_soak(steps: int, seed: int = 0, *, num_envs: int = 16,
                         warnings.simplefilter("ignore")
                         obs, rewards, terminations, truncations, infos = envs.step(actions)
                 except Exception:
-                    record_exception("step", conditions, None)
+                    tally.record_exception("step", conditions, None)
                     for mode in sub_modes:
-                        end_reasons[mode]["exception"] += 1
+                        tally.end_reasons[mode]["exception"] += 1
                     cut_short = False
                     break
                 report["vector_steps"] += 1
@@ -543,35 +513,29 @@ def run_vector_soak(steps: int, seed: int = 0, *, num_envs: int = 16,
                 for i in range(n):
                     mode, condition = sub_modes[i], conditions[i]
                     ks[i] += 1
-                    steps_by_mode[mode] += 1
-                    steps_by_soil[condition["soil"]] += 1
-                    steps_by_randomize[condition["randomize"]] += 1
-                    steps_by_slope_band[bands[i]] += 1
+                    tally.count_step(mode, condition, bands[i])
                     info_i = _sub_info(infos, i)
                     done = bool(terminations[i] or truncations[i])
                     if not done:
-                        check(obs[i], rewards[i], info_i, "step", condition, mode, space)
+                        tally.check(obs[i], rewards[i], info_i, "step", condition, mode, space)
                         continue
                     if final_mask[i]:
                         final_i = _sub_info(final_infos, i)
-                        check(np.asarray(infos["final_obs"][i]), rewards[i], final_i, "final",
+                        tally.check(np.asarray(infos["final_obs"][i]), rewards[i], final_i, "final",
                               condition, mode, space)
                         reason = (str(final_i.get("termination_reason")) if terminations[i]
                                   else "time_limit")
                     else:  # an ended episode must come with its final observation
                         reason = "no_final_obs"
-                        report["exceptions"] += 1
-                        if len(exception_samples) < _SAMPLES:
-                            exception_samples.append({
-                                "where": "autoreset", "condition": condition, "mode": mode,
-                                "step": report["steps"], "error": f"sub-env {i} ended its "
-                                "episode without info['final_obs']"})
-                    end_reasons[mode][reason] += 1
+                        tally.record_exception("autoreset", condition, mode,
+                                               error=f"sub-env {i} ended its episode without "
+                                               "info['final_obs']")
+                    tally.end_reasons[mode][reason] += 1
                     ended += 1
                     ended_by_sub_env[i] = True
                     report["autoresets"] += 1
                     begin_episode(i, info_i, condition)
-                    check(obs[i], None, info_i, "reset", condition, sub_modes[i], space)
+                    tally.check(obs[i], None, info_i, "reset", condition, sub_modes[i], space)
                     if report["autoresets"] % memory_block == 0:
                         memory["samples"].append([report["autoresets"], sample_memory()])
                 if progress_bar is not None:
@@ -582,12 +546,12 @@ def run_vector_soak(steps: int, seed: int = 0, *, num_envs: int = 16,
             memory["rss_end_mb"] = sample_memory()  # (the vector env still open)
             if cut_short:  # the episodes cut short by the budget or the rebuild
                 for mode in sub_modes:
-                    end_reasons[mode]["unfinished"] += 1
+                    tally.end_reasons[mode]["unfinished"] += 1
         finally:
             try:
                 envs.close()
             except Exception:
-                record_exception("close", conditions, None)
+                tally.record_exception("close", conditions, None)
     return snapshot(final=True)
 
 
