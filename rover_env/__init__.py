@@ -5,6 +5,9 @@ Importing the package only registers the environments with Gymnasium, so that
 (including SubprocVecEnv children); the environment module itself is imported by ``gym.make``.
 Only v1 is registered: ``gym.make`` of v0 raises Gymnasium's ``DeprecatedEnv`` naming v1 (the
 version history is in :class:`rover_env.envs.slope_traverse.RoverSlopeTraverseEnv`).
+``gym.make_vec(ENV_ID, num_envs=N)`` gives the native vector env
+(:class:`rover_env.vector.RoverSlopeTraverseVectorEnv`, the registered ``vector_entry_point``);
+``vectorization_mode="sync"`` or ``"async"`` gives Gymnasium's wrappers of N single envs.
 """
 
 import gymnasium
