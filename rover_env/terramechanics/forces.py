@@ -8,7 +8,7 @@ puts the kink of sigma(theta) at a segment boundary and the grading absorbs the 
 of (cos theta - cos theta_f)^n for n < 1, so the rule converges fast; its error against adaptive
 quadrature is tested for every preset (<= 0.5% of max(|F|, 1 N), moments of max(|M|, 0.01 N m)).
 
-Numerical choices (``docs/model.md``, "Numerical points"):
+Numerical choices (``docs/model.md``, "Numerics"):
 
 * sinkage is clipped to [0, r]; zero sinkage gives an empty patch and exactly zero force;
 * the slip ratio is clipped to [-1, 1], and theta_m to [theta_r, theta_f];
