@@ -92,6 +92,8 @@ def test_throughput_counts_steps():
 
     rate = throughput.steps_per_s(1, 256)
     assert np.isfinite(rate) and rate > 0
+    native = throughput.steps_per_s(2, 256, native=True)
+    assert np.isfinite(native) and native > 0
 
 
 def test_episode_seeds_make_a_fixed_episode_set():
