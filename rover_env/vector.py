@@ -189,14 +189,7 @@ class RoverSlopeTraverseVectorEnv(VectorEnv):
         infos: dict[str, Any] = {}
         self._elapsed_steps += 1
         for i, env in enumerate(envs):
-            # RoverSlopeTraverseEnv.step after its physics, as it does it
-            state = env._read_state()
-            reward, reward_info, reason = env.task.after_step(state.frame, env.sim.energy_j,
-                                                              state.telemetry.slip_ratio)
-            obs = env._observation(state)
-            info = env._info(state, reward_info, reason)
-            rewards[i] = reward
-            terminations[i] = reason is not None
+            obs, rewards[i], terminations[i], _, info = env.finish_step()
             truncations[i] = (self.max_episode_steps is not None
                               and self._elapsed_steps[i] >= self.max_episode_steps)
             if terminations[i] or truncations[i]:

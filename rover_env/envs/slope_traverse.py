@@ -524,6 +524,13 @@ class RoverSlopeTraverseEnv(gym.Env, EzPickle):
             raise RuntimeError("call reset() before step()")
         self.sim.set_commands(*self.action_scaling.commands(_checked_action(action)))
         self.sim.step(self.physics_steps_per_control)
+        return self.finish_step()
+
+    def finish_step(self) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
+        """The second half of :meth:`step`, once the control period's physics has run: read the
+        state, reward, check the end, observe. :class:`rover_env.vector.
+        RoverSlopeTraverseVectorEnv` calls it for each sub-env after stepping all their physics
+        together, so a sub-env's step is this env's step."""
         state = self._read_state()
         reward, reward_info, reason = self.task.after_step(state.frame, self.sim.energy_j,
                                                            state.telemetry.slip_ratio)
