@@ -57,7 +57,7 @@ from .envs.slope_traverse import RoverSlopeTraverseEnv
 from .sim import SimBatch
 from .validation import is_int
 
-__all__ = ["RoverSlopeTraverseVectorEnv", "sub_env_kwargs"]
+__all__ = ["RoverSlopeTraverseVectorEnv", "per_env_entries", "sub_env_kwargs"]
 
 
 def sub_env_kwargs(num_envs: int, env_kwargs: Mapping[str, Any],
@@ -67,6 +67,14 @@ def sub_env_kwargs(num_envs: int, env_kwargs: Mapping[str, Any],
     ``env_kwargs_per_env`` (a mapping, or a condition name for ``{"condition": name}``)."""
     if env_kwargs_per_env is None:
         return [dict(env_kwargs) for _ in range(num_envs)]
+    entries = per_env_entries(env_kwargs_per_env)
+    return [{**env_kwargs, **entries[i % len(entries)]} for i in range(num_envs)]
+
+
+def per_env_entries(env_kwargs_per_env: Sequence[Mapping[str, Any] | str]
+                    ) -> list[dict[str, Any]]:
+    """The validated entries of ``env_kwargs_per_env``, each as a dict of keyword arguments
+    (ValueError for anything but a non-empty list of mappings or condition names)."""
     if isinstance(env_kwargs_per_env, (str, Mapping)) or not isinstance(
             env_kwargs_per_env, Sequence) or len(env_kwargs_per_env) == 0:
         raise ValueError(f"env_kwargs_per_env={env_kwargs_per_env!r} is invalid: must be a "
@@ -81,7 +89,7 @@ def sub_env_kwargs(num_envs: int, env_kwargs: Mapping[str, Any],
         else:
             raise ValueError(f"env_kwargs_per_env[{k}]={entry!r} is invalid: must be a mapping "
                              "of keyword arguments or a condition name")
-    return [{**env_kwargs, **entries[i % len(entries)]} for i in range(num_envs)]
+    return entries
 
 
 class RoverSlopeTraverseVectorEnv(VectorEnv):

@@ -27,7 +27,7 @@ import gymnasium as gym
 import yaml
 
 from rover_env import ENV_ID, ENV_NAME
-from rover_env.vector import sub_env_kwargs
+from rover_env.vector import per_env_entries, sub_env_kwargs
 
 __all__ = [
     "ALGOS",
@@ -126,10 +126,8 @@ def resolve_wrapper(spec: dict[str, dict] | None):
 
 def per_env_kwargs(spec) -> list[dict[str, Any]] | None:
     """The YAML's ``env_kwargs_per_env``: None, or a non-empty list of mappings (validated by
-    the rule both VecEnv paths share, :func:`rover_env.vector.sub_env_kwargs`)."""
-    if spec is None:
-        return None
-    return sub_env_kwargs(len(spec) if isinstance(spec, list) else 1, {}, spec)
+    the rule both VecEnv paths share, :func:`rover_env.vector.per_env_entries`)."""
+    return None if spec is None else per_env_entries(spec)
 
 
 # ------------------------------------------------------------------ envs
