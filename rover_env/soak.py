@@ -84,6 +84,7 @@ from .cli import int_at_least
 from .config import EnvConfig
 from .progress import add_progress_bar_flag, progress_bar, progress_enabled
 from .terramechanics import SOIL_PRESETS  # importing the package registered the env
+from .vector import unbatch_info
 
 __all__ = ["ACTION_MODES", "MAX_SOAK_SLOPE_DEG", "MEMORY_BLOCK_AUTORESETS", "main", "rss_mb",
            "run_soak", "run_vector_soak"]
@@ -363,17 +364,11 @@ def rss_mb() -> tuple[float, str]:
         return peak / (2**20 if sys.platform == "darwin" else 2**10), "getrusage_peak"
 
 
-def _sub_info(infos: dict[str, Any], i: int) -> dict[str, Any]:
-    """Sub-env ``i``'s entries of a vector env's ``info`` (``_key`` masks applied, the
-    ``final_obs`` / ``final_info`` of autoresets left out)."""
-    out = {}
-    for key, value in infos.items():
-        if key.startswith("_") or key in ("final_obs", "final_info"):
-            continue
-        mask = infos.get("_" + key)
-        if isinstance(value, np.ndarray) and (mask is None or bool(mask[i])):
-            out[key] = value[i]
-    return out
+def _sub_infos(infos: dict[str, Any], n: int) -> list[dict[str, Any]]:
+    """Each sub-env's entries of a vector env's ``info`` (:func:`rover_env.vector.unbatch_info`),
+    the ``final_obs`` / ``final_info`` of autoresets left out (they are checked as such)."""
+    return [{k: v for k, v in info.items() if k not in ("final_obs", "final_info")}
+            for info in unbatch_info(infos, n)]
 
 
 def run_vector_soak(steps: int, seed: int = 0, *, num_envs: int = 16,
@@ -482,11 +477,12 @@ def run_vector_soak(steps: int, seed: int = 0, *, num_envs: int = 16,
                     warnings.simplefilter("ignore")
                     obs, infos = envs.reset(seed=[int(s) for s in rng.integers(2**31 - 1,
                                                                                size=n)])
+                sub_infos = _sub_infos(infos, n)
             except Exception:
                 tally.record_exception("reset", conditions, None)
                 continue
             for i in range(n):
-                info_i = _sub_info(infos, i)
+                info_i = sub_infos[i]
                 begin_episode(i, info_i, conditions[i])
                 tally.check(obs[i], None, info_i, "reset", conditions[i], sub_modes[i], space)
             if memory["rss_start_mb"] is None:
@@ -500,6 +496,8 @@ def run_vector_soak(steps: int, seed: int = 0, *, num_envs: int = 16,
                     with warnings.catch_warnings():
                         warnings.simplefilter("ignore")
                         obs, rewards, terminations, truncations, infos = envs.step(actions)
+                    sub_infos = _sub_infos(infos, n)
+                    final_infos = _sub_infos(infos.get("final_info", {}), n)
                 except Exception:
                     tally.record_exception("step", conditions, None)
                     for mode in sub_modes:
@@ -509,20 +507,19 @@ def run_vector_soak(steps: int, seed: int = 0, *, num_envs: int = 16,
                 report["vector_steps"] += 1
                 report["steps"] += n
                 final_mask = infos.get("_final_obs", np.zeros(n, dtype=bool))
-                final_infos = infos.get("final_info", {})
                 for i in range(n):
                     mode, condition = sub_modes[i], conditions[i]
                     ks[i] += 1
                     tally.count_step(mode, condition, bands[i])
-                    info_i = _sub_info(infos, i)
+                    info_i = sub_infos[i]
                     done = bool(terminations[i] or truncations[i])
                     if not done:
                         tally.check(obs[i], rewards[i], info_i, "step", condition, mode, space)
                         continue
                     if final_mask[i]:
-                        final_i = _sub_info(final_infos, i)
-                        tally.check(np.asarray(infos["final_obs"][i]), rewards[i], final_i, "final",
-                              condition, mode, space)
+                        final_i = final_infos[i]
+                        tally.check(np.asarray(infos["final_obs"][i]), rewards[i], final_i,
+                                    "final", condition, mode, space)
                         reason = (str(final_i.get("termination_reason")) if terminations[i]
                                   else "time_limit")
                     else:  # an ended episode must come with its final observation

@@ -57,7 +57,7 @@ from .envs.slope_traverse import RoverSlopeTraverseEnv
 from .sim import SimBatch
 from .validation import is_int
 
-__all__ = ["RoverSlopeTraverseVectorEnv", "per_env_entries", "sub_env_kwargs"]
+__all__ = ["RoverSlopeTraverseVectorEnv", "per_env_entries", "sub_env_kwargs", "unbatch_info"]
 
 
 def sub_env_kwargs(num_envs: int, env_kwargs: Mapping[str, Any],
@@ -90,6 +90,27 @@ def per_env_entries(env_kwargs_per_env: Sequence[Mapping[str, Any] | str]
             raise ValueError(f"env_kwargs_per_env[{k}]={entry!r} is invalid: must be a mapping "
                              "of keyword arguments or a condition name")
     return entries
+
+
+def unbatch_info(infos: dict[str, Any], num_envs: int) -> list[dict[str, Any]]:
+    """A Gymnasium vector info (arrays over the sub-envs with ``_key`` masks, nested dicts
+    likewise) as one dict per sub-env holding the keys its mask marks."""
+    out: list[dict[str, Any]] = [{} for _ in range(num_envs)]
+    for key, value in infos.items():
+        mask = infos.get(f"_{key}")
+        if mask is None:
+            if key.startswith("_") and key[1:] in infos:
+                continue  # a mask
+            raise ValueError(f"info key {key!r} has no mask '_{key}'")
+        if isinstance(value, dict):
+            nested = unbatch_info(value, num_envs)
+            for i in np.flatnonzero(mask):
+                out[i][key] = nested[i]
+            continue
+        for i in np.flatnonzero(mask):
+            item = value[i]
+            out[i][key] = item.copy() if isinstance(item, np.ndarray) else item
+    return out
 
 
 class RoverSlopeTraverseVectorEnv(VectorEnv):

@@ -14,8 +14,9 @@ import yaml
 from stable_baselines3.common.vec_env import DummyVecEnv
 
 from rover_env import ENV_ID
+from rover_env.vector import unbatch_info
 from train import train as train_mod
-from train.native_vec_env import NativeVecEnv, make_native_vec_env, unbatch_info
+from train.native_vec_env import NativeVecEnv, make_native_vec_env
 
 REPO = Path(__file__).resolve().parent.parent
 KWARGS = {"condition": "held-out", "goal_distance_m": 0.3}

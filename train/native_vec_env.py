@@ -26,30 +26,11 @@ import numpy as np
 from gymnasium.vector import AutoresetMode
 from stable_baselines3.common.vec_env import VecEnv
 
+from rover_env.vector import unbatch_info
+
 from .common import gym_id
 
-__all__ = ["NativeVecEnv", "make_native_vec_env", "unbatch_info"]
-
-
-def unbatch_info(infos: dict[str, Any], num_envs: int) -> list[dict[str, Any]]:
-    """A Gymnasium vector info (arrays over the sub-envs with ``_key`` masks, nested dicts
-    likewise) as one dict per sub-env holding the keys its mask marks."""
-    out: list[dict[str, Any]] = [{} for _ in range(num_envs)]
-    for key, value in infos.items():
-        mask = infos.get(f"_{key}")
-        if mask is None:
-            if key.startswith("_") and key[1:] in infos:
-                continue  # a mask
-            raise ValueError(f"info key {key!r} has no mask '_{key}'")
-        if isinstance(value, dict):
-            nested = unbatch_info(value, num_envs)
-            for i in np.flatnonzero(mask):
-                out[i][key] = nested[i]
-            continue
-        for i in np.flatnonzero(mask):
-            item = value[i]
-            out[i][key] = item.copy() if isinstance(item, np.ndarray) else item
-    return out
+__all__ = ["NativeVecEnv", "make_native_vec_env"]
 
 
 class NativeVecEnv(VecEnv):
