@@ -61,6 +61,14 @@ class SensorNoise:
                 value = non_negative(f.name, value)
             object.__setattr__(self, f.name, value)
 
+    def scaled(self, factor: float) -> "SensorNoise":
+        """Every standard deviation and the delay times ``factor`` (>= 0): ``0`` is ideal
+        sensing, ``2`` applied to ``realistic`` is the ``strong`` preset. For sweeps of the
+        noise a policy meets (``train.evaluate --sensing-noise-scale``)."""
+        factor = non_negative("factor", factor)
+        return SensorNoise(**{f.name: factor * getattr(self, f.name)
+                              for f in dataclasses.fields(self)})
+
     @property
     def ideal(self) -> bool:
         return all(getattr(self, f.name) == 0.0 for f in dataclasses.fields(self))

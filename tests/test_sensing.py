@@ -86,3 +86,14 @@ def test_bad_noise_names_the_field(kwargs, field):
 def test_bad_sensing_argument():
     with pytest.raises(ValueError, match="sensing"):
         RoverSlopeTraverseEnv(sensing="perfect")
+
+
+def test_scaled_noise_spans_ideal_to_strong():
+    realistic = SENSOR_PRESETS["realistic"]
+    assert realistic.scaled(0.0).ideal
+    assert realistic.scaled(1.0) == realistic
+    assert realistic.scaled(2.0) == SENSOR_PRESETS["strong"]
+    with pytest.raises(ValueError, match="factor=-0.5 is invalid"):
+        realistic.scaled(-0.5)
+    with pytest.raises(ValueError, match="odometry_delay_s=6.0 is invalid"):
+        realistic.scaled(20.0)

@@ -137,3 +137,31 @@ def test_pairs_are_paired_on_seeds(tmp_path):
     (row,) = distill.pairs([path], "s", ["c"])
     assert (row["won"], row["lost"], row["episodes"]) == (2, 1, 5)
     assert row["difference"] == pytest.approx(0.2) and row["mcnemar_p"] == pytest.approx(1.0)
+
+
+def _fake_distill_run(path, seed, success, select_episodes=20):
+    path.mkdir(parents=True)
+    iterations = [{"aggregate_steps": 100 * (i + 1), **({"select_success": s} if s is not None
+                                                        else {})}
+                  for i, s in enumerate(success)]
+    (path / "summary.json").write_text(json.dumps({
+        "args": {"seed": seed, "select_episodes": select_episodes, "select_condition": "hard"},
+        "iterations": iterations, "selected_iteration": len(success) - 1,
+        "controller_select_success": 0.4}))
+
+
+def test_student_curves_plot_each_run_and_reject_runs_without_selection(tmp_path, capsys):
+    from train.studies import student_curves
+
+    _fake_distill_run(tmp_path / "s1", 1, [0.2, 0.5, 0.55])
+    _fake_distill_run(tmp_path / "s2", 2, [0.3, 0.45, 0.6])
+    out = tmp_path / "curves.png"
+    curves = student_curves.main([str(tmp_path / "s1"), str(tmp_path / "s2"), "--out", str(out)])
+    assert [c["seed"] for c in curves] == [1, 2]
+    assert list(curves[1]["labels"]) == [100, 200, 300]
+    assert out.stat().st_size > 10_000
+    assert "| s2 | 2 (selected) | 300 | 0.60 |" in capsys.readouterr().out
+    _fake_distill_run(tmp_path / "s3", 3, [0.3, None])
+    with pytest.raises(SystemExit):
+        student_curves.main([str(tmp_path / "s3"), "--out", str(out)])
+    assert "no selection scores" in capsys.readouterr().err

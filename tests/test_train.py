@@ -189,8 +189,47 @@ def test_extra_conditions_are_evaluated_and_reported_by_name(tmp_path):
     assert "held-out-deformable" in (tmp_path / "r" / "report.md").read_text()
 
 
+def test_sensing_noise_scale_reaches_the_envs(tmp_path, monkeypatch):
+    """--sensing-noise-scale K replaces every job's sensing by the realistic preset times K."""
+    from rover_env.sensing import SENSOR_PRESETS
+
+    seen = []
+    real = evaluate.make_jobs
+    monkeypatch.setattr(evaluate, "make_jobs",
+                        lambda *a: seen.append(a[4]) or real(*a))
+    evaluate.main(["--policy", "closed_loop", "--episodes", "1", "--conditions", "hard",
+                   "--sensing-noise-scale", "4", "--no-progress-bar", "--out", str(tmp_path)])
+    noise = seen[0]["sensing"]
+    assert noise.slip_ratio_std == pytest.approx(4 * SENSOR_PRESETS["realistic"].slip_ratio_std)
+    assert noise.odometry_delay_s == pytest.approx(1.2)
+
+
+def test_report_gives_success_by_family_for_held_out():
+    """held-out's section has a row per policy of success by family, seed s in family s % 6;
+    a condition of one family has none."""
+    from rover_env.conditions import HELD_OUT_FAMILIES
+
+    names = list(HELD_OUT_FAMILIES)
+    rows = [{"policy": "closed_loop", "condition": c, "seed": s, "success": int(s % 6 == 0),
+             "termination_reason": "goal_reached" if s % 6 == 0 else "slid_downhill",
+             "traction_margin": 3.0, "time_s": 20.0, "cross_track_error_m": 0.1,
+             "energy_j": 500.0, "mean_slip_ratio": 0.3, "max_sinkage_m": 0.04}
+            for c in ("held-out", "hard") for s in range(12)]
+    summary = evaluate.summarize(rows)
+    assert summary[("closed_loop", "held-out")]["families"] == {
+        name: (1.0 if i == 0 else 0.0, 2) for i, name in enumerate(names)}
+    assert summary[("closed_loop", "hard")]["families"] == {}
+    lines = evaluate.report_lines(summary, ["closed_loop"], "held-out")
+    assert "| policy | " + " | ".join(names) + " |" in lines
+    assert "| closed_loop | 1.00 (2) | " + " | ".join(["0.00 (2)"] * 5) + " |" in lines
+    assert not any("by family" in line
+                   for line in evaluate.report_lines(summary, ["closed_loop"], "hard"))
+
+
 @pytest.mark.parametrize(("args", "flag"), [
     (["--conditions"], "--conditions"), (["--policy"], "--policy"),
+    (["--sensing-noise-scale", "-1"], "--sensing-noise-scale"),
+    (["--sensing-noise-scale", "20"], "--sensing-noise-scale"),
     (["--chunk-episodes", "0"], "--chunk-episodes"), (["--physics-dt", "-1"], "--physics-dt"),
     (["--physics-dt", "0.5"], "--physics-dt"),
     (["--conditions", "nominal", "nominal"], "--conditions"),

@@ -17,7 +17,8 @@ the error is the mean |y - y_goal| over the episode), ``DIR/report.md`` (per con
 rates with Wilson 95% intervals, error/time/energy over successful episodes, end reasons;
 paired comparisons with the best baseline of the condition: success difference with its 95%
 interval, episodes won/lost, the exact McNemar p-value, paired differences of error, time and
-energy over the episodes both finish; success by traction-margin band),
+energy over the episodes both finish; success by traction-margin band and, for ``held-out``,
+by family),
 ``DIR/trajectories.json`` (the first ``TRAJECTORIES_PER_POLICY`` nominal episodes of each
 policy: x, y and goal per control step; :func:`write_trajectories`),
 ``DIR/trajectories_nominal.png`` and ``DIR/success_and_error.png``.
@@ -52,7 +53,7 @@ from agents.registry import (
 )
 from rover_env import ENV_ID
 from rover_env.cli import int_at_least
-from rover_env.conditions import CONDITION_NAMES, EXTRA_CONDITIONS, MARGIN_BANDS
+from rover_env.conditions import CONDITION_NAMES, EXTRA_CONDITIONS, MARGIN_BANDS, get_condition
 from rover_env.progress import ProgressBars, add_progress_bar_flag, progress_enabled
 
 from . import stats
@@ -124,7 +125,8 @@ def _mean(values) -> float:
 def summarize(rows: list[dict]) -> dict[tuple[str, str], dict]:
     """Per (policy, condition): success rate with its Wilson interval; error, time and energy
     means over the successful episodes; slip and sinkage over all; end reasons; success by
-    margin band; the rows by seed (for the paired comparisons)."""
+    margin band; success by family for a condition of several (``held-out``: seed s plays
+    family s % 6); the rows by seed (for the paired comparisons)."""
     groups: dict[tuple[str, str], list[dict]] = defaultdict(list)
     for r in rows:
         groups[(r["policy"], r["condition"])].append(r)
@@ -146,9 +148,26 @@ def summarize(rows: list[dict]) -> dict[tuple[str, str], dict]:
             "max_sinkage_m": _mean([r["max_sinkage_m"] for r in rs]),
             "reasons": Counter(r["termination_reason"] for r in rs),
             "bands": bands,
+            "families": _success_by_family(key[1], rs),
             "by_seed": {r["seed"]: r for r in rs},
         }
     return out
+
+
+def _success_by_family(condition: str, rows: list[dict]) -> dict[str, tuple[float, int]]:
+    """Success rate and episode count per family of ``condition`` (name -> (rate, n)), in the
+    condition's family order; empty for a condition of one family or one not in the
+    benchmark (a merged report may carry any name)."""
+    try:
+        cond = get_condition(condition)
+    except ValueError:
+        return {}
+    if len(cond.families) < 2:
+        return {}
+    groups: dict[str, list[bool]] = {name: [] for name in cond.family_names}
+    for r in rows:
+        groups[cond.family_names[cond.family_of_seed(r["seed"])]].append(r["success"])
+    return {name: (float(np.mean(v)), len(v)) for name, v in groups.items() if v}
 
 
 def best_baseline(summary, condition: str, policies: list[str]) -> str | None:
@@ -255,6 +274,17 @@ def report_lines(summary, policies: list[str], condition: str) -> list[str]:
             bands = summary[(p, condition)]["bands"]
             cells = [f"{bands[b][0]:.2f} ({bands[b][1]})" if b in bands else "-"
                      for b in band_keys]
+            lines.append(f"| {p} | " + " | ".join(cells) + " |")
+    family_names = list(dict.fromkeys(
+        f for p in ranked for f in summary[(p, condition)]["families"]))
+    if family_names:
+        lines += ["", "Success by family (rate (episodes); seed s plays family s % "
+                  f"{len(get_condition(condition).families)}):", "",
+                  "| policy | " + " | ".join(family_names) + " |",
+                  "|---|" + "---|" * len(family_names)]
+        for p in ranked:
+            fam = summary[(p, condition)]["families"]
+            cells = [f"{fam[f][0]:.2f} ({fam[f][1]})" if f in fam else "-" for f in family_names]
             lines.append(f"| {p} | " + " | ".join(cells) + " |")
     return lines + [""]
 
@@ -467,6 +497,10 @@ def build_parser() -> argparse.ArgumentParser:
                         help="every condition with deformable_terrain=True (ruts the wheels "
                              "leave and the wheels behind them feel; docs/experiments/"
                              "deformable_terrain.md), to pair with a run without it")
+    parser.add_argument("--sensing-noise-scale", type=float, default=None, metavar="K",
+                        help="every condition with sensing = the realistic preset's noise and "
+                             "delay times K (0: ideal, 2: the strong preset), replacing each "
+                             "family's own (held-out's strong-sensing family included)")
     parser.add_argument("--out", type=Path, required=True)
     add_progress_bar_flag(parser)
     return parser
@@ -502,6 +536,15 @@ def main(argv=None) -> dict:
             parser.error(f"argument --physics-dt: {exc}")
     if args.deformable_terrain:
         overrides["deformable_terrain"] = True
+    if args.sensing_noise_scale is not None:
+        from rover_env.config import EnvConfig
+        from rover_env.sensing import SENSOR_PRESETS
+
+        try:
+            overrides["sensing"] = SENSOR_PRESETS["realistic"].scaled(args.sensing_noise_scale)
+            EnvConfig.from_kwargs(sensing=overrides["sensing"])
+        except ValueError as exc:
+            parser.error(f"argument --sensing-noise-scale: {exc}")
     for spec in specs:  # fail early on a bad name or path
         check_policy_spec(spec)
     args.out.mkdir(parents=True, exist_ok=True)
