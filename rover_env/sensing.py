@@ -61,7 +61,7 @@ class SensorNoise:
                 value = non_negative(f.name, value)
             object.__setattr__(self, f.name, value)
 
-    def scaled(self, factor: float) -> "SensorNoise":
+    def scaled(self, factor: float) -> SensorNoise:
         """Every standard deviation and the delay times ``factor`` (>= 0): ``0`` is ideal
         sensing, ``2`` applied to ``realistic`` is the ``strong`` preset. For sweeps of the
         noise a policy meets (``train.evaluate --sensing-noise-scale``)."""

@@ -63,8 +63,13 @@ from .terramechanics.forces import (
 )
 from .units import EARTH_GRAVITY_M_S2
 from .validation import finite, invalid, is_int, non_negative, positive
-from .wheel_contact import (_N_TELEMETRY, SLIP_DAMPING_SCHEMES, VERTICAL_SCHEMES, WheelSoilContact,
-                            wheel_contact)
+from .wheel_contact import (
+    _N_TELEMETRY,
+    SLIP_DAMPING_SCHEMES,
+    VERTICAL_SCHEMES,
+    WheelSoilContact,
+    wheel_contact,
+)
 
 log = logging.getLogger(__name__)
 

@@ -40,3 +40,18 @@ def test_runs_over_different_seeds_are_refused(tmp_path):
     _write(on, {"closed_loop": [1, 0]})
     with pytest.raises(ValueError, match="different seeds"):
         ruts_effect.rows(str(off), str(on))
+
+
+def test_teacher_pairs_rows_name_their_condition_and_pair_with_the_reference(tmp_path):
+    """train.studies.teacher_pairs (the same paired statistics, against a reference policy)."""
+    from train.studies import teacher_pairs
+
+    path = tmp_path / "e.csv"
+    _write(path, {"privileged_planner": [1, 1, 0, 0], "privileged_cem": [1, 0, 1, 1]})
+    rows = [{**r, "seed": int(r["seed"])} for r in csv.DictReader(open(path))]
+    lines = teacher_pairs.pair_lines(rows, "privileged_planner", None)
+    assert len(lines) == 3
+    cells = [c.strip() for c in lines[2].split("|")[1:-1]]
+    assert cells[:3] == ["hard", "0-3 (4)", "privileged_cem"]
+    assert cells[3].startswith("0.75") and cells[4].startswith("0.50")
+    assert cells[5].startswith("+0.25") and cells[6] == "2 / 1"

@@ -90,3 +90,18 @@ def test_learning_curve_plot(tmp_path):
     np.savez(run / "evaluations.npz", timesteps=np.array([10]), results=np.zeros((1, 2)))
     with pytest.raises(ValueError, match="no success log"):
         plot_learning_curves.main([str(run), "--out", str(tmp_path / "lc.png")])
+
+
+def test_paired_success_pairs_on_common_seeds_and_checks_them():
+    a = {0: 1, 1: 1, 2: 0, 3: 1, 9: 1}
+    b = {0: 0, 1: 1, 2: 1, 3: 0}
+    c = stats.paired_success(a, b)
+    assert c["seeds"] == [0, 1, 2, 3]
+    assert (c["won"], c["lost"]) == (2, 1)
+    assert c["difference"][0] == pytest.approx(0.25)
+    assert c["a_success"][0] == pytest.approx(0.75) and c["b_success"][0] == pytest.approx(0.5)
+    assert c["p"] == pytest.approx(stats.mcnemar_exact([1, 1, 0, 1], [0, 1, 1, 0])[2])
+    with pytest.raises(ValueError, match="1 differ"):
+        stats.paired_success(a, b, same_seeds=True)
+    with pytest.raises(ValueError, match="no seed in common"):
+        stats.paired_success({0: 1}, {1: 1})

@@ -449,14 +449,12 @@ def pairs(csv_paths: list[Path], policy: str, against: list[str]) -> list[dict]:
             b = rows.get((other, condition))
             if b is None:
                 continue
-            seeds = sorted(set(a) & set(b))
-            sa, sb = np.array([a[s] for s in seeds]), np.array([b[s] for s in seeds])
-            won, lost, pval = stats.mcnemar_exact(sa, sb)
+            c = stats.paired_success(a, b)
             out.append({"condition": condition, "policy": policy, "against": other,
-                        "episodes": len(seeds), "seeds": f"{seeds[0]}-{seeds[-1]}",
-                        "policy_success": stats.wilson(sa), "against_success": stats.wilson(sb),
-                        "difference": float(sa.mean() - sb.mean()), "won": won, "lost": lost,
-                        "mcnemar_p": pval})
+                        "episodes": len(c["seeds"]), "seeds": f"{c['seeds'][0]}-{c['seeds'][-1]}",
+                        "policy_success": c["a_success"], "against_success": c["b_success"],
+                        "difference": c["difference"][0], "won": c["won"], "lost": c["lost"],
+                        "mcnemar_p": c["p"]})
     return out
 
 

@@ -13,7 +13,8 @@ import math
 import numpy as np
 from scipy import stats
 
-__all__ = ["wilson", "mcnemar_exact", "paired_rate_difference", "paired_mean_difference"]
+__all__ = ["wilson", "mcnemar_exact", "paired_rate_difference", "paired_mean_difference",
+           "paired_success"]
 
 CONFIDENCE = 0.95
 
@@ -60,6 +61,24 @@ def paired_mean_difference(a, b, confidence: float = CONFIDENCE) -> tuple[float,
         return float(d.mean()), float(d.mean()), float(d.mean())
     ci = stats.ttest_rel(a, b).confidence_interval(confidence_level=confidence)
     return float(d.mean()), float(ci.low), float(ci.high)
+
+
+def paired_success(a: dict[int, int], b: dict[int, int], same_seeds: bool = False) -> dict:
+    """Two policies' 0/1 outcomes by seed (``{seed: success}``), paired on the seeds both ran:
+    ``seeds`` (sorted), each one's rate with its Wilson interval (``a_success``,
+    ``b_success``), ``difference`` (mean a - b with its paired bootstrap interval), ``won`` /
+    ``lost`` (episodes only a / only b succeeded on) and the exact McNemar ``p``. With
+    ``same_seeds`` the two must cover the same seeds (ValueError saying how many differ); no
+    common seed is a ValueError."""
+    if same_seeds and set(a) != set(b):
+        raise ValueError(f"the two cover different seeds ({len(set(a) ^ set(b))} differ)")
+    seeds = sorted(set(a) & set(b))
+    if not seeds:
+        raise ValueError("no seed in common: nothing to pair")
+    x, y = np.array([a[s] for s in seeds]), np.array([b[s] for s in seeds])
+    won, lost, p = mcnemar_exact(x, y)
+    return {"seeds": seeds, "a_success": wilson(x), "b_success": wilson(y),
+            "difference": paired_rate_difference(x, y), "won": won, "lost": lost, "p": p}
 
 
 def _bootstrap_mean(d: np.ndarray, confidence: float, seed: int) -> tuple[float, float, float]:

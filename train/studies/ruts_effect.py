@@ -18,10 +18,8 @@ from __future__ import annotations
 import argparse
 from collections import defaultdict
 
-import numpy as np
-
 from train.report import read_rows
-from train.stats import mcnemar_exact, paired_rate_difference, wilson
+from train.stats import paired_success, wilson
 
 CONTROLLER = "closed_loop"
 
@@ -34,23 +32,19 @@ def read_success(path: str) -> dict[tuple[str, str], dict[int, int]]:
     return out
 
 
-def _paired(a: dict[int, int], b: dict[int, int], what: str) -> tuple[np.ndarray, np.ndarray]:
-    if set(a) != set(b):
-        raise ValueError(f"{what}: the two runs cover different seeds "
-                         f"({len(set(a) ^ set(b))} differ)")
-    seeds = sorted(a)
-    return np.array([a[s] for s in seeds]), np.array([b[s] for s in seeds])
+def _diff(a: dict[int, int], b: dict[int, int], what: str) -> str:
+    """a - b paired on the same seeds: difference [95%] (won / lost, exact McNemar p)."""
+    try:
+        c = paired_success(a, b, same_seeds=True)
+    except ValueError as exc:
+        raise ValueError(f"{what}: {exc}") from None
+    d, lo, hi = c["difference"]
+    return f"{d:+.3f} [{lo:+.2f}, {hi:+.2f}] ({c['won']} / {c['lost']}, p = {c['p']:.2g})"
 
 
-def _rate(x: np.ndarray) -> str:
-    r, lo, hi = wilson(x)
+def _rate(a: dict[int, int]) -> str:
+    r, lo, hi = wilson([a[s] for s in sorted(a)])
     return f"{r:.3f} [{lo:.2f}, {hi:.2f}]"
-
-
-def _diff(a: np.ndarray, b: np.ndarray) -> str:
-    won, lost, p = mcnemar_exact(a, b)
-    d, lo, hi = paired_rate_difference(a, b)
-    return f"{d:+.3f} [{lo:+.2f}, {hi:+.2f}] ({won} / {lost}, p = {p:.2g})"
 
 
 def rows(off_path: str, on_path: str) -> list[dict[str, str]]:
@@ -59,15 +53,14 @@ def rows(off_path: str, on_path: str) -> list[dict[str, str]]:
     table = []
     for key in sorted(set(off) & set(on)):
         policy, condition = key
-        a_off, a_on = _paired(off[key], on[key], f"{policy}/{condition}")
-        row = {"policy": policy, "condition": condition, "episodes": str(a_off.size),
-               "without": _rate(a_off), "with": _rate(a_on), "change": _diff(a_on, a_off)}
+        what = f"{policy}/{condition}"
+        row = {"policy": policy, "condition": condition, "episodes": str(len(off[key])),
+               "without": _rate(off[key]), "with": _rate(on[key]),
+               "change": _diff(on[key], off[key], what)}
         ctrl = (CONTROLLER, condition)
         if policy != CONTROLLER and ctrl in off and ctrl in on:
-            c_off = _paired(off[key], off[ctrl], f"{CONTROLLER}/{condition}")[1]
-            c_on = _paired(on[key], on[ctrl], f"{CONTROLLER}/{condition}")[1]
-            row["gain_without"] = _diff(a_off, c_off)
-            row["gain_with"] = _diff(a_on, c_on)
+            row["gain_without"] = _diff(off[key], off[ctrl], f"{CONTROLLER}/{condition}")
+            row["gain_with"] = _diff(on[key], on[ctrl], f"{CONTROLLER}/{condition}")
         table.append(row)
     return table
 

@@ -39,13 +39,13 @@ def pair_lines(rows: list[dict], reference: str, policies: list[str] | None) -> 
             mine = by.get((name, c))
             if mine is None:
                 continue
-            seeds = sorted(set(mine) & set(ref))
-            a = [int(mine[s]["success"]) for s in seeds]
-            b = [int(ref[s]["success"]) for s in seeds]
-            rate, lo, hi = stats.wilson(a)
-            rrate, rlo, rhi = stats.wilson(b)
-            d, dlo, dhi = stats.paired_rate_difference(a, b)
-            won, lost, p = stats.mcnemar_exact(a, b)
+            pair = stats.paired_success({s: int(r["success"]) for s, r in mine.items()},
+                                        {s: int(r["success"]) for s, r in ref.items()})
+            seeds = pair["seeds"]
+            rate, lo, hi = pair["a_success"]
+            rrate, rlo, rhi = pair["b_success"]
+            d, dlo, dhi = pair["difference"]
+            won, lost, p = pair["won"], pair["lost"], pair["p"]
             reasons = Counter(mine[s]["termination_reason"] for s in seeds)
             lines.append(
                 f"| {c} | {seeds[0]}-{seeds[-1]} ({len(seeds)}) | {name} | {rate:.2f} "
