@@ -28,6 +28,29 @@ def run(tmp_path_factory):
     return out, summary
 
 
+def test_a_resumed_run_is_the_straight_run(run, tmp_path):
+    """One iteration, then --resume to two: the same data and the same student as the fixture's
+    two iterations in one go; --resume with a changed argument or nothing to do is refused."""
+    straight, _ = run
+    out = tmp_path / "resumed"
+    one = [a if a != "2" or TINY[i - 1] != "--iterations" else "1" for i, a in enumerate(TINY)]
+    distill.main(["--out", str(out), *one])
+    summary = distill.main(["--out", str(out), "--resume", *TINY])
+    assert [r["iteration"] for r in summary["iterations"]] == [0, 1]
+    assert summary["resumed"][0]["from_iteration"] == 1
+    a, b = np.load(straight / "dataset.npz"), np.load(out / "dataset.npz")
+    for key in a.files:
+        np.testing.assert_array_equal(a[key], b[key], err_msg=key)
+    obs = np.load(straight / "dataset.npz")["x"][:5]
+    base = np.zeros((5, 8), dtype=np.float32)
+    np.testing.assert_array_equal(load_student(straight / "student_iter1.zip").act(obs, base),
+                                  load_student(out / "student_iter1.zip").act(obs, base))
+    with pytest.raises(ValueError, match="nothing to do"):
+        distill.main(["--out", str(out), "--resume", *TINY])
+    with pytest.raises(ValueError, match="--lr is 0.01, the run's was 0.001"):
+        distill.main(["--out", str(out), "--resume", *TINY, "--iterations", "3", "--lr", "0.01"])
+
+
 def _rollout(agent, env, seed: int, steps: int):
     obs, _ = env.reset(seed=seed)
     observations, actions = [], []

@@ -1,6 +1,7 @@
 """Distil the privileged teacher into a deployable student by DAgger (issue 21, section 2).
 
     python -m train.distill --out runs/student_s1 --seed 1                       # train
+    python -m train.distill --out runs/student_s1 --seed 1 --iterations 6 --resume  # 2 more
     python -m train.distill pairs --episodes-csv DIR/episodes.csv --policy P --against A B
 
 **The student** (:mod:`agents.student`) sees the realistic-sensing observation and its own
@@ -33,6 +34,11 @@ this process).
 **Selection.** With ``--select-episodes N`` each iteration's student (and the controller, once)
 is evaluated on ``--select-condition`` seeds 1000 .. 1000 + N - 1; the best is copied to
 ``OUT/student.zip`` (ties: the later iteration). Without it, the last iteration's student.
+
+**Resume.** ``--resume`` continues the run in ``--out`` to ``--iterations`` (the same
+arguments otherwise): the data of its iterations are read back from ``dataset.npz`` and the
+next iteration starts from its last student, so a run resumed after ``k`` iterations gives the
+same data and students as one run (tested); the run's wall time adds up.
 
 Writes ``OUT/student_iter<i>.zip``, ``OUT/student.zip``, ``OUT/dataset.npz`` (inputs, labels,
 executed actions, raw observations, episode and iteration of each step), ``OUT/summary.json``
@@ -287,7 +293,40 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--select-condition", default="hard")
     parser.add_argument("--time-budget-s", type=float, default=None,
                         help="start no new iteration once the run has taken this long")
+    parser.add_argument("--resume", action="store_true",
+                        help="continue the run in --out (its dataset.npz and summary.json) up "
+                             "to --iterations; every other argument but --workers and "
+                             "--time-budget-s must be the run's")
     return parser
+
+
+#: Arguments a resumed run may change.
+_RESUMABLE = ("iterations", "workers", "time_budget_s", "resume")
+
+
+def _resumed(args) -> tuple[dict, list[dict]]:
+    """The summary and the per-episode data of the run in ``args.out``, to continue it
+    (``--resume``): ValueError naming the argument if it differs from the run's, or if the
+    run already has ``--iterations`` iterations."""
+    summary = json.loads((args.out / "summary.json").read_text())
+    now = {k: (str(v) if isinstance(v, Path) else v) for k, v in vars(args).items()}
+    for key, value in now.items():
+        before = summary["args"].get(key)
+        if key not in _RESUMABLE and before != value:
+            raise ValueError(f"--resume: --{key.replace('_', '-')} is {value!r}, the run's "
+                             f"was {before!r}")
+    done = len(summary["iterations"])
+    if done >= args.iterations:
+        raise ValueError(f"--resume: the run has {done} iterations, --iterations is "
+                         f"{args.iterations}: nothing to do")
+    data = np.load(args.out / "dataset.npz")
+    episodes = []
+    for meta in summary["episodes"]:
+        rows = data["episode"] == meta["episode"]
+        episodes.append({**meta, **{k: data[k][rows] for k in
+                                    ("x", "label", "executed", "obs", "by_teacher")}})
+    summary["args"] = {**summary["args"], **{k: now[k] for k in _RESUMABLE}}
+    return summary, episodes
 
 
 class _InProcess:
@@ -329,25 +368,35 @@ def run(args, argv: list[str] | None = None) -> dict:
     torch.set_num_threads(args.torch_threads)
     config = StudentConfig(window=args.window, hidden=tuple(args.hidden), scale=args.scale)
     teacher_kwargs = _parse_teacher_kwargs(args)
+    command = None if argv is None else " ".join(["python -m train.distill", *argv])
     args.out.mkdir(parents=True, exist_ok=True)
-    summary = {"command": None if argv is None else " ".join(["python -m train.distill", *argv]),
-               "args": {k: (str(v) if isinstance(v, Path) else v) for k, v in vars(args).items()},
-               "teacher": args.teacher, "teacher_kwargs": teacher_kwargs,
-               "student_config": config.to_json(), "iterations": []}
-    episodes: list[dict] = []
-    t_start = time.perf_counter()
-    student_path: str | None = None
-    scores: dict[int, float] = {}
+    if args.resume:
+        summary, episodes = _resumed(args)
+        summary.setdefault("resumed", []).append(
+            {"command": command, "from_iteration": len(summary["iterations"])})
+    else:
+        summary = {"command": command,
+                   "args": {k: (str(v) if isinstance(v, Path) else v)
+                            for k, v in vars(args).items()},
+                   "teacher": args.teacher, "teacher_kwargs": teacher_kwargs,
+                   "student_config": config.to_json(), "iterations": []}
+        episodes = []
+    first_iteration = len(summary["iterations"])
+    t_start = time.perf_counter() - summary.get("wall_s", 0.0)
+    student_path: str | None = (str(args.out / f"student_iter{first_iteration - 1}.zip")
+                                if first_iteration else None)
+    scores: dict[int, float] = {row["iteration"]: row["select_success"]
+                                for row in summary["iterations"] if "select_success" in row}
     with _pool(args.workers) as pool:
-        if args.select_episodes:
+        if args.select_episodes and "controller_select_success" not in summary:
             t = time.perf_counter()
             summary["controller_select_success"] = _select(
                 pool, "closed_loop", args.select_condition, args.select_episodes)
             print(f"controller on {args.select_condition} seeds 1000-"
                   f"{999 + args.select_episodes}: {summary['controller_select_success']:.3f} "
                   f"({time.perf_counter() - t:.0f} s)", flush=True)
-        for it in range(args.iterations):
-            if (it > 0 and args.time_budget_s is not None
+        for it in range(first_iteration, args.iterations):
+            if (it > first_iteration and args.time_budget_s is not None
                     and time.perf_counter() - t_start > args.time_budget_s):
                 print(f"time budget {args.time_budget_s:.0f} s spent: stopping after "
                       f"iteration {it - 1}", flush=True)
