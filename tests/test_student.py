@@ -47,6 +47,8 @@ def test_a_resumed_run_is_the_straight_run(run, tmp_path):
                                   load_student(out / "student_iter1.zip").act(obs, base))
     with pytest.raises(ValueError, match="nothing to do"):
         distill.main(["--out", str(out), "--resume", *TINY])
+    with pytest.raises(ValueError, match="holds no run to continue"):
+        distill.main(["--out", str(tmp_path / "empty"), "--resume", *TINY])
     with pytest.raises(ValueError, match="--lr is 0.01, the run's was 0.001"):
         distill.main(["--out", str(out), "--resume", *TINY, "--iterations", "3", "--lr", "0.01"])
 

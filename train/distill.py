@@ -308,6 +308,9 @@ def _resumed(args) -> tuple[dict, list[dict]]:
     """The summary and the per-episode data of the run in ``args.out``, to continue it
     (``--resume``): ValueError naming the argument if it differs from the run's, or if the
     run already has ``--iterations`` iterations."""
+    if not (args.out / "summary.json").is_file() or not (args.out / "dataset.npz").is_file():
+        raise ValueError(f"--resume: {args.out} holds no run to continue (summary.json and "
+                         "dataset.npz of train.distill)")
     summary = json.loads((args.out / "summary.json").read_text())
     now = {k: (str(v) if isinstance(v, Path) else v) for k, v in vars(args).items()}
     for key, value in now.items():
