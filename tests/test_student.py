@@ -33,8 +33,7 @@ def test_a_resumed_run_is_the_straight_run(run, tmp_path):
     two iterations in one go; --resume with a changed argument or nothing to do is refused."""
     straight, _ = run
     out = tmp_path / "resumed"
-    one = [a if a != "2" or TINY[i - 1] != "--iterations" else "1" for i, a in enumerate(TINY)]
-    distill.main(["--out", str(out), *one])
+    distill.main(["--out", str(out), *TINY, "--iterations", "1"])  # the last --iterations wins
     summary = distill.main(["--out", str(out), "--resume", *TINY])
     assert [r["iteration"] for r in summary["iterations"]] == [0, 1]
     assert summary["resumed"][0]["from_iteration"] == 1

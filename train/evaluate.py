@@ -54,7 +54,9 @@ from agents.registry import (
 from rover_env import ENV_ID
 from rover_env.cli import int_at_least
 from rover_env.conditions import CONDITION_NAMES, EXTRA_CONDITIONS, MARGIN_BANDS, get_condition
+from rover_env.config import EnvConfig
 from rover_env.progress import ProgressBars, add_progress_bar_flag, progress_enabled
+from rover_env.sensing import SENSOR_PRESETS
 
 from . import stats
 
@@ -528,8 +530,6 @@ def main(argv=None) -> dict:
                          f"(install the ray extra: {ray_backend.INSTALL_HINT})")
     overrides = {} if args.physics_dt is None else {"physics_dt_s": args.physics_dt}
     if overrides:  # fail here, not in a worker, on a step the env rejects
-        from rover_env.config import EnvConfig
-
         try:
             EnvConfig.from_kwargs(**overrides)
         except ValueError as exc:
@@ -537,9 +537,6 @@ def main(argv=None) -> dict:
     if args.deformable_terrain:
         overrides["deformable_terrain"] = True
     if args.sensing_noise_scale is not None:
-        from rover_env.config import EnvConfig
-        from rover_env.sensing import SENSOR_PRESETS
-
         try:
             overrides["sensing"] = SENSOR_PRESETS["realistic"].scaled(args.sensing_noise_scale)
             EnvConfig.from_kwargs(sensing=overrides["sensing"])

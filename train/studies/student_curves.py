@@ -1,7 +1,7 @@
 """Learning curves of DAgger students: success on fixed ``hard`` episodes against labels.
 
     python -m train.studies.student_curves runs/student/s1 runs/student/s2 runs/student/s3 \\
-        --out docs/figures/student_curves.png
+        --out assets/figures/student_curves.png
 
 Reads each run's ``summary.json`` (written by ``python -m train.distill --select-episodes N``):
 after every DAgger iteration the student trained on the aggregate was scored on the same
