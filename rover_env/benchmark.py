@@ -18,7 +18,10 @@ differ 2-3x in speed from day to day; the ratio does not); and the same ratio pe
 of the native vector env (:mod:`rover_env.vector`) at 16 sub-envs,
 ``vector_env_step_to_bare_step_ratio`` (the median vector step over 16, same bare step); and
 the env step with ``deformable_terrain=True`` (``deformable_env_step_ms``) with its ratio to
-the same env without it, the two stepped alternately (``deformable_to_plain_env_step_ratio``).
+the same env without it, the two stepped alternately (``deformable_to_plain_env_step_ratio``);
+``decomposition_in_bare_steps``: both env steps split into ``stepSimulation``, the other
+PyBullet calls, the compiled wheel-soil step (batched over the 16 rovers' wheels in the vector
+env, ``batched_contact_kernel_us_per_rover``) and the Python rest (:func:`decomposition`).
 
 ``--physics-dt S`` measures another physics step (the env's control period stays 0.1 s, so an
 env step is 0.1 / S physics steps). ``--profile`` adds ``profile``: where an env step's time
@@ -88,6 +91,7 @@ def run(steps: int = 4000, physics_dt_s: float = DEFAULT_PHYSICS_DT_S) -> dict:
         bare_us = float(np.median(bare))
         io_us = float(np.median(io))
         kernel_us = float(np.median(kernel))
+        batched = _batched_kernel_us(sim, VECTOR_NUM_ENVS, link_states, normal, ground, n)
         steps_per_env_step = _physics_steps_per_env_step(sim.config.physics_dt_s)
         return {
             "physics_dt_s": sim.config.physics_dt_s,
@@ -97,6 +101,9 @@ def run(steps: int = 4000, physics_dt_s: float = DEFAULT_PHYSICS_DT_S) -> dict:
             "wheel_contact_us": float(np.median(contact)),
             "pybullet_io_us": io_us,
             "contact_kernel_us": kernel_us,
+            # the compiled wheel-soil step once for the 4 N wheels of VECTOR_NUM_ENVS rovers, per
+            # rover: what the vector env pays per sub-env and physics step for the kernel
+            "batched_contact_kernel_us_per_rover": batched / VECTOR_NUM_ENVS,
             # An env step that did nothing but these calls (no Python glue, no observation,
             # reward or info): the floor of env_step_to_bare_step_ratio at this physics step.
             "env_step_ratio_floor": steps_per_env_step * (1.0 + (io_us + kernel_us) / bare_us),
@@ -107,6 +114,25 @@ def run(steps: int = 4000, physics_dt_s: float = DEFAULT_PHYSICS_DT_S) -> dict:
         }
     finally:
         sim.close()
+
+
+def _batched_kernel_us(sim: RoverSim, n_rovers: int, link_states, normal, ground,
+                       repeats: int) -> float:
+    """Median time [us] of one call of the compiled wheel-soil step on the wheels of
+    ``n_rovers`` copies of ``sim``'s state (the vector env's one call per physics step)."""
+    from .wheel_contact import QUADRATURE_TABLE, wheel_contact
+
+    c = sim.contact
+    tile = (lambda a: np.tile(a, (n_rovers, 1)) if a.ndim == 2 else np.tile(a, n_rovers))
+    args = (tile(link_states), tile(normal), tile(ground), tile(c._slip), tile(c._tan_beta),
+            tile(c._sim_rows), tile(c._soil_rows), QUADRATURE_TABLE)
+    wheel_contact(*args)
+    times = np.empty(max(repeats, 5))
+    for i in range(times.size):
+        t0 = time.perf_counter()
+        wheel_contact(*args)
+        times[i] = time.perf_counter() - t0
+    return float(np.median(times) * 1e6)
 
 
 def _pybullet_io(sim: RoverSim):
@@ -126,6 +152,25 @@ def _pybullet_io(sim: RoverSim):
     return io
 
 
+def decomposition(result: dict) -> dict:
+    """Where an env step goes, in bare steps, for the single env and per sub-env step of the
+    vector env: the ``stepSimulation`` calls (one bare step each), the other PyBullet calls
+    (``pybullet_io_us`` per physics step), the compiled wheel-soil step (alone for one rover;
+    batched, per rover, in the vector env) and the rest: the Python of the physics loop and of
+    the observation, sensing, reward, termination and ``info``."""
+    bare, k = result["bare_step_us"], result["physics_steps_per_env_step"]
+    out = {}
+    for name, total, kernel_us in (
+            ("single", result["env_step_to_bare_step_ratio"], result["contact_kernel_us"]),
+            ("vector_per_sub_env", result["vector_env_step_to_bare_step_ratio"],
+             result["batched_contact_kernel_us_per_rover"])):
+        parts = {"step_simulation": float(k), "pybullet_io": k * result["pybullet_io_us"] / bare,
+                 "contact_kernel": k * kernel_us / bare}
+        parts["python_and_rest"] = total - sum(parts.values())
+        out[name] = parts
+    return out
+
+
 def _physics_steps_per_env_step(physics_dt_s: float) -> int:
     """Physics steps of one env step at the env's default control period."""
     return EnvConfig(physics_dt_s=physics_dt_s).physics_steps_per_control
@@ -143,8 +188,8 @@ CASE_C_ACTION = ActionScaling().action(np.radians([15.0, 15.0, 15.0, 15.0]),
 
 
 def env_step_ms(steps: int = 1000, physics_dt_s: float = DEFAULT_PHYSICS_DT_S) -> float:
-    """Median wall time of one ``RoverSlopeTraverse-v1`` step (0.1 s: 24 physics steps at the
-    default 1/240 s) [ms], driving the paper's case C on the nominal condition, resetting at
+    """Median wall time of one ``RoverSlopeTraverse-v1`` step (0.1 s: 12 physics steps at the
+    default 1/120 s) [ms], driving the paper's case C on the nominal condition, resetting at
     episode ends."""
     env = _case_c_env(physics_dt_s)
     try:
@@ -258,6 +303,7 @@ def main(argv=None) -> dict:
     # per sub-env step of the native vector env at VECTOR_NUM_ENVS sub-envs, same bare step
     result["vector_env_step_to_bare_step_ratio"] = vector_env_step_ms(
         VECTOR_NUM_ENVS, args.env_steps, args.physics_dt) * 1e3 / result["bare_step_us"]
+    result["decomposition_in_bare_steps"] = decomposition(result)
     # deformable terrain against the same env without it, stepped alternately
     plain_ms, deformable_ms = deformable_env_step_ms(args.env_steps, args.physics_dt)
     result["deformable_env_step_ms"] = deformable_ms

@@ -67,6 +67,7 @@ from .sim import (
     MIN_PHYSICS_DT_S,
     SimConfig,
     check_physics_dt_s,
+    max_stable_physics_dt_s,
     physics_steps_per_period,
 )
 from .terrain import DEFAULT_HALF_EXTENT_M, MAX_SLOPE_RAD
@@ -164,6 +165,18 @@ def _check_bearing(name: str, value: Any, soil: SoilParameters, wheel: WheelGeom
         static_sinkage(soil, wheel, _bearing_load_n(gravity_m_s2), gravity_m_s2=gravity_m_s2)
     except ValueError as e:
         raise invalid(name, value, f"the soil cannot carry the rover ({e})") from None
+
+
+def _check_stable_step(name: str, value: Any, soil: SoilParameters, wheel: WheelGeometry,
+                      gravity_m_s2: float, physics_dt_s: float) -> None:
+    """ValueError naming the argument if ``soil`` is too stiff for the physics step: the
+    explicit soil force is unstable past :func:`rover_env.sim.max_stable_physics_dt_s`."""
+    limit_s = max_stable_physics_dt_s(soil, wheel, gravity_m_s2)
+    if physics_dt_s > limit_s:
+        raise invalid(name, value, f"the soil is too stiff for physics_dt_s={physics_dt_s:.6g} "
+                      f"s: its vertical stiffness under a wheel needs physics_dt_s <= "
+                      f"{limit_s:.3g} s (1/{math.ceil(1.0 / limit_s)} s) for a stable explicit "
+                      "soil force (rover_env.sim.max_stable_physics_dt_s)")
 
 
 def _validate_soil_ranges(ranges: Any) -> FrozenMapping:
@@ -445,9 +458,12 @@ class EnvConfig:
             raise ValueError(f"sim_config={dict(sim_config)!r} is invalid: {e}") from None
         gravity_m_s2 = self.sim.gravity_m_s2
         _check_bearing("soil", given_soil, soil, wheel, gravity_m_s2)
+        _check_stable_step("soil", given_soil, soil, wheel, gravity_m_s2, self.physics_dt_s)
         if self.randomize:
             for scaled in range_soils:
                 _check_bearing("soil_ranges", ranges, scaled, wheel, gravity_m_s2)
+                _check_stable_step("soil_ranges", ranges, scaled, wheel, gravity_m_s2,
+                                   self.physics_dt_s)
         # the physics steps of a control step (an integer number, else a ValueError)
         physics_steps_per_period(self.control_period_s, self.physics_dt_s, "control_period_s")
         # the action scaling validates its three fields (steering and motor limits included)

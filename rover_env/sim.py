@@ -1,6 +1,6 @@
 """The all-wheel dynamics simulation: PyBullet rigid-body rover + terramechanics wheel forces.
 
-Each physics step (default 1/240 s):
+Each physics step (default 1/120 s, :data:`DEFAULT_PHYSICS_DT_S`):
 
 1. read the four wheel links' poses and velocities in one ``getLinkStates`` call;
 2. build each wheel's contact frame from the terrain normal ``n`` under the wheel centre and
@@ -54,7 +54,7 @@ import pybullet as p
 from . import rover as rover_mod
 from .rover import WHEEL_RADIUS_M, WHEEL_WIDTH_M, Rover
 from .terrain import SlopeTerrain, Terrain
-from .terramechanics import SoilParameters, WheelGeometry, static_sinkage
+from .terramechanics import SoilParameters, WheelGeometry, contact_forces, static_sinkage
 from .terramechanics.forces import (
     N_KERNEL_PARAMETERS,
     N_RUT_PARAMETERS,
@@ -75,16 +75,47 @@ log = logging.getLogger(__name__)
 
 __all__ = ["SimConfig", "RoverSim", "WheelTelemetry", "RoverPose", "quat_to_matrix",
            "DEFAULT_PHYSICS_DT_S", "MIN_PHYSICS_DT_S", "MAX_PHYSICS_DT_S", "check_physics_dt_s",
-           "physics_steps_per_period"]
+           "physics_steps_per_period", "WHEEL_LINK_MASS_KG", "max_stable_physics_dt_s"]
 
-#: Default physics step: 240 Hz (PyBullet's default).
-DEFAULT_PHYSICS_DT_S = 1.0 / 240.0
-#: Finest physics step: 10 kHz, 42 x the default 240 Hz. With the env's longest control period
+#: Default physics step: 120 Hz, the largest step that passes the convergence checks against
+#: 1/240 s (PyBullet's default, the default until the speed round): the paper's five cases
+#: within 0.18 mm / 0.004 deg, the controller's 400 benchmark episodes with the same successes
+#: (docs/experiments/physics_dt.md); 1/100 s already drifts 1.4 mm / 0.18 deg, 1/80 s 51 mm.
+DEFAULT_PHYSICS_DT_S = 1.0 / 120.0
+#: Finest physics step: 10 kHz, 83 x the default 120 Hz. With the env's longest control period
 #: (1 s, ``rover_env.config.MAX_CONTROL_PERIOD_S``) it keeps a control step to at most 10^4
 #: physics steps (~0.5 s of wall time); finer steps hang the env.
 MIN_PHYSICS_DT_S = 1e-4
 #: Coarsest physics step: 50 Hz; coarser steps make the soil contact unstable.
 MAX_PHYSICS_DT_S = 0.02
+#: Mass of the URDF's wheel link [kg], the lightest body the soil's vertical force moves: the
+#: mass of :func:`max_stable_physics_dt_s` (the lightest is the conservative choice).
+WHEEL_LINK_MASS_KG = 1.0
+
+
+def max_stable_physics_dt_s(soil: SoilParameters, wheel: WheelGeometry,
+                            gravity_m_s2: float = EARTH_GRAVITY_M_S2,
+                            mass_kg: float = WHEEL_LINK_MASS_KG) -> float:
+    """Largest physics step [s] at which the soil spring under a wheel is integrated stably:
+    ``2 sqrt(m / K)``, the limit ``omega h < 2`` of the symplectic (semi-implicit) Euler step
+    PyBullet takes, with ``K = dF_z/dz`` at the static sinkage of a quarter of the rover's
+    weight and ``m`` the wheel link's mass.
+
+    Why: the soil's vertical force is applied explicitly (``docs/simulation.md``), so a soil
+    stiffer than ``4 m / h^2`` makes the wheels chatter and, far enough past it, throws the
+    rover. Measured against it: the presets' K is 4.8e3 (Table 1) to 3.7e4 N/m (LETE sand;
+    bound 10.4 ms, above the default 8.3 ms; LETE tips over at 1/60 s and runs 24% slow at
+    1/80 s, docs/experiments/vertical_scheme.md); the corner soils at the plate-pressure limit
+    have 6e5-1e7 N/m (bounds 0.6-2.5 ms) and at 1/120 s threw the rover at 14-22 m/s."""
+    load_n = rover_mod.ROVER_MASS_KG * gravity_m_s2 / 4.0
+    z = float(static_sinkage(soil, wheel, load_n, gravity_m_s2=gravity_m_s2))
+    dz = max(1e-3 * z, 1e-9)
+    fz = contact_forces(soil, wheel, np.array([z + dz, max(z - dz, 0.0)]), 0.0, 0.0,
+                        gravity_m_s2).vertical_force_n
+    stiffness = float(fz[0] - fz[1]) / (z + dz - max(z - dz, 0.0))
+    return 2.0 * math.sqrt(mass_kg / max(stiffness, 1e-12))
+
+
 #: Most sub-steps of ``SimConfig.vertical_scheme="substep"`` (each is a force evaluation).
 MAX_VERTICAL_SUBSTEPS = 64
 
@@ -148,11 +179,14 @@ class SimConfig:
         vertical_mass_kg: effective mass of a wheel's vertical degree of freedom in those two
             schemes (9 kg: a quarter of the rover); unused by "explicit".
         vertical_substeps: sub-steps of "substep", an int in [1, MAX_VERTICAL_SUBSTEPS].
-        slip_damping_scheme: time integration of the slip-rate damping term (opt-in study,
-            docs/experiments/vertical_scheme.md): "explicit" (the default: the gain
-            ``slip_damping_time_s / relaxation_length_m`` on the rate at the step's start),
-            "implicit" (the damper taken at the step's end: the gain over
-            ``1 + h c / slip_damping_mass_kg``, c = the slip stiffness times the gain) or
+        slip_damping_scheme: time integration of the slip-rate damping term
+            (docs/experiments/vertical_scheme.md): "implicit" (the default since the physics
+            step became 1/120 s: the damper taken at the step's end, the gain over
+            ``1 + h c / slip_damping_mass_kg``, c = the slip stiffness times the gain; at
+            1/120 s the explicit damper chatters and doubles the wheel-force peak of a sudden
+            stop, 2.08 against 1.17 x the static load), "explicit" (the gain
+            ``slip_damping_time_s / relaxation_length_m`` on the rate at the step's start: the
+            default before, with 1/240 s) or
             "rest_only" (the gain faded out with the rest weight); see
             :func:`rover_env.wheel_contact._slip_damping_gains`.
         slip_damping_mass_kg: effective mass [kg] the "implicit" damper acts on (1 kg: about
@@ -172,7 +206,7 @@ class SimConfig:
     vertical_scheme: str = "explicit"
     vertical_mass_kg: float = 9.0
     vertical_substeps: int = 4
-    slip_damping_scheme: str = "explicit"
+    slip_damping_scheme: str = "implicit"
     slip_damping_mass_kg: float = 1.0
 
     def __post_init__(self) -> None:

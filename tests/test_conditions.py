@@ -117,17 +117,17 @@ def test_without_a_condition():
 
 def test_overrides_reach_every_family():
     env = gym.make(ENV_ID, condition="held-out", sensing="ideal", goal_distance_m=2.0,
-                   physics_dt_s=1 / 120)
+                   physics_dt_s=1 / 240)
     try:
         cond = env.unwrapped.condition
         for seed in range(len(cond.families)):
             env.reset(seed=seed)
             cfg = env.unwrapped.config
             assert cfg == EnvConfig.from_kwargs(**cond.env_kwargs(
-                seed, sensing="ideal", goal_distance_m=2.0, physics_dt_s=1 / 120))
+                seed, sensing="ideal", goal_distance_m=2.0, physics_dt_s=1 / 240))
             assert (cfg.sensing_name, cfg.goal_distance_m, cfg.physics_dt_s) == (
-                "ideal", 2.0, 1 / 120)
-        assert env.unwrapped.physics_steps_per_control == 12
+                "ideal", 2.0, 1 / 240)
+        assert env.unwrapped.physics_steps_per_control == 24
     finally:
         env.close()
 
@@ -143,7 +143,7 @@ def test_bad_condition_arguments():
 
 
 @pytest.mark.parametrize(("setting", "kwargs"), [
-    ("physics_dt_s", {"physics_dt_s": 1 / 120}),
+    ("physics_dt_s", {"physics_dt_s": 1 / 240}),
     ("control_period_s", {"control_period_s": 0.05}),
     ("sim", {"sim_config": {"gravity_m_s2": 3.71}}),
     ("wheel", {"grouser_height_m": 0.01, "grouser_count": 12}),

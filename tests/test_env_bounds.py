@@ -91,7 +91,7 @@ def test_numpy_float32_scalars_are_accepted_wherever_floats_are():
     kwargs["reward_weights"] = {"progress": np.float32(5.0)}
     e = RoverSlopeTraverseEnv(randomize=True, **kwargs)
     try:
-        assert e.physics_steps_per_control == 24
+        assert e.physics_steps_per_control == 12
         e.reset(seed=0)
         obs, reward, *_ = e.step(np.zeros(8, dtype=np.float32))
         assert np.all(np.isfinite(obs)) and math.isfinite(reward)

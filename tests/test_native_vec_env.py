@@ -16,7 +16,7 @@ from stable_baselines3.common.vec_env import DummyVecEnv
 from rover_env import ENV_ID
 from rover_env.vector import unbatch_info
 from train import train as train_mod
-from train.native_vec_env import NativeVecEnv, make_native_vec_env
+from train.native_vec_env import NativeVecEnv, SubprocNativeVecEnv, make_native_vec_env
 
 REPO = Path(__file__).resolve().parent.parent
 KWARGS = {"condition": "held-out", "goal_distance_m": 0.3}
@@ -136,3 +136,44 @@ def test_train_ppo_with_native_vec_env_writes_model_vecnormalize_and_checkpoints
     assert config["flags"]["vec_env"] == "native"
     assert config["hyperparams"]["n_steps"] * 2 <= yaml.safe_load(
         (run / "train_summary.json").read_text())["num_timesteps"]
+
+
+def test_sub_envs_split_over_processes_step_as_in_one():
+    """3 sub-envs over 2 worker processes (cycled per-env kwargs, autoresets): obs, rewards,
+    dones, infos and reset_infos equal the one-process NativeVecEnv's; attribute access maps
+    the indices; bad action shapes and process counts are clear errors."""
+    per_env = [{"condition": "hard"}, {"condition": "held-out"}]
+    kwargs = {"goal_distance_m": 0.3, "max_episode_steps": 25}
+    one = make_native_vec_env("RoverSlopeTraverse-v1", 3, 4, kwargs, env_kwargs_per_env=per_env)
+    two = make_native_vec_env("RoverSlopeTraverse-v1", 3, 4, kwargs, env_kwargs_per_env=per_env,
+                              processes=2)
+    try:
+        assert isinstance(two, SubprocNativeVecEnv) and [s.stop for s in two.slices] == [2, 3]
+        assert two.observation_space == one.observation_space
+        np.testing.assert_array_equal(two.reset(), one.reset())
+        assert [i["x_m"] for i in two.reset_infos] == [i["x_m"] for i in one.reset_infos]
+        ends = 0
+        for a in _actions(40, 3):
+            o1, r1, d1, i1 = one.step(a)
+            o2, r2, d2, i2 = two.step(a)
+            np.testing.assert_array_equal(o2, o1)
+            np.testing.assert_array_equal(r2, r1)
+            np.testing.assert_array_equal(d2, d1)
+            for x, y in zip(i2, i1, strict=True):
+                assert x["termination_reason"] == y["termination_reason"]
+                if "terminal_observation" in y:
+                    np.testing.assert_array_equal(x["terminal_observation"],
+                                                  y["terminal_observation"])
+            ends += int(d1.sum())
+        assert ends >= 3
+        assert two.get_attr("goal_tolerance_m", indices=[2, 0]) == [0.2, 0.2]
+        two.set_attr("custom_flag", 5, indices=2)
+        assert two.get_attr("custom_flag", indices=[2]) == [5]
+        assert two.env_method("get_wrapper_attr", "goal_distance_m") == [0.3, 0.3, 0.3]
+        with pytest.raises(ValueError, match="3 rows"):
+            two.step(np.zeros((2, 8), np.float32))
+    finally:
+        one.close()
+        two.close()
+    with pytest.raises(ValueError, match="processes=4 is invalid"):
+        make_native_vec_env("RoverSlopeTraverse-v1", 3, 0, {}, processes=4)

@@ -13,8 +13,8 @@ import pytest
 
 from rover_env.action_scaling import DEFAULT_MAX_WHEEL_SPEED_RAD_S
 from rover_env.envs.slope_traverse import DEFAULT_SOIL_RANGES, RoverSlopeTraverseEnv
-from rover_env.rover import WHEEL_RADIUS_M
-from rover_env.sim import SimConfig
+from rover_env.rover import WHEEL_RADIUS_M, WHEEL_WIDTH_M
+from rover_env.sim import SimConfig, max_stable_physics_dt_s
 from rover_env.terramechanics import (
     SOIL_PRESETS,
     WheelGeometry,
@@ -77,9 +77,17 @@ def test_rock_like_modulus_combination_is_rejected_through_the_plate_pressure():
 
 
 # The worst corners of the bounds found by a sweep (n, c, phi, K, density at their ends, the
-# plate pressure at its limit): the stiffest soils make the rover chatter and tip at 240 Hz (up
-# to ~5 m/s above the free-fall bound below), but never throw it the way the soils outside the
-# bounds did (14-114 m/s).
+# plate pressure at its limit). Their vertical stiffness under a wheel (6e5-1e7 N/m) needs
+# physics steps of 0.4-2.5 ms for a stable explicit soil force: at the default 1/120 s they are
+# refused, naming the soil and the step they need; at that step they never throw the rover the
+# way the soils outside the bounds did (14-114 m/s; at 1/120 s these corners reached 22 m/s).
+def _corner_soil(n, cohesion_pa, k_x_m):
+    return dataclasses.replace(
+        TABLE1, n=n, cohesion_pa=cohesion_pa, friction_angle_rad=SOIL_BOUNDS["friction_angle_rad"][1],
+        k_x_m=k_x_m, k_y_m=k_x_m, density_kg_m3=3000.0, k_c=0.0,
+        k_phi=min(MAX_PLATE_PRESSURE_PA / 0.01 ** n, SOIL_BOUNDS["k_phi"][1]) * (1 - 1e-12))
+
+
 @pytest.mark.parametrize(("n", "cohesion_pa", "k_x_m", "slope_deg", "mode"), [
     (0.5, 1e5, 1e-3, 0.0, "random"),
     (0.05, 0.0, 1e-3, 0.0, "forward"),
@@ -87,12 +95,14 @@ def test_rock_like_modulus_combination_is_rejected_through_the_plate_pressure():
     (2.0, 1e5, 0.2, 30.0, "forward"),
 ])
 def test_corner_soils_do_not_throw_the_rover(n, cohesion_pa, k_x_m, slope_deg, mode):
-    soil = dataclasses.replace(
-        TABLE1, n=n, cohesion_pa=cohesion_pa, friction_angle_rad=SOIL_BOUNDS["friction_angle_rad"][1],
-        k_x_m=k_x_m, k_y_m=k_x_m, density_kg_m3=3000.0, k_c=0.0,
-        k_phi=min(MAX_PLATE_PRESSURE_PA / 0.01 ** n, SOIL_BOUNDS["k_phi"][1]) * (1 - 1e-12))
+    soil = _corner_soil(n, cohesion_pa, k_x_m)
+    limit_s = max_stable_physics_dt_s(soil, WheelGeometry(WHEEL_RADIUS_M, WHEEL_WIDTH_M))
+    dt = 0.1 / math.ceil(0.1 / min(limit_s, 1 / 120))  # the largest step <= both dividing 0.1 s
+    if limit_s < 1 / 120:
+        with pytest.raises(ValueError, match=r"soil=.* too stiff for physics_dt_s=0.00833333"):
+            RoverSlopeTraverseEnv(soil=soil, slope_deg=slope_deg)
     rng = np.random.default_rng(0)
-    e = RoverSlopeTraverseEnv(soil=soil, slope_deg=slope_deg)
+    e = RoverSlopeTraverseEnv(soil=soil, slope_deg=slope_deg, physics_dt_s=dt)
     try:
         e.reset(seed=0)
         rim_speed = DEFAULT_MAX_WHEEL_SPEED_RAD_S * WHEEL_RADIUS_M
@@ -110,6 +120,23 @@ def test_corner_soils_do_not_throw_the_rover(n, cohesion_pa, k_x_m, slope_deg, m
                 break
     finally:
         e.close()
+
+
+def test_the_stable_step_bound_of_the_presets_and_the_ranges():
+    """Every preset the rover can stand on allows the default step, with the randomized
+    ranges' stiffest corner too; the bound shrinks as the soil stiffens and as 1/sqrt(mass)."""
+    wheel = WheelGeometry(WHEEL_RADIUS_M, WHEEL_WIDTH_M)
+    for name in ("ishigami_lunar_simulant", "dry_sand_lll", "lete_sand", "sandy_loam",
+                 "clayey_soil", "lunar_nominal"):
+        assert max_stable_physics_dt_s(SOIL_PRESETS[name], wheel) > 1.2 / 120, name
+    stiff = dataclasses.replace(TABLE1, k_phi=1.5 * TABLE1.k_phi, k_c=1.5 * TABLE1.k_c)
+    assert max_stable_physics_dt_s(stiff, wheel) < max_stable_physics_dt_s(TABLE1, wheel)
+    assert math.isclose(max_stable_physics_dt_s(TABLE1, wheel, mass_kg=4.0),
+                        2 * max_stable_physics_dt_s(TABLE1, wheel), rel_tol=1e-9)
+    RoverSlopeTraverseEnv(randomize=True).close()  # the ranges' corners pass at 1/120 s
+    with pytest.raises(ValueError, match=r"soil_ranges=.* too stiff"):
+        RoverSlopeTraverseEnv(randomize=True, soil_ranges={"k_c": (1.0, 100.0),
+                                                           "k_phi": (1.0, 100.0)})
 
 
 @pytest.mark.parametrize("tolerance", [0.0, -1e-9, float("nan"), float("inf")])

@@ -54,17 +54,18 @@ def test_manoeuvres_without_force_spikes():
 def test_energy_is_the_motor_work():
     sim = RoverSim(FlatTerrain(), TABLE1)
     try:
+        per_s = round(1.0 / sim.config.physics_dt_s)
         sim.reset()
-        sim.step(240)
+        sim.step(per_s)
         assert sim.energy_j < 1e-3  # parked: no work
         sim.set_commands(np.zeros(4), np.full(4, W_12RPM))
-        sim.step(240 * 4)
+        sim.step(per_s * 4)
         t = sim.telemetry
         # steady state: the motors supply the soil's resisting torque at the wheel speed
         power_w = float(np.sum(t.motor_torque_nm * t.wheel_speed_rad_s))
         assert power_w == pytest.approx(float(np.sum(t.resisting_torque_nm)) * W_12RPM, rel=0.02)
         e0 = sim.energy_j
-        sim.step(240)
+        sim.step(per_s)
         assert sim.energy_j - e0 == pytest.approx(power_w * 1.0, rel=0.02)
     finally:
         sim.close()

@@ -152,12 +152,17 @@ def test_benchmark_reports_the_env_step_ratio_of_case_c_at_12_rpm():
     np.testing.assert_allclose(np.degrees(steer), 15.0, rtol=1e-6)
     np.testing.assert_allclose(wheels, PAPER_WHEEL_SPEED_RAD_S, rtol=1e-6)
     out = benchmark.main(["--steps", "50", "--env-steps", "5"])
-    assert out["physics_steps_per_env_step"] == 24
+    assert out["physics_steps_per_env_step"] == 12  # the default 1/120 s
     assert math.isclose(out["env_step_to_bare_step_ratio"],
                         out["env_step_ms"] * 1e3 / out["bare_step_us"])
-    assert math.isclose(out["env_step_ratio_floor"], 24 * (
+    assert math.isclose(out["env_step_ratio_floor"], 12 * (
         1 + (out["pybullet_io_us"] + out["contact_kernel_us"]) / out["bare_step_us"]))
     assert out["env_step_ratio_floor"] < out["env_step_to_bare_step_ratio"]
+    for name, total in (("single", "env_step_to_bare_step_ratio"),
+                        ("vector_per_sub_env", "vector_env_step_to_bare_step_ratio")):
+        parts = out["decomposition_in_bare_steps"][name]
+        assert parts["step_simulation"] == 12 and parts["contact_kernel"] > 0
+        assert math.isclose(sum(parts.values()), out[total])
 
 
 def test_benchmark_pybullet_io_leaves_the_simulation_untouched():

@@ -151,11 +151,11 @@ def test_evaluate_rows_do_not_depend_on_the_chunk_size(tmp_path):
 
 
 def test_physics_dt_reaches_every_env_of_the_condition():
-    """--physics-dt overrides the env's physics step: the same seed at 1/120 s ends the same way
+    """--physics-dt overrides the env's physics step: the same seed at 1/240 s ends the same way
     but not bit-identically (held-out has several envs: one per variant)."""
     default = evaluate._evaluate_one(("closed_loop", "nominal", [0], "c", 0, {}))
     coarse = evaluate._evaluate_one(("closed_loop", "nominal", [0], "c", 0,
-                                     {"physics_dt_s": 1 / 120}))
+                                     {"physics_dt_s": 1 / 240}))
     assert default[0]["success"] == coarse[0]["success"] == 1
     assert default[0]["cross_track_error_m"] != coarse[0]["cross_track_error_m"]
     assert abs(default[0]["cross_track_error_m"] - coarse[0]["cross_track_error_m"]) < 0.01

@@ -41,14 +41,18 @@ def test_bad_options_name_the_field_and_value(field, value):
 
 
 def test_default_is_explicit_with_the_five_column_rows():
+    """The vertical force is explicit by default; the explicit slip damping (the default before
+    1/120 s, now implicit) keeps the five-column kernel rows."""
     assert SimConfig().vertical_scheme == "explicit"
-    sim = RoverSim(FlatTerrain(), TABLE1)
+    assert SimConfig().slip_damping_scheme == "implicit"
+    sim = RoverSim(FlatTerrain(), TABLE1, SimConfig(slip_damping_scheme="explicit"))
     try:
         assert sim.contact._sim_rows.shape == (4, 5)
     finally:
         sim.close()
     wide = RoverSim(FlatTerrain(), TABLE1, SimConfig(vertical_scheme="substep",
-                                                    vertical_substeps=3))
+                                                    vertical_substeps=3,
+                                                    slip_damping_scheme="explicit"))
     try:
         np.testing.assert_array_equal(wide.contact._sim_rows[0, 5:], [2.0, 9.0, 3.0])
     finally:
@@ -120,10 +124,12 @@ def _flat_a(config: SimConfig, duration_s: float = 2.0) -> np.ndarray:
                                     {"vertical_scheme": "semi_implicit", "vertical_mass_kg": 3.0},
                                     {"vertical_scheme": "substep"}])
 def test_schemes_agree_with_explicit_at_the_default_step(fields):
-    """2 s of flat-a from rest at 1/240 s: measured within 0.03 mm and 0.002 deg (the study's
-    15 s gaps are in docs/experiments/vertical_scheme.md)."""
-    explicit = _flat_a(SimConfig())
-    scheme = _flat_a(SimConfig(**fields))
+    """2 s of flat-a from rest at 1/240 s (explicit slip damping, the study's setting):
+    measured within 0.03 mm and 0.002 deg (the study's 15 s gaps are in
+    docs/experiments/vertical_scheme.md)."""
+    base = {"physics_dt_s": 1 / 240, "slip_damping_scheme": "explicit"}
+    explicit = _flat_a(SimConfig(**base))
+    scheme = _flat_a(SimConfig(**base, **fields))
     assert 1000 * np.hypot(*(scheme[:2] - explicit[:2])) < 0.1
     assert math.degrees(abs(scheme[2] - explicit[2])) < 0.01
 
@@ -183,9 +189,9 @@ def test_implicit_slip_damping_removes_the_chatter_at_coarse_steps():
     """6 s of flat-a from rest against the explicit 1/240 s run: explicit at 1/80 s is measured
     8 mm / 1.8 deg off (1/60 s: 350 mm / 13 deg); implicit, 0.15 mm / 0.006 deg at 1/80 s
     (m = 3 kg) and 0.25 mm / 0.009 deg at 1/60 s (m = 1 kg)."""
-    ref = _flat_a(SimConfig(physics_dt_s=1 / 240), 6.0)
+    ref = _flat_a(SimConfig(physics_dt_s=1 / 240, slip_damping_scheme="explicit"), 6.0)
     for config, bound_mm, bound_deg in (
-            (SimConfig(physics_dt_s=1 / 80), None, None),
+            (SimConfig(physics_dt_s=1 / 80, slip_damping_scheme="explicit"), None, None),
             (SimConfig(physics_dt_s=1 / 80, slip_damping_scheme="implicit",
                        slip_damping_mass_kg=3.0), 0.5, 0.02),
             (SimConfig(physics_dt_s=1 / 60, slip_damping_scheme="implicit"), 0.5, 0.02)):

@@ -62,7 +62,8 @@ import numpy as np
 
 from rover_env.cli import int_at_least
 
-__all__ = ["TEACHERS", "collect_episode", "main", "train_student"]
+__all__ = ["TEACHERS", "collect_episode", "main", "select_success", "train_student",
+           "worker_pool"]
 
 TEACHERS = ("privileged_planner", "privileged_cem")
 #: Seeds of model selection (never the report's).
@@ -345,13 +346,17 @@ class _InProcess:
         return [fn(job) for job in jobs]
 
 
-def _pool(workers: int):
+def worker_pool(workers: int):
+    """``workers`` spawned processes (a ``concurrent.futures`` pool), or, for 0, the jobs in
+    this process one after another."""
     if workers == 0:
         return _InProcess()
     return cf.ProcessPoolExecutor(max_workers=workers, mp_context=mp.get_context("spawn"))
 
 
-def _select(pool, policy: str, condition: str, episodes: int) -> float:
+def select_success(pool, policy: str, condition: str, episodes: int) -> float:
+    """Success rate of ``policy`` (a student file or an agent name) on ``condition`` seeds
+    1000 .. 1000 + episodes - 1, the episodes mapped over ``pool``."""
     jobs = [{"policy": policy, "condition": condition, "seed": SELECT_FIRST_SEED + k}
             for k in range(episodes)]
     return float(np.mean([s for _, s in pool.map(_select_episode, jobs)]))
@@ -390,10 +395,10 @@ def run(args, argv: list[str] | None = None) -> dict:
                                 if first_iteration else None)
     scores: dict[int, float] = {row["iteration"]: row["select_success"]
                                 for row in summary["iterations"] if "select_success" in row}
-    with _pool(args.workers) as pool:
+    with worker_pool(args.workers) as pool:
         if args.select_episodes and "controller_select_success" not in summary:
             t = time.perf_counter()
-            summary["controller_select_success"] = _select(
+            summary["controller_select_success"] = select_success(
                 pool, "closed_loop", args.select_condition, args.select_episodes)
             print(f"controller on {args.select_condition} seeds 1000-"
                   f"{999 + args.select_episodes}: {summary['controller_select_success']:.3f} "
@@ -442,7 +447,7 @@ def run(args, argv: list[str] | None = None) -> dict:
             save_student(net, student_path, summary={"iteration": it, **row})
             if args.select_episodes:
                 t = time.perf_counter()
-                scores[it] = _select(pool, student_path, args.select_condition,
+                scores[it] = select_success(pool, student_path, args.select_condition,
                                      args.select_episodes)
                 row["select_success"] = scores[it]
                 row["select_wall_s"] = time.perf_counter() - t

@@ -12,6 +12,11 @@ observation), the returned observation being the next episode's first (its reset
 ``get_attr`` / ``set_attr`` / ``env_method`` reach the sub-envs (``vector_env.envs``). At an
 episode end the info has ``episode`` (``r``, ``l``, ``t`` and the ``info_keywords``) as SB3's
 Monitor gives it, and the row goes to the monitor file if one is given.
+
+:class:`SubprocNativeVecEnv` is the same VecEnv with its sub-envs split over a few worker
+processes, one native vector env each (``make_native_vec_env(..., processes=P)``): sub-env i
+gets the kwargs, seed and episodes it would get in one process (tested), so the training
+results do not depend on ``processes``; the two cores of this machine step in parallel.
 """
 
 from __future__ import annotations
@@ -30,7 +35,7 @@ from rover_env.vector import unbatch_info
 
 from .common import gym_id
 
-__all__ = ["NativeVecEnv", "make_native_vec_env"]
+__all__ = ["NativeVecEnv", "SubprocNativeVecEnv", "make_native_vec_env"]
 
 
 class NativeVecEnv(VecEnv):
@@ -158,15 +163,186 @@ class NativeVecEnv(VecEnv):
         return list(self.vector_env.render())
 
 
+def _worker(remote, parent_remote, spec: dict) -> None:
+    """A :class:`SubprocNativeVecEnv` worker: one :class:`NativeVecEnv`, commands over a pipe.
+    SIGINT and SIGTERM are ignored (the main process stops training, saves, then closes)."""
+    import signal
+
+    from .common import STOP_SIGNALS
+
+    parent_remote.close()
+    for signum in STOP_SIGNALS:
+        signal.signal(signum, signal.SIG_IGN)
+    venv = make_native_vec_env(processes=1, **spec)
+    try:
+        while True:
+            cmd, data = remote.recv()
+            if cmd == "step":
+                venv.step_async(data)
+                remote.send(venv.step_wait())
+            elif cmd == "reset":
+                venv._seeds, venv._options = data
+                obs = venv.reset()
+                remote.send((obs, venv.reset_infos))
+            elif cmd == "spaces":
+                remote.send((venv.observation_space, venv.action_space))
+            elif cmd == "call":
+                method, args, kwargs = data
+                remote.send(getattr(venv, method)(*args, **kwargs))
+            elif cmd == "close":
+                break
+            else:
+                raise ValueError(f"unknown command {cmd!r}")
+    except (EOFError, KeyboardInterrupt):
+        pass
+    finally:
+        venv.close()
+        remote.close()
+
+
+class SubprocNativeVecEnv(VecEnv):
+    """An SB3 VecEnv of ``n_envs`` sub-envs split over ``processes`` worker processes, each a
+    :class:`NativeVecEnv` over its share (module docstring). Sub-env i is the i-th of the
+    concatenation: its kwargs are entry ``i % len`` of ``env_kwargs_per_env``, its seed at a
+    reset ``seed + i`` after :meth:`seed`, as in one process."""
+
+    def __init__(self, env_id: str, n_envs: int, processes: int, env_kwargs: dict[str, Any],
+                 monitor_dir: Path | None = None,
+                 env_kwargs_per_env: list[dict[str, Any]] | None = None) -> None:
+        import multiprocessing as mp
+
+        from rover_env.vector import per_env_entries
+
+        if not (isinstance(processes, int) and 2 <= processes <= n_envs):
+            raise ValueError(f"processes={processes!r} is invalid: must be an int in "
+                             f"[2, n_envs={n_envs}]")
+        entries = None
+        if env_kwargs_per_env is not None:
+            given = per_env_entries(env_kwargs_per_env)
+            entries = [given[i % len(given)] for i in range(n_envs)]
+        bounds = np.linspace(0, n_envs, processes + 1).round().astype(int)
+        self.slices = [slice(int(a), int(b)) for a, b in zip(bounds[:-1], bounds[1:])]
+        ctx = mp.get_context("forkserver")
+        self.remotes, self.processes = [], []
+        for k, sl in enumerate(self.slices):
+            spec = {"env_id": env_id, "n_envs": sl.stop - sl.start, "seed": sl.start,
+                    "env_kwargs": env_kwargs,
+                    "env_kwargs_per_env": None if entries is None else entries[sl],
+                    "monitor_dir": None if monitor_dir is None else Path(monitor_dir) / f"part{k}"}
+            remote, work_remote = ctx.Pipe()
+            process = ctx.Process(target=_worker, args=(work_remote, remote, spec), daemon=True)
+            process.start()
+            work_remote.close()
+            self.remotes.append(remote)
+            self.processes.append(process)
+        self.remotes[0].send(("spaces", None))
+        obs_space, act_space = self.remotes[0].recv()
+        super().__init__(n_envs, obs_space, act_space)
+        self._actions: np.ndarray | None = None
+        self.closed = False
+
+    def reset(self) -> np.ndarray:
+        if any(o != self._options[0] for o in self._options[1:]):
+            raise ValueError("SubprocNativeVecEnv passes one options dict to all sub-envs; "
+                             f"got different ones: {self._options!r}")
+        for remote, sl in zip(self.remotes, self.slices):
+            remote.send(("reset", (list(self._seeds[sl]), list(self._options[sl]))))
+        parts = [remote.recv() for remote in self.remotes]
+        self.reset_infos = [info for _, infos in parts for info in infos]
+        self._reset_seeds()
+        self._reset_options()
+        return np.concatenate([obs for obs, _ in parts])
+
+    def step_async(self, actions: np.ndarray) -> None:
+        actions = np.asarray(actions)
+        if actions.shape[:1] != (self.num_envs,):
+            raise ValueError(f"actions must have {self.num_envs} rows (one per sub-env), got "
+                             f"shape {actions.shape}")
+        for remote, sl in zip(self.remotes, self.slices):
+            remote.send(("step", actions[sl]))
+        self._actions = actions
+
+    def step_wait(self):
+        if self._actions is None:
+            raise RuntimeError("step_wait() without step_async()")
+        self._actions = None
+        parts = [remote.recv() for remote in self.remotes]
+        obs, rewards, dones, infos = zip(*parts)
+        return (np.concatenate(obs), np.concatenate(rewards), np.concatenate(dones),
+                [info for part in infos for info in part])
+
+    def close(self) -> None:
+        if self.closed:
+            return
+        for remote in self.remotes:
+            try:
+                remote.send(("close", None))
+            except (OSError, EOFError):
+                pass
+        for process in self.processes:
+            process.join(10.0)
+            if process.is_alive():
+                process.terminate()
+        self.closed = True
+
+    # ------------------------------------------------------------------ sub-env access
+    def _wanted(self, indices) -> list[int]:
+        if indices is None:
+            return list(range(self.num_envs))
+        if isinstance(indices, (int, np.integer)):
+            return [int(indices)]
+        return [int(i) for i in indices]
+
+    def _call(self, method: str, indices, *args, **kwargs) -> list[Any]:
+        """``method`` of the workers' NativeVecEnvs on the sub-envs ``indices`` (global, in
+        that order), each worker called with its local indices."""
+        wanted, results = self._wanted(indices), {}
+        for k, sl in enumerate(self.slices):
+            mine = [i for i in wanted if sl.start <= i < sl.stop]
+            if mine:
+                local = [i - sl.start for i in mine]
+                self.remotes[k].send(("call", (method, args, {**kwargs, "indices": local})))
+                out = self.remotes[k].recv()
+                results.update(zip(mine, [None] * len(mine) if out is None else out))
+        return [results[i] for i in wanted]
+
+    def get_attr(self, attr_name: str, indices=None) -> list[Any]:
+        return self._call("get_attr", indices, attr_name)
+
+    def set_attr(self, attr_name: str, value: Any, indices=None) -> None:
+        self._call("set_attr", indices, attr_name, value)
+
+    def env_method(self, method_name: str, *method_args, indices=None, **method_kwargs):
+        return self._call("env_method", indices, method_name, *method_args, **method_kwargs)
+
+    def env_is_wrapped(self, wrapper_class, indices=None) -> list[bool]:
+        return self._call("env_is_wrapped", indices, wrapper_class)
+
+    def get_images(self) -> Sequence[np.ndarray | None]:
+        images = []
+        for remote in self.remotes:
+            remote.send(("call", ("get_images", (), {})))
+            images += list(remote.recv())
+        return images
+
+
 def make_native_vec_env(env_id: str, n_envs: int, seed: int, env_kwargs: dict[str, Any],
                         monitor_dir: Path | None = None,
-                        env_kwargs_per_env: list[dict[str, Any]] | None = None):
+                        env_kwargs_per_env: list[dict[str, Any]] | None = None,
+                        processes: int = 1):
     """``n_envs`` sub-envs of ``rover_env:<env_id>`` in one native vector env
     (``gym.make_vec(..., vectorization_mode="vector_entry_point")``: the registered time limit
     per sub-env; ``env_kwargs_per_env`` entry ``i % len`` updates sub-env i's kwargs), as an SB3
     VecEnv under a ``VecMonitor`` (episode returns, lengths and ``is_success`` logged to
     ``monitor_dir/native.monitor.csv``), seeded as :func:`train.common.make_vec_env` seeds
-    (sub-env i's first reset with ``seed + i``); render mode "rgb_array" unless given."""
+    (sub-env i's first reset with ``seed + i``); render mode "rgb_array" unless given.
+    ``processes`` >= 2: the sub-envs split over that many worker processes
+    (:class:`SubprocNativeVecEnv`; monitor files ``monitor_dir/part<k>/native.monitor.csv``)."""
+    if processes != 1:
+        venv = SubprocNativeVecEnv(env_id, n_envs, processes, env_kwargs, monitor_dir,
+                                   env_kwargs_per_env)
+        venv.seed(seed)
+        return venv
     vector_env = gym.make_vec(gym_id(env_id), num_envs=n_envs,
                               vectorization_mode="vector_entry_point",
                               env_kwargs_per_env=env_kwargs_per_env,

@@ -135,6 +135,9 @@ class TrainConfig:
         "sb3", "how the training envs run: sb3 (SB3's SubprocVecEnv if n_envs > 1, else "
         "DummyVecEnv) or native (rover_env.vector: all n_envs in this process, one batched "
         "wheel-soil step; train.native_vec_env)", choices=("sb3", "native"))
+    native_processes: int = _flag(
+        1, "with --vec-env native: processes the n_envs sub-envs are split over (the same "
+        "sub-envs, seeds and episodes as in one process)", type=int_at_least(1))
     out: str = _flag("runs", "folder in which the run folder is created")
     run_name: str | None = _flag(
         None, "name of the run folder (default: <algo>_<env>_s<seed>_<time>)", type=_folder_name)
@@ -425,6 +428,7 @@ def train(cfg: TrainConfig) -> Path:
                 from .native_vec_env import make_native_vec_env
 
                 venv = make_native_vec_env(cfg.env_id, n_envs, cfg.seed, env_kwargs, monitor_dir,
+                                           processes=cfg.native_processes,
                                            env_kwargs_per_env=kwargs_per_env)
             else:
                 venv = make_vec_env(cfg.env_id, n_envs, cfg.seed, env_kwargs, monitor_dir,

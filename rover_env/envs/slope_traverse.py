@@ -338,7 +338,7 @@ class RoverSlopeTraverseEnv(gym.Env, EzPickle):
     | `bog_max_slip`          | float                     | 0.9                         | Maximum mean slip ratio over the window |
     | `control_period_s`      | float                     | 0.1                         | Action hold time, (0, 1] s; an integer multiple of `physics_dt_s` |
     | `sim_config`            | SimConfig or dict or None | None (SimConfig defaults)   | The simulation's numerical settings (`rover_env.sim.SimConfig`: slip relaxation, soil damping, rest speed, gravity, torque limit); its physics_dt_s must equal `physics_dt_s` |
-    | `physics_dt_s`          | float                     | 1/240                       | Physics time step, [1e-4, 0.02] s |
+    | `physics_dt_s`          | float                     | 1/120                       | Physics time step, [1e-4, 0.02] s |
     | `max_steering_deg`      | float                     | 45.0                        | Steering angle at action +-1, (0, 90] deg |
     | `max_wheel_speed_rad_s` | float                     | 2.5                         | Wheel speed at action +-1, (0, 3] rad/s |
     | `nominal_wheel_speed_rad_s` | float                 | 1.2566 (12 rpm)             | Wheel speed at action 0, [0, `max_wheel_speed_rad_s`) rad/s |
@@ -364,7 +364,9 @@ class RoverSlopeTraverseEnv(gym.Env, EzPickle):
       stresses' aligning and overturning moments and the resisting torque about the
       ground-plane lateral axis, 66b8f2d; the aligning moment faded at rest, 8cd38b3). Added
       ``condition=`` (the benchmark conditions of :mod:`rover_env.conditions` through the
-      registry).
+      registry). The default physics step is 1/120 s (1/240 s before the speed round; the
+      paper's cases move by at most 0.18 mm / 0.004 deg, ``physics_dt_s=1/240`` gives the
+      earlier step).
     - v0: initial version.
     """
 
