@@ -123,7 +123,10 @@ def _batched_kernel_us(sim: RoverSim, n_rovers: int, link_states, normal, ground
     from .wheel_contact import QUADRATURE_TABLE, wheel_contact
 
     c = sim.contact
-    tile = (lambda a: np.tile(a, (n_rovers, 1)) if a.ndim == 2 else np.tile(a, n_rovers))
+
+    def tile(a: np.ndarray) -> np.ndarray:
+        return np.tile(a, (n_rovers, 1)) if a.ndim == 2 else np.tile(a, n_rovers)
+
     args = (tile(link_states), tile(normal), tile(ground), tile(c._slip), tile(c._tan_beta),
             tile(c._sim_rows), tile(c._soil_rows), QUADRATURE_TABLE)
     wheel_contact(*args)
