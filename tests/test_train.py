@@ -175,6 +175,25 @@ def test_deformable_terrain_flag_reaches_the_envs(tmp_path, monkeypatch):
     assert seen == [{"deformable_terrain": True}]
 
 
+def test_the_physics_before_the_speed_round_reaches_the_envs(tmp_path, monkeypatch):
+    """--physics-dt 1/240 --slip-damping-scheme explicit: every job's env runs the physics of
+    before the speed round (the default is 1/120 s with the implicit slip damping)."""
+    seen = []
+    real = evaluate.make_jobs
+    monkeypatch.setattr(evaluate, "make_jobs",
+                        lambda *a: seen.append(a[4]) or real(*a))
+    evaluate.main(["--policy", "closed_loop", "--episodes", "1", "--conditions", "nominal",
+                   "--physics-dt", str(1 / 240), "--slip-damping-scheme", "explicit",
+                   "--no-progress-bar", "--out", str(tmp_path / "e")])
+    assert seen == [{"physics_dt_s": 1 / 240, "sim_config": {"slip_damping_scheme": "explicit"}}]
+    from rover_env import ENV_ID
+
+    env = gym.make(ENV_ID, **seen[0])
+    sim = env.unwrapped.config.sim
+    assert (sim.physics_dt_s, sim.slip_damping_scheme) == (1 / 240, "explicit")
+    env.close()
+
+
 def test_extra_conditions_are_evaluated_and_reported_by_name(tmp_path):
     """held-out-deformable (rover_env.conditions.EXTRA_CONDITIONS) is not in the default
     evaluation but runs by name, and train.report keeps it."""

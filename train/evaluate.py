@@ -493,8 +493,13 @@ def build_parser() -> argparse.ArgumentParser:
                              "at most this many consecutive seeds (the rows do not depend on it)")
     parser.add_argument("--physics-dt", type=float, default=None, metavar="SECONDS",
                         help="override every condition's physics step (physics_dt_s; default: "
-                             "the env's 1/240 s), e.g. 0.008333 to check that outcomes at "
-                             "1/120 s match the default's on the same seeds")
+                             "the env's 1/120 s), e.g. 0.004166666666666667 to pair the "
+                             "outcomes at 1/240 s with the default's on the same seeds")
+    parser.add_argument("--slip-damping-scheme", choices=("explicit", "implicit"), default=None,
+                        help="override the simulation's slip_damping_scheme (default: the "
+                             "env's implicit); --physics-dt 0.004166666666666667 "
+                             "--slip-damping-scheme explicit is the physics before the speed "
+                             "round")
     parser.add_argument("--deformable-terrain", action="store_true",
                         help="every condition with deformable_terrain=True (ruts the wheels "
                              "leave and the wheels behind them feel; docs/experiments/"
@@ -529,6 +534,8 @@ def main(argv=None) -> dict:
             parser.error("argument --backend: 'ray' needs Ray, which is not installed "
                          f"(install the ray extra: {ray_backend.INSTALL_HINT})")
     overrides = {} if args.physics_dt is None else {"physics_dt_s": args.physics_dt}
+    if args.slip_damping_scheme is not None:
+        overrides["sim_config"] = {"slip_damping_scheme": args.slip_damping_scheme}
     if overrides:  # fail here, not in a worker, on a step the env rejects
         try:
             EnvConfig.from_kwargs(**overrides)
