@@ -43,6 +43,7 @@ The simulation knows nothing of rewards: it exposes pose, velocities and per-whe
 from __future__ import annotations
 
 import dataclasses
+import functools
 import logging
 import math
 from collections.abc import Sequence
@@ -93,6 +94,7 @@ MAX_PHYSICS_DT_S = 0.02
 WHEEL_LINK_MASS_KG = 1.0
 
 
+@functools.lru_cache(maxsize=4096)
 def max_stable_physics_dt_s(soil: SoilParameters, wheel: WheelGeometry,
                             gravity_m_s2: float = EARTH_GRAVITY_M_S2,
                             mass_kg: float = WHEEL_LINK_MASS_KG) -> float:
@@ -106,7 +108,9 @@ def max_stable_physics_dt_s(soil: SoilParameters, wheel: WheelGeometry,
     rover. Measured against it: the presets' K is 4.8e3 (Table 1) to 3.7e4 N/m (LETE sand;
     bound 10.4 ms, above the default 8.3 ms; LETE tips over at 1/60 s and runs 24% slow at
     1/80 s, docs/experiments/vertical_scheme.md); the corner soils at the plate-pressure limit
-    have 6e5-1e7 N/m (bounds 0.6-2.5 ms) and at 1/120 s threw the rover at 14-22 m/s."""
+    have 6e5-1e7 N/m (bounds 0.6-2.5 ms) and at 1/120 s threw the rover at 14-22 m/s.
+    Cached: the env checks the same soils (a condition's, its ranges' corners) at every
+    construction."""
     load_n = rover_mod.ROVER_MASS_KG * gravity_m_s2 / 4.0
     z = float(static_sinkage(soil, wheel, load_n, gravity_m_s2=gravity_m_s2))
     dz = max(1e-3 * z, 1e-9)
