@@ -172,6 +172,14 @@ def test_sub_envs_split_over_processes_step_as_in_one():
         assert two.env_method("get_wrapper_attr", "goal_distance_m") == [0.3, 0.3, 0.3]
         with pytest.raises(ValueError, match="3 rows"):
             two.step(np.zeros((2, 8), np.float32))
+        bad = np.zeros((3, 8), np.float32)
+        bad[2, 0] = np.nan  # refused before any worker steps
+        with pytest.raises(ValueError, match=r"sub-envs \[2\] are not finite"):
+            two.step(bad)
+        with pytest.raises(AttributeError, match="no_such_method"):  # raised in a worker
+            two.env_method("no_such_method", indices=[2])
+        o2, *_ = two.step(np.zeros((3, 8), np.float32))  # and the workers live on
+        assert o2.shape == (3, one.observation_space.shape[0])
     finally:
         one.close()
         two.close()

@@ -42,6 +42,7 @@ from pathlib import Path
 import numpy as np
 from stable_baselines3.common.vec_env import VecEnvWrapper
 
+from rover_env import ENV_NAME
 from rover_env.cli import int_at_least
 
 __all__ = ["U_LIMIT", "StudentFeatureVecEnv", "main", "ppo_from_student", "student_from_ppo"]
@@ -242,7 +243,7 @@ def run(args, argv: list[str] | None = None) -> dict:
                "base_student": str(args.student), "checkpoints": []}
     t_start = time.perf_counter()
     per_env = [{"condition": c} for c in args.conditions]
-    inner = make_native_vec_env("RoverSlopeTraverse-v1", args.num_envs, args.first_seed, {},
+    inner = make_native_vec_env(ENV_NAME, args.num_envs, args.first_seed, {},
                                 monitor_dir=args.out / "monitor", env_kwargs_per_env=per_env)
     venv = VecNormalize(StudentFeatureVecEnv(inner, net), norm_obs=False, norm_reward=True,
                         gamma=0.99)

@@ -163,6 +163,20 @@ class NativeVecEnv(VecEnv):
         return list(self.vector_env.render())
 
 
+class _RemoteError:
+    """An exception raised in a worker, sent back to be raised in the main process."""
+
+    def __init__(self, exc: Exception) -> None:
+        self.exc = exc
+
+
+def _recv(remote):
+    msg = remote.recv()
+    if isinstance(msg, _RemoteError):
+        raise msg.exc
+    return msg
+
+
 def _worker(remote, parent_remote, spec: dict) -> None:
     """A :class:`SubprocNativeVecEnv` worker: one :class:`NativeVecEnv`, commands over a pipe.
     SIGINT and SIGTERM are ignored (the main process stops training, saves, then closes)."""
@@ -177,22 +191,25 @@ def _worker(remote, parent_remote, spec: dict) -> None:
     try:
         while True:
             cmd, data = remote.recv()
-            if cmd == "step":
-                venv.step_async(data)
-                remote.send(venv.step_wait())
-            elif cmd == "reset":
-                venv._seeds, venv._options = data
-                obs = venv.reset()
-                remote.send((obs, venv.reset_infos))
-            elif cmd == "spaces":
-                remote.send((venv.observation_space, venv.action_space))
-            elif cmd == "call":
-                method, args, kwargs = data
-                remote.send(getattr(venv, method)(*args, **kwargs))
-            elif cmd == "close":
+            if cmd == "close":
                 break
-            else:
-                raise ValueError(f"unknown command {cmd!r}")
+            try:  # a bad input is the caller's ValueError, and the worker lives on
+                if cmd == "step":
+                    venv.step_async(data)
+                    remote.send(venv.step_wait())
+                elif cmd == "reset":
+                    venv._seeds, venv._options = data
+                    obs = venv.reset()
+                    remote.send((obs, venv.reset_infos))
+                elif cmd == "spaces":
+                    remote.send((venv.observation_space, venv.action_space))
+                elif cmd == "call":
+                    method, args, kwargs = data
+                    remote.send(getattr(venv, method)(*args, **kwargs))
+                else:
+                    raise ValueError(f"unknown command {cmd!r}")
+            except Exception as exc:  # noqa: BLE001 - sent back and raised there
+                remote.send(_RemoteError(exc))
     except (EOFError, KeyboardInterrupt):
         pass
     finally:
@@ -236,7 +253,7 @@ class SubprocNativeVecEnv(VecEnv):
             self.remotes.append(remote)
             self.processes.append(process)
         self.remotes[0].send(("spaces", None))
-        obs_space, act_space = self.remotes[0].recv()
+        obs_space, act_space = _recv(self.remotes[0])
         super().__init__(n_envs, obs_space, act_space)
         self._actions: np.ndarray | None = None
         self.closed = False
@@ -247,7 +264,7 @@ class SubprocNativeVecEnv(VecEnv):
                              f"got different ones: {self._options!r}")
         for remote, sl in zip(self.remotes, self.slices):
             remote.send(("reset", (list(self._seeds[sl]), list(self._options[sl]))))
-        parts = [remote.recv() for remote in self.remotes]
+        parts = [_recv(remote) for remote in self.remotes]
         self.reset_infos = [info for _, infos in parts for info in infos]
         self._reset_seeds()
         self._reset_options()
@@ -258,6 +275,10 @@ class SubprocNativeVecEnv(VecEnv):
         if actions.shape[:1] != (self.num_envs,):
             raise ValueError(f"actions must have {self.num_envs} rows (one per sub-env), got "
                              f"shape {actions.shape}")
+        if np.issubdtype(actions.dtype, np.number) and not np.all(np.isfinite(actions)):
+            rows = sorted({int(i) for i in np.argwhere(~np.isfinite(actions))[:, 0]})
+            raise ValueError(f"actions of sub-envs {rows} are not finite (NaN or inf): no "
+                             "sub-env was stepped")
         for remote, sl in zip(self.remotes, self.slices):
             remote.send(("step", actions[sl]))
         self._actions = actions
@@ -266,7 +287,10 @@ class SubprocNativeVecEnv(VecEnv):
         if self._actions is None:
             raise RuntimeError("step_wait() without step_async()")
         self._actions = None
-        parts = [remote.recv() for remote in self.remotes]
+        parts = [remote.recv() for remote in self.remotes]  # every worker's answer first
+        for part in parts:
+            if isinstance(part, _RemoteError):
+                raise part.exc
         obs, rewards, dones, infos = zip(*parts)
         return (np.concatenate(obs), np.concatenate(rewards), np.concatenate(dones),
                 [info for part in infos for info in part])
@@ -302,7 +326,7 @@ class SubprocNativeVecEnv(VecEnv):
             if mine:
                 local = [i - sl.start for i in mine]
                 self.remotes[k].send(("call", (method, args, {**kwargs, "indices": local})))
-                out = self.remotes[k].recv()
+                out = _recv(self.remotes[k])
                 results.update(zip(mine, [None] * len(mine) if out is None else out))
         return [results[i] for i in wanted]
 
