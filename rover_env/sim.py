@@ -79,9 +79,10 @@ __all__ = ["SimConfig", "RoverSim", "WheelTelemetry", "RoverPose", "quat_to_matr
            "physics_steps_per_period", "WHEEL_LINK_MASS_KG", "max_stable_physics_dt_s"]
 
 #: Default physics step: 120 Hz, the largest step that passes the convergence checks against
-#: 1/240 s (PyBullet's default, the default until the speed round): the paper's five cases
-#: within 0.18 mm / 0.004 deg, the controller's 400 benchmark episodes with the same successes
-#: (docs/experiments/physics_dt.md); 1/100 s already drifts 1.4 mm / 0.18 deg, 1/80 s 51 mm.
+#: 1/240 s (PyBullet's default, the default until the speed round): with the implicit slip
+#: damping (``SimConfig``'s default with it) the paper's five cases within 0.78 mm / 0.035 deg
+#: of the explicit 1/240 s runs (docs/experiments/vertical_scheme.md); with the explicit
+#: damper 1/100 s already drifts 1.4 mm / 0.18 deg, 1/80 s 51 mm (docs/experiments/physics_dt.md).
 DEFAULT_PHYSICS_DT_S = 1.0 / 120.0
 #: Finest physics step: 10 kHz, 83 x the default 120 Hz. With the env's longest control period
 #: (1 s, ``rover_env.config.MAX_CONTROL_PERIOD_S``) it keeps a control step to at most 10^4

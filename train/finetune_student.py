@@ -130,10 +130,21 @@ def _student_layers(net):
     return linear[:-1], linear[-1]
 
 
+def _copy_weights(src_layers, dst_layers) -> None:
+    """Copy (hidden Linear layers, last Linear layer) pairs, as :func:`_policy_layers` and
+    :func:`_student_layers` give them, from ``src_layers`` into ``dst_layers``."""
+    import torch
+
+    (src_hidden, src_last), (dst_hidden, dst_last) = src_layers, dst_layers
+    with torch.no_grad():
+        for src, dst in zip([*src_hidden, src_last], [*dst_hidden, dst_last], strict=True):
+            dst.weight.copy_(src.weight)
+            dst.bias.copy_(src.bias)
+
+
 def ppo_from_student(net, venv, seed: int, log_std: float = -2.0, **ppo_kwargs):
     """An SB3 PPO on ``venv`` (a :class:`StudentFeatureVecEnv`, possibly under VecNormalize)
     whose actor is ``net``'s MLP (weights copied: the deterministic action is the student's)."""
-    import torch
     from stable_baselines3 import PPO
     from torch import nn
 
@@ -141,24 +152,14 @@ def ppo_from_student(net, venv, seed: int, log_std: float = -2.0, **ppo_kwargs):
                      "activation_fn": nn.Tanh, "log_std_init": log_std}
     model = PPO("MlpPolicy", venv, seed=seed, policy_kwargs=policy_kwargs, verbose=0,
                 device="cpu", **ppo_kwargs)
-    (src_hidden, src_last), (dst_hidden, dst_last) = _student_layers(net), _policy_layers(model)
-    with torch.no_grad():
-        for src, dst in zip([*src_hidden, src_last], [*dst_hidden, dst_last], strict=True):
-            dst.weight.copy_(src.weight)
-            dst.bias.copy_(src.bias)
+    _copy_weights(_student_layers(net), _policy_layers(model))
     return model
 
 
 def student_from_ppo(model, net):
     """A copy of the student ``net`` with the PPO actor's weights (its normalisation kept)."""
-    import torch
-
     out = copy.deepcopy(net)
-    (src_hidden, src_last), (dst_hidden, dst_last) = _policy_layers(model), _student_layers(out)
-    with torch.no_grad():
-        for src, dst in zip([*src_hidden, src_last], [*dst_hidden, dst_last], strict=True):
-            dst.weight.copy_(src.weight)
-            dst.bias.copy_(src.bias)
+    _copy_weights(_policy_layers(model), _student_layers(out))
     return out
 
 

@@ -38,6 +38,15 @@ from .common import gym_id
 __all__ = ["NativeVecEnv", "SubprocNativeVecEnv", "make_native_vec_env"]
 
 
+def _index_list(indices, num_envs: int) -> list[int]:
+    """SB3's ``indices`` argument (None: all, an int, or a sequence) as a list of ints."""
+    if indices is None:
+        return list(range(num_envs))
+    if isinstance(indices, (int, np.integer)):
+        return [int(indices)]
+    return [int(i) for i in indices]
+
+
 class NativeVecEnv(VecEnv):
     """An SB3 ``VecEnv`` over a Gymnasium ``VectorEnv`` whose ``autoreset_mode`` is SAME_STEP
     (module docstring)."""
@@ -134,11 +143,7 @@ class NativeVecEnv(VecEnv):
 
     # ------------------------------------------------------------------ sub-env access
     def _indices(self, indices) -> list[int]:
-        if indices is None:
-            return list(range(self.num_envs))
-        if isinstance(indices, (int, np.integer)):
-            return [int(indices)]
-        return [int(i) for i in indices]
+        return _index_list(indices, self.num_envs)
 
     def get_attr(self, attr_name: str, indices=None) -> list[Any]:
         return [getattr(self.envs[i], attr_name) for i in self._indices(indices)]
@@ -310,17 +315,10 @@ class SubprocNativeVecEnv(VecEnv):
         self.closed = True
 
     # ------------------------------------------------------------------ sub-env access
-    def _wanted(self, indices) -> list[int]:
-        if indices is None:
-            return list(range(self.num_envs))
-        if isinstance(indices, (int, np.integer)):
-            return [int(indices)]
-        return [int(i) for i in indices]
-
     def _call(self, method: str, indices, *args, **kwargs) -> list[Any]:
         """``method`` of the workers' NativeVecEnvs on the sub-envs ``indices`` (global, in
         that order), each worker called with its local indices."""
-        wanted, results = self._wanted(indices), {}
+        wanted, results = _index_list(indices, self.num_envs), {}
         for k, sl in enumerate(self.slices):
             mine = [i for i in wanted if sl.start <= i < sl.stop]
             if mine:
