@@ -21,7 +21,10 @@ the env step with ``deformable_terrain=True`` (``deformable_env_step_ms``) with 
 the same env without it, the two stepped alternately (``deformable_to_plain_env_step_ratio``);
 ``decomposition_in_bare_steps``: both env steps split into ``stepSimulation``, the other
 PyBullet calls, the compiled wheel-soil step (batched over the 16 rovers' wheels in the vector
-env, ``batched_contact_kernel_us_per_rover``) and the Python rest (:func:`decomposition`).
+env, ``batched_contact_kernel_us_per_rover``) and the Python rest (:func:`decomposition`);
+``shared_world_to_bare_step_ratio``: one ``stepSimulation`` of 16 copies of the rover in one
+PyBullet world, per rover, over the bare step (one rover per world, as the vector env has it):
+whether N rovers in one client would step cheaper than N clients (:class:`_SharedWorld`).
 
 ``--physics-dt S`` measures another physics step (the env's control period stays 0.1 s, so an
 env step is 0.1 / S physics steps). ``--profile`` adds ``profile``: where an env step's time
@@ -76,7 +79,8 @@ def run(steps: int = 4000, physics_dt_s: float = DEFAULT_PHYSICS_DT_S) -> dict:
         snapshot = sim.save_state()
         pybullet_io = _pybullet_io(sim)
         link_states, normal, ground = sim.wheel_contact_inputs()
-        coupled, bare, contact, io, kernel = [], [], [], [], []
+        shared = _SharedWorld(sim, VECTOR_NUM_ENVS)
+        coupled, bare, contact, io, kernel, shared_us = [], [], [], [], [], []
         n = steps // 5
         for _ in range(5):  # interleave so that machine noise hits all alike
             coupled.append(_median_us(lambda: sim.step(1), sim, snapshot, n))
@@ -86,6 +90,8 @@ def run(steps: int = 4000, physics_dt_s: float = DEFAULT_PHYSICS_DT_S) -> dict:
             io.append(_median_us(pybullet_io, sim, snapshot, n))
             kernel.append(_median_us(lambda: sim.contact.step(link_states, normal, ground), sim,
                                      snapshot, n))
+            shared_us.append(shared.median_step_us(n))
+        shared.close()
         sim.remove_state(snapshot)
         coupled_us = float(np.median(coupled))
         bare_us = float(np.median(bare))
@@ -104,6 +110,11 @@ def run(steps: int = 4000, physics_dt_s: float = DEFAULT_PHYSICS_DT_S) -> dict:
             # the compiled wheel-soil step once for the 4 N wheels of VECTOR_NUM_ENVS rovers, per
             # rover: what the vector env pays per sub-env and physics step for the kernel
             "batched_contact_kernel_us_per_rover": batched / VECTOR_NUM_ENVS,
+            # one stepSimulation of VECTOR_NUM_ENVS rovers in one PyBullet world, per rover, over
+            # the bare step (one rover per world): what N rovers in one client would pay
+            "shared_world_step_us_per_rover": float(np.median(shared_us)) / VECTOR_NUM_ENVS,
+            "shared_world_to_bare_step_ratio":
+                float(np.median(shared_us)) / VECTOR_NUM_ENVS / bare_us,
             # An env step that did nothing but these calls (no Python glue, no observation,
             # reward or info): the floor of env_step_to_bare_step_ratio at this physics step.
             "env_step_ratio_floor": steps_per_env_step * (1.0 + (io_us + kernel_us) / bare_us),
@@ -136,6 +147,61 @@ def _batched_kernel_us(sim: RoverSim, n_rovers: int, link_states, normal, ground
         wheel_contact(*args)
         times[i] = time.perf_counter() - t0
     return float(np.median(times) * 1e6)
+
+
+#: Distance between neighbouring rovers of the shared world [m] (the rover is about 1 m long
+#: and wide): they stand in a row along the slope's contour, out of each other's reach.
+SHARED_WORLD_SPACING_M = 2.5
+
+
+class _SharedWorld:
+    """``n`` copies of ``sim``'s rover in one PyBullet world (one client) on the same terrain, in
+    a row along the contour (+x), each in ``sim``'s state and with its motor targets: what one
+    client holding the vector env's N rovers would step. Only the bare ``stepSimulation`` is
+    timed (as the bare step of one rover per world is), restored every ``BLOCK`` steps."""
+
+    def __init__(self, sim: RoverSim, n: int) -> None:
+        from .rover import Rover
+
+        self.client_id = cid = p.connect(p.DIRECT)
+        try:
+            p.setTimeStep(sim.config.physics_dt_s, physicsClientId=cid)
+            p.setGravity(0.0, 0.0, -sim.config.gravity_m_s2, physicsClientId=cid)
+            sim.terrain.add_to_pybullet(cid)
+            src, scid = sim.rover.body_id, sim.client_id
+            pos, orn = p.getBasePositionAndOrientation(src, physicsClientId=scid)
+            lin, ang = p.getBaseVelocity(src, physicsClientId=scid)
+            joints = [p.getJointState(src, j, physicsClientId=scid)[:2]
+                      for j in range(p.getNumJoints(src, physicsClientId=scid))]
+            for i in range(n):
+                rover = Rover(cid, wheel_torque_limit_nm=sim.config.wheel_torque_limit_nm)
+                dx = SHARED_WORLD_SPACING_M * (i - (n - 1) / 2)
+                p.resetBasePositionAndOrientation(rover.body_id, (pos[0] + dx, pos[1], pos[2]),
+                                                  orn, physicsClientId=cid)
+                p.resetBaseVelocity(rover.body_id, lin, ang, physicsClientId=cid)
+                for j, (q, qd) in enumerate(joints):
+                    p.resetJointState(rover.body_id, j, q, qd, physicsClientId=cid)
+                rover.set_steering_rad(sim.rover._steer_target_rad)
+                rover.set_wheel_speeds_rad_s(sim.rover._wheel_target_rad_s)
+            self._snapshot = p.saveState(physicsClientId=cid)
+        except BaseException:
+            p.disconnect(cid)
+            raise
+
+    def median_step_us(self, steps: int) -> float:
+        """Median time [us] of one ``stepSimulation`` of the whole world."""
+        cid = self.client_id
+        times = np.empty(steps)
+        for i in range(steps):
+            if i % BLOCK == 0:
+                p.restoreState(self._snapshot, physicsClientId=cid)
+            t0 = time.perf_counter()
+            p.stepSimulation(physicsClientId=cid)
+            times[i] = time.perf_counter() - t0
+        return float(np.median(times) * 1e6)
+
+    def close(self) -> None:
+        p.disconnect(self.client_id)
 
 
 def _pybullet_io(sim: RoverSim):

@@ -158,6 +158,8 @@ def test_benchmark_reports_the_env_step_ratio_of_case_c_at_12_rpm():
     assert math.isclose(out["env_step_ratio_floor"], 12 * (
         1 + (out["pybullet_io_us"] + out["contact_kernel_us"]) / out["bare_step_us"]))
     assert out["env_step_ratio_floor"] < out["env_step_to_bare_step_ratio"]
+    assert math.isclose(out["shared_world_to_bare_step_ratio"],
+                        out["shared_world_step_us_per_rover"] / out["bare_step_us"])
     for name, total in (("single", "env_step_to_bare_step_ratio"),
                         ("vector_per_sub_env", "vector_env_step_to_bare_step_ratio")):
         parts = out["decomposition_in_bare_steps"][name]
@@ -190,6 +192,45 @@ def test_benchmark_pybullet_io_leaves_the_simulation_untouched():
             trajectories.append(sim.pose().position_m)
         np.testing.assert_array_equal(*trajectories)
         sim.remove_state(snapshot)
+    finally:
+        sim.close()
+
+
+def test_benchmark_shared_world_steps_each_rover_as_its_own_world_would():
+    """The shared world of the benchmark holds copies of the rover in the simulation's state:
+    one bare stepSimulation moves each copy as the rover alone in its world moves (they do not
+    touch each other), offset along the contour."""
+    import math
+
+    import pybullet as p
+
+    from rover_env import benchmark
+    from rover_env.sim import RoverSim
+    from rover_env.terrain import SlopeTerrain
+    from rover_env.terramechanics import SOIL_PRESETS
+
+    sim = RoverSim(SlopeTerrain(math.radians(10.0)), SOIL_PRESETS["ishigami_lunar_simulant"])
+    try:
+        sim.reset()
+        sim.set_commands(np.zeros(4), np.full(4, 1.25))
+        sim.step(60)
+        shared = benchmark._SharedWorld(sim, 3)
+        try:
+            for _ in range(10):
+                p.stepSimulation(physicsClientId=sim.client_id)
+                p.stepSimulation(physicsClientId=shared.client_id)
+            alone = p.getBasePositionAndOrientation(sim.rover.body_id,
+                                                    physicsClientId=sim.client_id)
+            for i in range(3):
+                body = p.getBodyUniqueId(i + 1, physicsClientId=shared.client_id)
+                pos, orn = p.getBasePositionAndOrientation(body,
+                                                           physicsClientId=shared.client_id)
+                dx = benchmark.SHARED_WORLD_SPACING_M * (i - 1)
+                np.testing.assert_allclose(pos, np.add(alone[0], (dx, 0.0, 0.0)), atol=1e-9)
+                np.testing.assert_allclose(orn, alone[1], atol=1e-9)
+            assert shared.median_step_us(5) > 0
+        finally:
+            shared.close()
     finally:
         sim.close()
 
