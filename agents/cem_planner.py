@@ -57,24 +57,17 @@ from __future__ import annotations
 
 import copy
 import math
-import os
-import shutil
-import tempfile
-from pathlib import Path
 
 import numpy as np
-import pybullet as p
 
 from rover_env.action_scaling import ActionScaling
 
-from .planner import DEFAULT_CRAB_DEG, PrivilegedPlanner
+from .candidates import CloneRollouts, ended, rollout_sequential, score
+from .planner import BACKENDS, DEFAULT_CRAB_DEG, PrivilegedPlanner
 
 __all__ = ["BACKENDS", "CEMPlanner", "CEM_NAME"]
 
 CEM_NAME = "privileged_cem"
-#: Where the candidates run: in the env's own simulator one after the other, or together in a
-#: vector env of clones (module docstring).
-BACKENDS = ("sequential", "vector")
 
 
 def _int_at_least(field: str, value, low: int) -> int:
@@ -169,16 +162,17 @@ class CEMPlanner:
         if backend not in BACKENDS:
             raise ValueError(f"backend={backend!r} is invalid: must be one of {BACKENDS}")
         self.backend = backend
-        self._clones = None
-        self._clone_key = None
-        self._state_dir: str | None = None
         self._episode = 0
         self.name = name
         # the grid planner: its candidates and its commands (psi_ref = 0)
         self._grid = PrivilegedPlanner(env, crab_deg=DEFAULT_CRAB_DEG,
                                        horizon_steps=self.horizon_steps,
                                        replan_steps=self.replan_steps, k_psi=self.k_psi,
-                                       cross_track_weight=self.cross_track_weight)
+                                       cross_track_weight=self.cross_track_weight,
+                                       backend="sequential")
+        # the clones: every batch of candidates at once (the grid's 16 + the shifted plan, or
+        # a population)
+        self._clones = CloneRollouts(env, max(self.population, 1 + len(self._grid.candidates)))
         # segment of each step of the horizon
         self._segment = np.minimum(np.arange(self.horizon_steps) * self.n_knots
                                    // self.horizon_steps, self.n_knots - 1)
@@ -207,23 +201,6 @@ class CEMPlanner:
         """(n_knots, 3): each segment's mean of a per-step plan."""
         return np.stack([plan[self._segment == k].mean(axis=0) for k in range(self.n_knots)])
 
-    def _score(self, start: dict, end: dict, slips: list[float], failed: bool) -> float:
-        """The planner's score of a rollout from frame ``start`` to ``end`` with the mean slip
-        of each control step; ``failed``: it tipped over or left the corridor."""
-        env = self.env
-        if failed:
-            return -math.inf
-        dx = end["x_m"] - start["x_m"]
-        duration_s = len(slips) * env.control_period_s
-        if np.mean(slips) > env.bog_max_slip or dx < env.bog_min_speed_m_s * duration_s:
-            return -1e3 + dx  # would bog down: the least bad of these only if nothing else
-        if dx <= 1e-3:
-            return dx - self._miss_cost(abs(end["y_m"] - env.goal_y_m))
-        # where this course, held, would cross the goal line
-        y_at_goal = end["y_m"] + (end["y_m"] - start["y_m"]) / dx * max(
-            env.goal_x_m - end["x_m"], 0.0)
-        return dx - self._miss_cost(abs(y_at_goal - env.goal_y_m))
-
     def _miss_cost(self, miss_m: float) -> float:
         """``cross_track_weight`` times the miss at the goal line, plus ``tolerance_weight``
         times what it exceeds ``tolerance_fraction`` of the goal tolerance by (0 by default:
@@ -231,80 +208,13 @@ class CEMPlanner:
         excess = max(miss_m - self.tolerance_fraction * self.env.goal_tolerance_m, 0.0)
         return self.cross_track_weight * miss_m + self.tolerance_weight * excess
 
-    def _ended(self, f: dict) -> tuple[bool, bool]:
-        """(failed, done) of a rollout at frame ``f``: tipped over or out of the corridor; or
-        at the goal line."""
-        env = self.env
-        tilt = math.radians(env.max_tilt_deg)
-        failed = (abs(f["roll_rad"]) > tilt or abs(f["pitch_rad"]) > tilt
-                  or abs(f["y_m"] - env.goal_y_m) > env.corridor_half_width_m)
-        return failed, failed or f["x_m"] >= env.goal_x_m
+    def _ended_at(self, f: dict) -> tuple[bool, bool]:
+        """(failed, done) of a rollout at slope frame ``f`` (:func:`agents.candidates.ended`)."""
+        return ended(self.env, f)
 
-    def _score_sequential(self, plans: list[np.ndarray], snapshot) -> list[float]:
-        """Roll each plan out in the env's own simulator, restoring ``snapshot`` after each."""
-        env, sim = self.env, self.env.sim
-        scores = []
-        for plan in plans:
-            start = f = sim.slope_frame()
-            slips, failed = [], False
-            for step in plan:
-                sim.set_commands(*self._commands(sim, *step))
-                sim.step(env.physics_steps_per_control)
-                self.rollout_steps += 1
-                f = sim.slope_frame()
-                slips.append(float(np.mean(sim.contact.telemetry.slip_ratio)))
-                failed, done = self._ended(f)
-                if done:
-                    break
-            scores.append(self._score(start, f, slips, failed))
-            sim.restore_state(snapshot)
-        return scores
-
-    def _score_vector(self, plans: list[np.ndarray], bullet_file: str) -> list[float]:
-        """Roll the plans out together, each in a sub-env of the clone vector env set to the
-        env's state (``bullet_file``, saved by the caller), ``len(clones)`` at a time."""
-        env, main = self.env, self.env.sim
-        sims = [e.sim for e in self._clones.envs]
-        batch = self._clones._sim_batch()
-        start = main.slope_frame()
-        contact = main.contact.get_state()
-        steer, wheels = main.rover._steer_target_rad.copy(), main.rover._wheel_target_rad_s.copy()
-        # a deformable terrain's ruts (rover_env.deformable_terrain), where there are any
-        ruts = getattr(main, "deformation", None)
-        ruts = None if ruts is None else ruts.get_state()
-        n = env.physics_steps_per_control
-        scores = []
-        for first in range(0, len(plans), len(sims)):
-            part = plans[first:first + len(sims)]
-            for sim in sims[:len(part)]:
-                p.restoreState(fileName=bullet_file, physicsClientId=sim.client_id)
-                sim.contact.set_state(contact)
-                sim.time_s, sim.energy_j, sim._last_joints = main.time_s, main.energy_j, \
-                    main._last_joints
-                sim.set_commands(steer, wheels)
-                if ruts is not None:
-                    sim.deformation.set_state(ruts)
-            active = [True] * len(part) + [False] * (len(sims) - len(part))
-            ends = [start] * len(part)
-            slips = [[] for _ in part]
-            failed = [False] * len(part)
-            for k in range(self.horizon_steps):
-                for i, plan in enumerate(part):
-                    if active[i]:
-                        sims[i].set_commands(*self._commands(sims[i], *plan[k]))
-                batch.step([n if a else 0 for a in active])
-                for i in range(len(part)):
-                    if not active[i]:
-                        continue
-                    self.rollout_steps += 1
-                    ends[i] = sims[i].slope_frame()
-                    slips[i].append(float(np.mean(sims[i].contact.telemetry.slip_ratio)))
-                    failed[i], done = self._ended(ends[i])
-                    active[i] = not done
-                if not any(active):
-                    break
-            scores += [self._score(start, ends[i], slips[i], failed[i]) for i in range(len(part))]
-        return scores
+    def _plan_commands(self, sim, plan: np.ndarray, k: int):
+        """Commands of step ``k`` of a per-step plan at ``sim``'s current state."""
+        return self._commands(sim, *plan[k])
 
     def _warm_starts(self) -> list[np.ndarray]:
         """Iteration 0: the previous plan shifted by replan_steps, and the grid candidates."""
@@ -320,19 +230,22 @@ class CEMPlanner:
 
     def _replan(self) -> np.ndarray:
         sim = self.env.sim
+        start = sim.slope_frame()
         snapshot = sim.save_state()
         plans: list[np.ndarray] = []
         scores: list[float] = []
-        clones = self._clones_for_episode()
-        if clones:
-            # a new name each time: PyBullet caches a restored state file by its name
-            bullet_file = os.path.join(self._state_dir, f"{self.replans}.bullet")
-            p.saveBullet(bullet_file, physicsClientId=sim.client_id)
+        clones = self.backend == "vector" and self._clones.ready(self._episode)
 
         def evaluate(batch):
+            if clones:
+                rollouts = self._clones.rollout(batch, self.horizon_steps, self._plan_commands,
+                                                self._ended_at)
+            else:
+                rollouts = rollout_sequential(self.env, batch, self.horizon_steps,
+                                              self._plan_commands, self._ended_at, snapshot)
+            self.rollout_steps += sum(len(r.slips) for r in rollouts)
             plans.extend(batch)
-            scores.extend(self._score_vector(batch, bullet_file) if clones
-                          else self._score_sequential(batch, snapshot))
+            scores.extend(score(self.env, start, r, self._miss_cost) for r in rollouts)
 
         try:
             evaluate(self._warm_starts())
@@ -349,60 +262,16 @@ class CEMPlanner:
         finally:
             sim.restore_state(snapshot)
             sim.remove_state(snapshot)
-            if clones:
-                Path(bullet_file).unlink(missing_ok=True)
         self.replans += 1
         return plans[int(np.argmax(scores))]
 
-    # ------------------------------------------------------------------ the clone vector env
-    def _clones_for_episode(self) -> bool:
-        """Whether the candidates run in the clone vector env this episode: with
-        ``backend="vector"``, sub-envs built with the env's constructor arguments and reset on
-        its episode seed, built anew for each episode (PyBullet keeps every state file a
-        client restored in memory until the client closes, about 30 kB each); False
-        (sequential) if the env was not reset with a seed or a clone's episode is not the
-        env's."""
-        if self.backend != "vector":
-            return False
-        env = self.env
-        seed = getattr(env, "np_random_seed", None)
-        key = (self._episode, id(env.sim))
-        if key == self._clone_key:
-            return self._clones is not None
-        self._clone_key = key
-        self._close_clones()
-        if seed is None or seed < 0:
-            return False
-        from rover_env.vector import RoverSlopeTraverseVectorEnv
-
-        size = max(self.population, 1 + len(self._grid.candidates))
-        kwargs = {k: v for k, v in env._ezpickle_kwargs.items() if k != "render_mode"}
-        self._clones = RoverSlopeTraverseVectorEnv(size, max_episode_steps=None, **kwargs)
-        self._clones.reset(seed=[int(seed)] * size)
-        self._state_dir = tempfile.mkdtemp(prefix="cem_planner_")
-        ok = all(c.goal_x_m == env.goal_x_m and c.goal_y_m == env.goal_y_m
-                 and c.episode_slope_deg == env.episode_slope_deg
-                 and np.array_equal(c.sim.contact._soil_rows, env.sim.contact._soil_rows)
-                 for c in self._clones.envs)
-        if not ok:
-            self._close_clones()
-        return ok
-
-    def _close_clones(self) -> None:
-        if self._clones is not None:
-            self._clones.close()
-            self._clones = None
-        if self._state_dir is not None:
-            shutil.rmtree(self._state_dir, ignore_errors=True)
-            self._state_dir = None
-
     def close(self) -> None:
         """Close the clone vector env (if any) and remove its state file."""
-        self._close_clones()
+        self._clones.close()
 
     def __del__(self):  # pragma: no cover - best effort
         try:
-            self._close_clones()
+            self.close()
         except Exception:
             pass
 

@@ -64,10 +64,10 @@ def test_the_vector_backend_plans_as_the_sequential_one(env):
     """Candidates in the clone vector env score as in the env's own simulator: same actions."""
     seq, _ = _actions(env, 5, 4, backend="sequential")
     vec, planner = _actions(env, 5, 4, backend="vector")
-    assert planner._clones is not None and planner._clones.num_envs == 17
+    assert planner._clones.clones is not None and planner._clones.clones.num_envs == 17
     np.testing.assert_array_equal(seq, vec)
     planner.close()
-    assert planner._clones is None
+    assert planner._clones.clones is None
 
 
 @pytest.mark.parametrize("field, value", [

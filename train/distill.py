@@ -142,7 +142,7 @@ def collect_episode(job: dict) -> dict:
     sim = env.unwrapped.sim
     counter = _CountingStep(sim.step)
     sim.step = counter
-    cem_steps0 = getattr(teacher, "rollout_steps", None)
+    rollout_steps0 = getattr(teacher, "rollout_steps", None)
     xs, labels, executed, observations, by_teacher = [], [], [], [], []
     teacher_calls, steps, start, done = 0, 0, True, False
     t0 = time.perf_counter()
@@ -167,8 +167,8 @@ def collect_episode(job: dict) -> dict:
             done = terminated or truncated
     finally:
         sim.step = counter.inner
-    if cem_steps0 is not None:
-        teacher_calls = teacher.rollout_steps - cem_steps0
+    if rollout_steps0 is not None:  # the planners count their rollouts' control steps
+        teacher_calls = teacher.rollout_steps - rollout_steps0
     return {"seed": job["seed"], "condition": job["condition"], "iteration": job["iteration"],
             "x": np.stack(xs), "label": np.stack(labels), "executed": np.stack(executed),
             "obs": np.stack(observations), "by_teacher": np.array(by_teacher),

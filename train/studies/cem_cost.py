@@ -1,16 +1,18 @@
-"""What the CEM teacher's candidates cost: sequential save/restore in the env's own simulator
-against the same candidates as sub-envs of the native vector env, whole episodes, same run.
+"""What the privileged planners' candidates cost: sequential save/restore in the env's own
+simulator against the same candidates as sub-envs of the native vector env, whole episodes, same
+run, for the CEM teacher and the grid planner.
 
     python -m train.studies.cem_cost --condition hard --first-seed 1000 --episodes 2
 
 For each seed, one episode of :class:`agents.cem_planner.CEMPlanner` (its defaults, or
 ``--population`` ...) with ``backend="sequential"`` and one with ``backend="vector"``
-(alternated, so that a load change on the machine hits both), plus one of the grid planner
-(:class:`agents.planner.PrivilegedPlanner`) for scale. Prints (and writes with ``--out``) JSON:
-per backend the wall time, env steps, control steps simulated in rollouts per env step (the
-planner's cost in env steps of simulation per step), wall time per env step; the vector /
-sequential wall-time ratio; and whether both backends gave the same trajectory (same actions,
-same end), which they must: the candidates' scores do not depend on where they ran.
+(alternated, so that a load change on the machine hits both), then the same pair of the grid
+planner (:class:`agents.planner.PrivilegedPlanner`, its 16 candidates). Prints (and writes with
+``--out``) JSON: per backend the wall time, env steps, control steps simulated in rollouts per
+env step (the planner's cost in env steps of simulation per step), wall time per env step; the
+vector / sequential wall-time ratio of each planner (``vector_to_sequential``,
+``grid_vector_to_sequential``); and whether both backends gave the same trajectory (same
+actions, same end), which they must: the candidates' scores do not depend on where they ran.
 """
 
 from __future__ import annotations
@@ -76,10 +78,15 @@ def main(argv=None) -> dict:
                 planner = CEMPlanner(env, backend=backend, **kwargs)
                 row[backend] = _episode(planner, env, seed)
                 planner.close()
-            row["grid_planner"] = _episode(PrivilegedPlanner(env), env, seed)
-            a, b = row["sequential"]["actions"], row["vector"]["actions"]
-            row["same_trajectory"] = bool(a.shape == b.shape and np.array_equal(a, b))
-            for k in ("sequential", "vector", "grid_planner"):
+            for backend in ("sequential", "vector"):
+                planner = PrivilegedPlanner(env, backend=backend)
+                row[f"grid_{backend}"] = _episode(planner, env, seed)
+                planner.close()
+            for name, (x, y) in (("same_trajectory", ("sequential", "vector")),
+                                 ("grid_same_trajectory", ("grid_sequential", "grid_vector"))):
+                a, b = row[x]["actions"], row[y]["actions"]
+                row[name] = bool(a.shape == b.shape and np.array_equal(a, b))
+            for k in ("sequential", "vector", "grid_sequential", "grid_vector"):
                 row[k].pop("actions")
             per_seed.append(row)
     finally:
@@ -100,9 +107,13 @@ def main(argv=None) -> dict:
            "cem_wall_ms_per_env_step": {
                k: 1e3 * total(k, "wall_s") / total(k, "env_steps")
                for k in ("sequential", "vector")},
-           "grid_planner_wall_ms_per_env_step":
-               1e3 * total("grid_planner", "wall_s") / total("grid_planner", "env_steps"),
+           "grid_planner_wall_ms_per_env_step": {
+               k: 1e3 * total(f"grid_{k}", "wall_s") / total(f"grid_{k}", "env_steps")
+               for k in ("sequential", "vector")},
+           "grid_vector_to_sequential":
+               total("grid_vector", "wall_s") / total("grid_sequential", "wall_s"),
            "same_trajectory": all(r["same_trajectory"] for r in per_seed),
+           "grid_same_trajectory": all(r["grid_same_trajectory"] for r in per_seed),
            "env_steps": steps, "per_seed": per_seed}
     text = json.dumps(out, indent=2)
     print(text)
