@@ -1,10 +1,60 @@
-"""One episode of any agent with SB3's ``predict()`` in a Gymnasium env, with its outcome."""
+"""Episodes of any agent with SB3's ``predict()`` in Gymnasium envs, with their outcomes: one at a
+time (:func:`run_episode`), or several envs in lock-step with one batched physics step for all
+(:func:`run_episodes`), which give each seed the same outcome."""
 
 from __future__ import annotations
 
+from collections.abc import Callable, Sequence
+
 import numpy as np
 
-__all__ = ["run_episode"]
+__all__ = ["EPISODE_FIELDS", "run_episode", "run_episodes"]
+
+#: The episode's draw, read from the env (``env.unwrapped``) when the episode starts and
+#: returned with its outcome, where the env has them (RoverSlopeTraverse's do).
+EPISODE_FIELDS = ("episode_slope_deg", "episode_traction_margin", "goal_x_m", "goal_y_m")
+
+
+class _EpisodeLog:
+    """What an episode's outcome is computed from, gathered step by step."""
+
+    def __init__(self, env, info: dict, record_trajectory: bool) -> None:
+        base = env.unwrapped
+        self.episode = {name: getattr(base, name) for name in EPISODE_FIELDS
+                        if hasattr(base, name)}
+        self.errors = [info["cross_track_error_m"]]
+        self.slips: list[float] = []
+        self.sinkages = [float(np.max(info["sinkage_m"]))]
+        self.record = record_trajectory
+        self.xs, self.ys, self.yaws = [info["x_m"]], [info["y_m"]], [info["yaw_rad"]]
+        self.total = 0.0
+
+    def add(self, reward: float, info: dict) -> None:
+        self.total += float(reward)
+        self.errors.append(info["cross_track_error_m"])
+        self.slips.append(float(np.mean(info["slip_ratio"])))
+        self.sinkages.append(float(np.max(info["sinkage_m"])))
+        if self.record:
+            self.xs.append(info["x_m"])
+            self.ys.append(info["y_m"])
+            self.yaws.append(info["yaw_rad"])
+
+    def outcome(self, info: dict, truncated: bool) -> dict:
+        out = {
+            "success": bool(info["is_success"]),
+            "termination_reason": info["termination_reason"] or (
+                "time_limit" if truncated else None),
+            "time_s": float(info["time_s"]),
+            "mean_cross_track_error_m": float(np.mean(self.errors)),
+            "energy_j": float(info["energy_j"]),
+            "mean_slip_ratio": float(np.mean(self.slips)),
+            "max_sinkage_m": float(np.max(self.sinkages)),
+            "return": self.total,
+            **self.episode,
+        }
+        if self.record:
+            out.update(x_m=np.array(self.xs), y_m=np.array(self.ys), yaw_rad=np.array(self.yaws))
+        return out
 
 
 def run_episode(agent, env, seed: int | None = None, record_trajectory: bool = False) -> dict:
@@ -12,37 +62,78 @@ def run_episode(agent, env, seed: int | None = None, record_trajectory: bool = F
     stateful agents reset.
 
     Returns ``success, termination_reason, time_s, mean_cross_track_error_m, energy_j,
-    mean_slip_ratio, max_sinkage_m, return`` and, with ``record_trajectory``, ``x_m, y_m,
-    yaw_rad`` arrays (one entry per control step, the start included).
+    mean_slip_ratio, max_sinkage_m, return``, the episode's draw (:data:`EPISODE_FIELDS`) and,
+    with ``record_trajectory``, ``x_m, y_m, yaw_rad`` arrays (one entry per control step, the
+    start included).
     """
     obs, info = env.reset(seed=seed)
-    errors, slips, sinkages = [info["cross_track_error_m"]], [], [float(np.max(info["sinkage_m"]))]
-    xs, ys, yaws = [info["x_m"]], [info["y_m"]], [info["yaw_rad"]]
+    log = _EpisodeLog(env, info, record_trajectory)
     episode_start = np.array([True])
-    total, done = 0.0, False
+    done = False
     while not done:
         action, _ = agent.predict(obs, state=None, episode_start=episode_start, deterministic=True)
         episode_start = np.array([False])
         obs, reward, terminated, truncated, info = env.step(action)
-        total += float(reward)
+        log.add(reward, info)
         done = terminated or truncated
-        errors.append(info["cross_track_error_m"])
-        slips.append(float(np.mean(info["slip_ratio"])))
-        sinkages.append(float(np.max(info["sinkage_m"])))
-        if record_trajectory:
-            xs.append(info["x_m"])
-            ys.append(info["y_m"])
-            yaws.append(info["yaw_rad"])
-    out = {
-        "success": bool(info["is_success"]),
-        "termination_reason": info["termination_reason"] or ("time_limit" if truncated else None),
-        "time_s": float(info["time_s"]),
-        "mean_cross_track_error_m": float(np.mean(errors)),
-        "energy_j": float(info["energy_j"]),
-        "mean_slip_ratio": float(np.mean(slips)),
-        "max_sinkage_m": float(np.max(sinkages)),
-        "return": total,
-    }
-    if record_trajectory:
-        out.update(x_m=np.array(xs), y_m=np.array(ys), yaw_rad=np.array(yaws))
-    return out
+    return log.outcome(info, truncated)
+
+
+def run_episodes(agents: Sequence, envs: Sequence, seeds: Sequence[int],
+                 record_trajectory: Callable[[int], bool] = lambda k: False) -> list[dict]:
+    """The episodes of ``seeds`` (episode ``k`` is ``reset(seed=seeds[k])``), played on the
+    envs (``gym.make`` envs of :class:`~rover_env.envs.slope_traverse.RoverSlopeTraverseEnv`,
+    each with its own agent, ``agents[i]`` for ``envs[i]``) in lock-step: every env that has an
+    episode running takes its agent's action, their physics steps run together
+    (:class:`rover_env.sim.SimBatch`: one call of the compiled wheel-soil step for all wheels),
+    and an env whose episode ends starts the next seed. Each episode's outcome is
+    :func:`run_episode`'s for its seed (the agent reset by ``episode_start`` at each episode's
+    first step); ``record_trajectory(k)`` says whether episode ``k`` keeps its trajectory. The
+    time limit is each env's ``spec.max_episode_steps`` (``gym.make``'s ``TimeLimit``).
+    Returns the outcomes in the order of ``seeds``."""
+    from rover_env.sim import SimBatch
+
+    if len(agents) != len(envs) or not envs:
+        raise ValueError(f"run_episodes needs one agent per env, got {len(agents)} agents and "
+                         f"{len(envs)} envs")
+    bases = [env.unwrapped for env in envs]
+    limits = [env.spec.max_episode_steps if env.spec is not None else None for env in envs]
+    queue = list(enumerate(seeds))[::-1]
+    outcomes: dict[int, dict] = {}
+    running: list[dict | None] = [None] * len(envs)
+
+    def start(i: int) -> None:
+        if not queue:
+            running[i] = None
+            return
+        k, seed = queue.pop()
+        obs, info = envs[i].reset(seed=seed)
+        running[i] = {"k": k, "obs": obs, "steps": 0,
+                      "log": _EpisodeLog(envs[i], info, record_trajectory(k))}
+
+    for i in range(len(envs)):
+        start(i)
+    batch = None
+    while any(r is not None for r in running):
+        for i, run in enumerate(running):
+            if run is not None:
+                action, _ = agents[i].predict(run["obs"], state=None,
+                                              episode_start=np.array([run["steps"] == 0]),
+                                              deterministic=True)
+                bases[i].begin_step(action)
+        if batch is None or any(a is not b.sim for a, b in zip(batch.sims, bases, strict=True)):
+            batch = SimBatch([b.sim for b in bases])
+        batch.step([b.physics_steps_per_control if r is not None else 0
+                    for b, r in zip(bases, running, strict=True)])
+        for i, run in enumerate(running):
+            if run is None:
+                continue
+            obs, reward, terminated, _, info = bases[i].finish_step()
+            run["steps"] += 1
+            run["obs"] = obs
+            run["log"].add(reward, info)
+            truncated = limits[i] is not None and run["steps"] >= limits[i]
+            if terminated or truncated:
+                outcomes[run["k"]] = run["log"].outcome(info, truncated)
+                start(i)
+    return [outcomes[k] for k in range(len(seeds))]

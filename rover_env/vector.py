@@ -210,7 +210,7 @@ class RoverSlopeTraverseVectorEnv(VectorEnv):
         actions = self._checked_actions(actions)
         envs = self.envs
         for env, action in zip(envs, actions, strict=True):
-            env.sim.set_commands(*env.action_scaling.commands(action))
+            env.begin_step(action)
         self._sim_batch().step([env.physics_steps_per_control for env in envs])
         rewards = np.zeros(self.num_envs, dtype=np.float64)
         terminations = np.zeros(self.num_envs, dtype=np.bool_)

@@ -150,6 +150,23 @@ def test_evaluate_rows_do_not_depend_on_the_chunk_size(tmp_path):
     assert outputs[0].count("\n") == 1 + 3 * 3
 
 
+@pytest.mark.parametrize("spec, condition, overrides", [
+    ("closed_loop", "nominal", {}),
+    ("closed_loop", "held-out", {"max_episode_steps": 40}),  # every family, time limits
+    ("shipped", "hard", {"max_episode_steps": 40}),
+    ("paper_A_12rpm", "randomized", {"deformable_terrain": True, "max_episode_steps": 60}),
+])
+def test_evaluate_in_lockstep_writes_the_rows_of_one_env_in_turn(spec, condition, overrides):
+    """Envs playing a job's seeds together (one batched physics step) give each seed the row
+    one env playing them one after another gives, trajectories included."""
+    seeds = [4, 5, 6, 7, 8]
+    one = evaluate._evaluate_one((spec, condition, seeds, "p", 2, overrides))
+    together = evaluate._evaluate_one((spec, condition, seeds, "p", 2, overrides, 3))
+    assert together == one
+    assert [r["seed"] for r in together] == seeds
+    assert ("trajectory" in together[0]) == (condition == "nominal")
+
+
 def test_physics_dt_reaches_every_env_of_the_condition():
     """--physics-dt overrides the env's physics step: the same seed at 1/240 s ends the same way
     but not bit-identically (held-out has several envs: one per variant)."""

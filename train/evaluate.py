@@ -25,7 +25,9 @@ policy: x, y and goal per control step; :func:`write_trajectories`),
 
 Work is split into jobs of (policy, condition, at most ``--chunk-episodes`` consecutive seeds),
 run by a process pool of ``--workers`` or as Ray tasks; a seed's row does not depend on the
-split. A progress bar per condition counts its episodes done (``--no-progress-bar``, or stdout
+split. Within a job, ``--lockstep`` envs (8 by default; the privileged planners 1) play its
+seeds together with one batched physics step for all (:func:`agents.rollout.run_episodes`),
+with the rows one env playing them in turn writes. A progress bar per condition counts its episodes done (``--no-progress-bar``, or stdout
 not a terminal: none). ``python -m train.report`` merges the ``episodes.csv`` of several runs into one report.
 """
 
@@ -46,6 +48,7 @@ import numpy as np
 
 from agents.registry import (
     BASELINES,
+    CEM_PLANNER,
     PLANNER,
     SHIPPED,
     check_policy_spec,
@@ -67,47 +70,65 @@ COLUMNS = ("policy", "condition", "seed", "success", "termination_reason", "trac
            "max_sinkage_m")
 #: Episodes per policy whose nominal-condition trajectories are drawn.
 TRAJECTORIES_PER_POLICY = 10
+#: Envs per worker job playing its seeds together (``--lockstep``): 8 took 0.81-0.83x the wall
+#: time of 1 (docs/performance.md, "Evaluation in lock-step").
+DEFAULT_LOCKSTEP = 8
 
 
 def _evaluate_one(job: tuple) -> list[dict]:
     """Worker: one policy on one condition for the given seeds; ``job`` is (policy spec,
-    condition, seeds, label, recorded, env_overrides): the trajectories of the first
+    condition, seeds, label, recorded, env_overrides[, lockstep]): the trajectories of the first
     ``recorded`` seeds are kept (nominal condition only); ``env_overrides`` (e.g.
-    ``{"physics_dt_s": 1/120}``, or ``{}``) are applied to every env of the condition. The
-    label is computed by the caller from the spec as given, and a model path is absolute, so
-    that a worker whose working folder is another (a Ray worker) loads the same file and
-    writes the same rows. Every episode is ``reset(seed=s)``
-    on the env of its seed, so a seed's row does not depend on which job ran it."""
+    ``{"physics_dt_s": 1/120}``, or ``{}``) are applied to every env of the condition;
+    ``lockstep`` (default 1) envs, each with its own agent, play the seeds together
+    (:func:`agents.rollout.run_episodes`: one batched physics step for all) instead of one env
+    playing them one after another, with the same rows. The label is computed by the caller
+    from the spec as given, and a model path is absolute, so that a worker whose working folder
+    is another (a Ray worker) loads the same file and writes the same rows. Every episode is
+    ``reset(seed=s)`` on the env of its seed, so a seed's row does not depend on which job ran
+    it."""
     import gymnasium as gym
     import torch
 
     import rover_env  # noqa: F401
     from agents.registry import make_agent
-    from agents.rollout import run_episode
+    from agents.rollout import run_episode, run_episodes
 
     torch.set_num_threads(1)
-    spec, condition, seeds, label, recorded, overrides = job
-    env = gym.make(ENV_ID, condition=condition, **overrides)
-    agent = make_agent(spec, env)
-    rows = []
+    spec, condition, seeds, label, recorded, overrides, *rest = job
+    # the privileged planners play in turn: their cost is their candidates', which run in
+    # clones of their env (agents.candidates), 16 or 17 per planner
+    lockstep = 1 if spec in (PLANNER, CEM_PLANNER) else min(int(rest[0]) if rest else 1,
+                                                            len(seeds))
+    envs = [gym.make(ENV_ID, condition=condition, **overrides) for _ in range(max(lockstep, 1))]
     try:
-        for k, seed in enumerate(seeds):
-            record = condition == "nominal" and k < recorded
-            out = run_episode(agent, env, seed=seed, record_trajectory=record)
+        agents = [make_agent(spec, env) for env in envs]
+
+        def record(k: int) -> bool:
+            return condition == "nominal" and k < recorded
+
+        if len(envs) > 1:
+            outcomes = run_episodes(agents, envs, seeds, record_trajectory=record)
+        else:
+            outcomes = [run_episode(agents[0], envs[0], seed=seed, record_trajectory=record(k))
+                        for k, seed in enumerate(seeds)]
+        rows = []
+        for k, (seed, out) in enumerate(zip(seeds, outcomes, strict=True)):
             row = {"policy": label, "condition": condition, "seed": seed,
                    "success": int(out["success"]),
                    "termination_reason": out["termination_reason"],
-                   "traction_margin": env.unwrapped.episode_traction_margin,
-                   "slope_deg": env.unwrapped.episode_slope_deg, "time_s": out["time_s"],
+                   "traction_margin": out["episode_traction_margin"],
+                   "slope_deg": out["episode_slope_deg"], "time_s": out["time_s"],
                    "cross_track_error_m": out["mean_cross_track_error_m"],
                    "energy_j": out["energy_j"], "mean_slip_ratio": out["mean_slip_ratio"],
                    "max_sinkage_m": out["max_sinkage_m"]}
-            if record:
+            if record(k):
                 row["trajectory"] = (out["x_m"].tolist(), out["y_m"].tolist())
-                row["goal_m"] = (env.unwrapped.goal_x_m, env.unwrapped.goal_y_m)
+                row["goal_m"] = (out["goal_x_m"], out["goal_y_m"])
             rows.append(row)
     finally:
-        env.close()
+        for env in envs:
+            env.close()
     return rows
 
 
@@ -412,10 +433,12 @@ def plot_success_and_error(summary, policies: list[str], conditions: list[str],
 
 
 def make_jobs(specs: list[str], conditions: list[str], seeds: list[int],
-              chunk_episodes: int, env_overrides: dict | None = None) -> list[tuple]:
+              chunk_episodes: int, env_overrides: dict | None = None,
+              lockstep: int = 1) -> list[tuple]:
     """The worker jobs: each (policy, condition) split into runs of at most ``chunk_episodes``
     consecutive seeds, in (policy, condition, seed) order, so that the concatenated rows are
-    the same whatever the chunk size (and a slow policy, the planner, spreads over the workers).
+    the same whatever the chunk size (and a slow policy, the planner, spreads over the workers);
+    each job played by ``lockstep`` envs together (:func:`_evaluate_one`).
     """
     jobs = []
     for spec in specs:
@@ -424,7 +447,7 @@ def make_jobs(specs: list[str], conditions: list[str], seeds: list[int],
             for start in range(0, len(seeds), chunk_episodes):
                 jobs.append((path, condition, seeds[start:start + chunk_episodes],
                              policy_label(spec), max(0, TRAJECTORIES_PER_POLICY - start),
-                             dict(env_overrides or {})))
+                             dict(env_overrides or {}), int(lockstep)))
     return jobs
 
 
@@ -491,6 +514,12 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--chunk-episodes", type=int_at_least(1), default=50,
                         help="episodes per worker job: each (policy, condition) runs as jobs of "
                              "at most this many consecutive seeds (the rows do not depend on it)")
+    parser.add_argument("--lockstep", type=int_at_least(1), default=DEFAULT_LOCKSTEP,
+                        metavar="N",
+                        help="envs per worker job playing its seeds together, one batched "
+                             "physics step for all (agents.rollout.run_episodes; the rows are "
+                             "the same as with 1, one env playing them in turn; default "
+                             "%(default)s)")
     parser.add_argument("--physics-dt", type=float, default=None, metavar="SECONDS",
                         help="override every condition's physics step (physics_dt_s; default: "
                              "the env's 1/120 s), e.g. 0.004166666666666667 to pair the "
@@ -553,7 +582,8 @@ def main(argv=None) -> dict:
         check_policy_spec(spec)
     args.out.mkdir(parents=True, exist_ok=True)
     seeds = list(range(args.first_seed, args.first_seed + args.episodes))
-    jobs = make_jobs(specs, args.conditions, seeds, args.chunk_episodes, overrides)
+    jobs = make_jobs(specs, args.conditions, seeds, args.chunk_episodes, overrides,
+                     args.lockstep)
     t0 = time.perf_counter()
     totals = {c: len(specs) * len(seeds) for c in args.conditions}
     with ProgressBars(totals, unit="episode", enabled=progress_enabled(args.progress_bar),

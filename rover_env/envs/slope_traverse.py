@@ -556,11 +556,19 @@ class RoverSlopeTraverseEnv(gym.Env, EzPickle):
 
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         """Hold the action for one control period, then reward, check the end and observe."""
+        self.begin_step(action)
+        self.sim.step(self.physics_steps_per_control)
+        return self.finish_step()
+
+    def begin_step(self, action: np.ndarray) -> None:
+        """The first half of :meth:`step`: check the action (clipped to [-1, 1]; ValueError
+        unless 8 finite real numbers) and set it as the motor commands. Whoever steps several
+        envs' physics together (``SimBatch``: :mod:`rover_env.vector`,
+        :func:`agents.rollout.run_episodes`) then runs ``physics_steps_per_control`` physics
+        steps of this env's sim and calls :meth:`finish_step`."""
         if self.sim is None:
             raise RuntimeError("call reset() before step()")
         self.sim.set_commands(*self.action_scaling.commands(_checked_action(action)))
-        self.sim.step(self.physics_steps_per_control)
-        return self.finish_step()
 
     def finish_step(self) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         """The second half of :meth:`step`, once the control period's physics has run: read the
