@@ -12,16 +12,16 @@ soil, task, sensors and ``np_random``, and steps them together:
   parameters per wheel row, so sub-envs on different soils, conditions or settings batch
   together), then each client's forces, ``stepSimulation`` and joint readings;
 * the episode draw, placement, observation (sensing), reward, termination and ``info`` of each
-  sub-env: the single env's own code (task, observation and sensor modules) per sub-env. They
-  cost a few percent of a control step (24 physics steps), so vectorizing them across sub-envs
-  would gain little and risk the equivalence below.
+  sub-env: the single env's own code (task, observation and sensor modules) per sub-env, so
+  that sub-env i is the single env exactly (below).
 
 Why one client per sub-env rather than N rovers in one world: separate clients keep each
 sub-env's physics exactly the single env's (same gravity, solver and contact set, no bodies to
 keep apart, positions not offset), so sub-env i reset with seed s follows ``gym.make(ENV_ID,
 **its kwargs)`` reset with seed s step for step (the tests check it, autoresets included). A
-shared world would save only the ``stepSimulation`` call overhead per client; the solver's work
-grows with the bodies either way, and PyBullet's per-body calls (``getLinkStates``,
+shared world would not be cheaper: one ``stepSimulation`` of 16 rovers in one world costs 1.14x
+per rover what a rover alone in its world costs (``rover_env.benchmark``'s
+``shared_world_to_bare_step_ratio``), and PyBullet's per-body calls (``getLinkStates``,
 ``applyExternalForce``) are per body in both.
 
 Gymnasium conventions (as :class:`gymnasium.vector.SyncVectorEnv` with ``autoreset_mode=
