@@ -270,7 +270,15 @@ class RoverPose(NamedTuple):
 
 def quat_to_matrix(q_xyzw: np.ndarray) -> np.ndarray:
     """Rotation matrices (..., 3, 3) of quaternions (..., 4) in PyBullet's (x, y, z, w) order."""
-    x, y, z, w = np.moveaxis(np.asarray(q_xyzw, dtype=float), -1, 0)
+    q = np.asarray(q_xyzw, dtype=float)
+    if q.shape == (4,):  # one quaternion (every env step): the same arithmetic on floats
+        x, y, z, w = q.tolist()
+        return np.array([
+            [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+            [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+            [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)],
+        ])
+    x, y, z, w = np.moveaxis(q, -1, 0)
     return np.stack([
         np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)], -1),
         np.stack([2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)], -1),
@@ -520,8 +528,9 @@ class RoverSim:
         rot = quat_to_matrix(pose.orientation_xyzw)
         bx, by = rot[:, 0], rot[:, 1]
         yaw = math.atan2(bx.dot(e_up), bx[0])
-        pitch = -math.asin(float(np.clip(bx.dot(n), -1.0, 1.0)))
-        roll = math.asin(float(np.clip(by.dot(n), -1.0, 1.0)))
+        # clipped against round-off (min/max: np.clip's cost on scalars is the frame's largest)
+        pitch = -math.asin(min(max(float(bx.dot(n)), -1.0), 1.0))
+        roll = math.asin(min(max(float(by.dot(n)), -1.0), 1.0))
         return {
             "x_m": float(pose.position_m[0]),
             "y_m": float(pose.position_m.dot(e_up)),

@@ -94,3 +94,17 @@ def test_config_validation():
         SimConfig(relaxation_length_m=-1.0)
     with pytest.raises(ValueError, match="soil"):
         RoverSim(FlatTerrain(), "not a soil")
+
+
+def test_quat_to_matrix_of_one_quaternion_is_the_batch_row():
+    """The single-quaternion path (plain floats) is the batched numpy path bit for bit."""
+    from rover_env.sim import quat_to_matrix
+
+    rng = np.random.default_rng(3)
+    q = rng.normal(size=(200, 4))
+    q /= np.linalg.norm(q, axis=1, keepdims=True)
+    batch = quat_to_matrix(q)
+    np.testing.assert_array_equal(np.stack([quat_to_matrix(row) for row in q]), batch)
+    np.testing.assert_allclose(batch @ np.swapaxes(batch, 1, 2), np.broadcast_to(np.eye(3),
+                                                                             batch.shape),
+                               atol=1e-12)
