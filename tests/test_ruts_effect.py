@@ -34,6 +34,15 @@ def test_change_and_gain_over_the_controller_are_paired(tmp_path):
     assert "gain_without" not in table["closed_loop"]
 
 
+def test_the_table_names_the_two_settings(tmp_path, capsys):
+    a, b = tmp_path / "a.csv", tmp_path / "b.csv"
+    _write(a, {"closed_loop": [1, 0, 1, 0]})
+    _write(b, {"closed_loop": [1, 1, 1, 0]})
+    ruts_effect.main([str(a), str(b), "--names", "1/240 s", "1/120 s"])
+    header = capsys.readouterr().out.splitlines()[0]
+    assert "success 1/240 s | 1/120 s | change 1/120 s - 1/240 s" in header
+
+
 def test_runs_over_different_seeds_are_refused(tmp_path):
     off, on = tmp_path / "off.csv", tmp_path / "on.csv"
     _write(off, {"closed_loop": [1, 0, 0]})

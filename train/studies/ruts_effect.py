@@ -10,7 +10,13 @@ condition without and with ruts, paired (docs/experiments/deformable_terrain.md)
 Prints, per policy and condition: the success rate without and with ruts (Wilson 95%), the
 paired change (episodes won / lost by the ruts, exact McNemar p, bootstrap interval), and each
 policy's paired gain over the controller (``closed_loop``) in both settings; the two files must
-cover the same seeds.
+cover the same seeds. Any two settings pair the same way; ``--names`` labels them, e.g. the
+physics before and after the speed round:
+
+    python -m train.evaluate ... --physics-dt 0.004166666666666667 --slip-damping-scheme \
+        explicit --out runs/physics_old
+    python -m train.studies.ruts_effect runs/physics_old/episodes.csv runs/default/episodes.csv \
+        --names "1/240 s explicit" "1/120 s implicit"
 """
 
 from __future__ import annotations
@@ -67,12 +73,17 @@ def rows(off_path: str, on_path: str) -> list[dict[str, str]]:
 
 def main(argv=None) -> list[dict[str, str]]:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("without", help="episodes.csv of the run without ruts")
-    parser.add_argument("with_ruts", metavar="with", help="episodes.csv of the run with ruts")
+    parser.add_argument("without", help="episodes.csv of the run without ruts (setting A)")
+    parser.add_argument("with_ruts", metavar="with",
+                        help="episodes.csv of the run with ruts (setting B)")
+    parser.add_argument("--names", nargs=2, metavar=("A", "B"),
+                        default=("without ruts", "with ruts"),
+                        help="the two settings' names in the table (default: %(default)s)")
     args = parser.parse_args(argv)
     table = rows(args.without, args.with_ruts)
-    print("| policy | condition | episodes | success without ruts | with ruts | "
-          "change (won / lost) | gain over controller without | with |")
+    a, b = args.names
+    print(f"| policy | condition | episodes | success {a} | {b} | "
+          f"change {b} - {a} (won / lost) | gain over controller {a} | {b} |")
     print("|---|---|---|---|---|---|---|---|")
     for r in table:
         print(f"| {r['policy']} | {r['condition']} | {r['episodes']} | {r['without']} | "
