@@ -119,7 +119,9 @@ class CloneRollouts:
         """Whether the clones hold episode ``episode`` (a counter of the caller's) of the env:
         built on its first call for that episode with the env's constructor arguments and
         reset on its episode seed; False if the env was not reset with a seed or a clone's
-        episode (goal, slope, soil) is not the env's."""
+        episode (its draw, :meth:`_same_episode`) is not the env's. Also checked when the
+        clones of ``episode`` exist already, so that a caller who does not count its episodes
+        (no ``episode_start``) never rolls out in another episode's clones."""
         env = self.env
         key = (episode, id(env.sim))
         if key == self._key and (self.clones is None or self._same_episode(self.clones.envs[0])):
@@ -141,10 +143,10 @@ class CloneRollouts:
         return ok
 
     def _same_episode(self, clone) -> bool:
-        """Whether a clone plays the env's episode (goal, slope and soil)."""
+        """Whether a clone plays the env's episode: the same draw (slope, soil, traction margin,
+        goal, start, the rough slope's phase) and the same soil rows of the wheel contact."""
         env = self.env
-        return (clone.goal_x_m == env.goal_x_m and clone.goal_y_m == env.goal_y_m
-                and clone.episode_slope_deg == env.episode_slope_deg
+        return (clone.task.episode == env.task.episode
                 and np.array_equal(clone.sim.contact._soil_rows, env.sim.contact._soil_rows))
 
     def rollout(self, candidates: Sequence, horizon_steps: int, commands: Commands,
@@ -169,9 +171,9 @@ class CloneRollouts:
         start = main.slope_frame()
         contact = main.contact.get_state()
         steer, wheels = main.rover._steer_target_rad.copy(), main.rover._wheel_target_rad_s.copy()
-        # a deformable terrain's ruts (rover_env.deformable_terrain), where there are any
-        ruts = getattr(main, "deformation", None)
-        ruts = None if ruts is None else ruts.get_state()
+        # a deformable terrain's ruts (rover_env.deformable_terrain; None: fresh soil)
+        deformable = main.deformation is not None
+        ruts = main.deformation.get_state() if deformable else None
         n = env.physics_steps_per_control
         out: list[Rollout] = []
         for first in range(0, len(candidates), len(sims)):
@@ -182,7 +184,7 @@ class CloneRollouts:
                 sim.time_s, sim.energy_j, sim._last_joints = main.time_s, main.energy_j, \
                     main._last_joints
                 sim.set_commands(steer, wheels)
-                if ruts is not None:
+                if deformable:  # the env's ruts, or fresh soil (a clone's last rollout left its own)
                     sim.deformation.set_state(ruts)
             active = [True] * len(part) + [False] * (len(sims) - len(part))
             ends = [start] * len(part)

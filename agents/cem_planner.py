@@ -38,15 +38,14 @@ replan 10, the grid at the episode start only) is about 34, 1.07x the grid plann
 ``grid=True`` about 64.
 :attr:`CEMPlanner.rollout_steps` counts the control steps simulated in rollouts.
 
-Where the candidates run (``backend``): ``"vector"`` (default) runs each batch of candidates
-together in a :class:`rover_env.vector.RoverSlopeTraverseVectorEnv` of clones of the env (built
-with its constructor arguments, reset on its episode seed, each set to the env's state through
-a PyBullet state file, ``saveBullet`` / ``restoreState(fileName=)``, with the slip states,
-clock, motor targets and a deformable terrain's ruts copied), one batched physics step for all;
-``"sequential"`` rolls them out one after another in the env's own simulator with
-``save_state`` / ``restore_state``. Both give the same scores, hence the same trajectory
-(tests/test_cem_planner.py); the vector backend took 0.76x the wall time (``python -m
-train.studies.cem_cost``). It falls back to sequential for an env not reset with a seed. The
+Where the candidates run (``backend``, :mod:`agents.candidates`, as for the grid planner):
+``"vector"`` (default) runs each batch of candidates together in clones of the env (a
+:class:`rover_env.vector.RoverSlopeTraverseVectorEnv` set to the env's state), one batched
+physics step for all; ``"sequential"`` rolls them out one after another in the env's own
+simulator with ``save_state`` / ``restore_state``. Both give the same scores, hence the same
+trajectory (tests/test_cem_planner.py); the vector backend took 0.76x the wall time at 1/240 s
+and 0.90x at the default 1/120 s (``python -m train.studies.cem_cost``). It falls back to
+sequential for an episode the clones cannot replay (an env reset without a seed). The
 measurements behind the defaults: docs/experiments/stronger_teacher.md.
 
 Has SB3's ``predict()`` but needs the env itself (``CEMPlanner(env)``, or
@@ -56,6 +55,7 @@ Has SB3's ``predict()`` but needs the env itself (``CEMPlanner(env)``, or
 from __future__ import annotations
 
 import copy
+import functools
 import math
 
 import numpy as np
@@ -173,6 +173,7 @@ class CEMPlanner:
         # the clones: every batch of candidates at once (the grid's 16 + the shifted plan, or
         # a population)
         self._clones = CloneRollouts(env, max(self.population, 1 + len(self._grid.candidates)))
+        self._ended_at = functools.partial(ended, self.env)  # (failed, done) at a frame
         # segment of each step of the horizon
         self._segment = np.minimum(np.arange(self.horizon_steps) * self.n_knots
                                    // self.horizon_steps, self.n_knots - 1)
@@ -207,10 +208,6 @@ class CEMPlanner:
         the grid planner's score)."""
         excess = max(miss_m - self.tolerance_fraction * self.env.goal_tolerance_m, 0.0)
         return self.cross_track_weight * miss_m + self.tolerance_weight * excess
-
-    def _ended_at(self, f: dict) -> tuple[bool, bool]:
-        """(failed, done) of a rollout at slope frame ``f`` (:func:`agents.candidates.ended`)."""
-        return ended(self.env, f)
 
     def _plan_commands(self, sim, plan: np.ndarray, k: int):
         """Commands of step ``k`` of a per-step plan at ``sim``'s current state."""

@@ -25,6 +25,7 @@ times both). Has SB3's ``predict()`` but needs the env itself (``PrivilegedPlann
 
 from __future__ import annotations
 
+import functools
 import itertools
 import math
 
@@ -71,6 +72,7 @@ class PrivilegedPlanner:
         self._age = 0
         self._episode = 0
         self._clones = CloneRollouts(env, len(self.candidates))
+        self._ended_at = functools.partial(ended, self.env)  # (failed, done) at a frame
         #: control steps simulated in rollouts since construction: the cost.
         self.rollout_steps = 0
 
@@ -85,10 +87,6 @@ class PrivilegedPlanner:
         front = float(np.clip(crab_rad + corr, -lim, lim))
         rear = float(np.clip(crab_rad - corr, -lim, lim))
         return np.array([front, front, rear, rear]), np.full(4, wheel_rad_s)
-
-    def _ended_at(self, f: dict) -> tuple[bool, bool]:
-        """(failed, done) of a rollout at slope frame ``f`` (:func:`agents.candidates.ended`)."""
-        return ended(self.env, f)
 
     def _miss_cost(self, miss_m: float) -> float:
         """What a miss of ``miss_m`` at the goal line costs in the score."""

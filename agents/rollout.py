@@ -79,6 +79,18 @@ def run_episode(agent, env, seed: int | None = None, record_trajectory: bool = F
     return log.outcome(info, truncated)
 
 
+#: What ``gym.make`` wraps an env in without changing its observations, actions or rewards.
+_BOOKKEEPING_WRAPPERS = ("TimeLimit", "OrderEnforcing", "PassiveEnvChecker")
+
+
+def _only_bookkeeping_wrappers(env) -> bool:
+    while env is not env.unwrapped:
+        if type(env).__name__ not in _BOOKKEEPING_WRAPPERS:
+            return False
+        env = env.env
+    return True
+
+
 def run_episodes(agents: Sequence, envs: Sequence, seeds: Sequence[int],
                  record_trajectory: Callable[[int], bool] = lambda k: False) -> list[dict]:
     """The episodes of ``seeds`` (episode ``k`` is ``reset(seed=seeds[k])``), played on the
@@ -89,13 +101,23 @@ def run_episodes(agents: Sequence, envs: Sequence, seeds: Sequence[int],
     and an env whose episode ends starts the next seed. Each episode's outcome is
     :func:`run_episode`'s for its seed (the agent reset by ``episode_start`` at each episode's
     first step); ``record_trajectory(k)`` says whether episode ``k`` keeps its trajectory. The
-    time limit is each env's ``spec.max_episode_steps`` (``gym.make``'s ``TimeLimit``).
-    Returns the outcomes in the order of ``seeds``."""
+    time limit is each env's ``spec.max_episode_steps`` (``gym.make``'s ``TimeLimit``). The
+    envs' physics is stepped here, past their wrappers: an env wrapped in anything but
+    ``gym.make``'s ``TimeLimit``, ``OrderEnforcing`` and ``PassiveEnvChecker`` is a
+    ValueError. Envs beyond ``len(seeds)`` are not used. Returns the outcomes in the order of
+    ``seeds``."""
     from rover_env.sim import SimBatch
 
     if len(agents) != len(envs) or not envs:
         raise ValueError(f"run_episodes needs one agent per env, got {len(agents)} agents and "
                          f"{len(envs)} envs")
+    for env in envs:
+        if env.unwrapped is not env and not _only_bookkeeping_wrappers(env):
+            raise ValueError(f"run_episodes steps the envs' physics itself and so takes envs "
+                             f"with no wrappers but gym.make's bookkeeping ones ({env})")
+    envs, agents = list(envs)[:len(seeds)], list(agents)[:len(seeds)]  # one per episode at most
+    if not envs:
+        return []
     bases = [env.unwrapped for env in envs]
     limits = [env.spec.max_episode_steps if env.spec is not None else None for env in envs]
     queue = list(enumerate(seeds))[::-1]
@@ -128,11 +150,11 @@ def run_episodes(agents: Sequence, envs: Sequence, seeds: Sequence[int],
         for i, run in enumerate(running):
             if run is None:
                 continue
-            obs, reward, terminated, _, info = bases[i].finish_step()
+            obs, reward, terminated, truncated, info = bases[i].finish_step()
             run["steps"] += 1
             run["obs"] = obs
             run["log"].add(reward, info)
-            truncated = limits[i] is not None and run["steps"] >= limits[i]
+            truncated = truncated or (limits[i] is not None and run["steps"] >= limits[i])
             if terminated or truncated:
                 outcomes[run["k"]] = run["log"].outcome(info, truncated)
                 start(i)

@@ -82,16 +82,18 @@ def run(steps: int = 4000, physics_dt_s: float = DEFAULT_PHYSICS_DT_S) -> dict:
         shared = _SharedWorld(sim, VECTOR_NUM_ENVS)
         coupled, bare, contact, io, kernel, shared_us = [], [], [], [], [], []
         n = steps // 5
-        for _ in range(5):  # interleave so that machine noise hits all alike
-            coupled.append(_median_us(lambda: sim.step(1), sim, snapshot, n))
-            bare.append(_median_us(lambda: p.stepSimulation(physicsClientId=cid), sim, snapshot,
-                                   n))
-            contact.append(_median_us(sim.wheel_forces, sim, snapshot, n))
-            io.append(_median_us(pybullet_io, sim, snapshot, n))
-            kernel.append(_median_us(lambda: sim.contact.step(link_states, normal, ground), sim,
-                                     snapshot, n))
-            shared_us.append(shared.median_step_us(n))
-        shared.close()
+        try:
+            for _ in range(5):  # interleave so that machine noise hits all alike
+                coupled.append(_median_us(lambda: sim.step(1), sim, snapshot, n))
+                bare.append(_median_us(lambda: p.stepSimulation(physicsClientId=cid), sim, snapshot,
+                                       n))
+                contact.append(_median_us(sim.wheel_forces, sim, snapshot, n))
+                io.append(_median_us(pybullet_io, sim, snapshot, n))
+                kernel.append(_median_us(lambda: sim.contact.step(link_states, normal, ground), sim,
+                                         snapshot, n))
+                shared_us.append(shared.median_step_us(n))
+        finally:
+            shared.close()
         sim.remove_state(snapshot)
         coupled_us = float(np.median(coupled))
         bare_us = float(np.median(bare))

@@ -70,6 +70,19 @@ def test_the_vector_backend_plans_as_the_sequential_one(env):
     assert planner._clones.clones is None
 
 
+def test_the_vector_backend_on_fresh_and_rutted_soil_plans_as_the_sequential_one():
+    """On deformable terrain the first replan's batches (the grid, then a population reusing the
+    same clones) each start from the env's soil, fresh at first: the same actions."""
+    env = RoverSlopeTraverseEnv(deformable_terrain=True)
+    try:
+        seq, _ = _actions(env, 2, 4, backend="sequential")
+        vec, planner = _actions(env, 2, 4, backend="vector")
+        np.testing.assert_array_equal(seq, vec)
+        planner.close()
+    finally:
+        env.close()
+
+
 @pytest.mark.parametrize("field, value", [
     ("population", 0), ("iterations", -1), ("elites", 4), ("horizon_steps", 0),
     ("replan_steps", 5), ("n_knots", 9), ("grid", 1), ("crab_range_deg", (10.0, -10.0)),

@@ -5,19 +5,22 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from agents.candidates import CloneRollouts, rollout_sequential
 from agents.planner import PrivilegedPlanner
 from rover_env.envs.slope_traverse import RoverSlopeTraverseEnv
 
 
-def test_rollouts_restore_the_simulator_exactly():
+@pytest.mark.parametrize("backend", ["sequential", "vector"])
+def test_rollouts_restore_the_simulator_exactly(backend):
     """Stepping with the planner's action after its rollouts gives the same trajectory as
-    stepping with that action in a twin env that never planned."""
+    stepping with that action in a twin env that never planned (sequential: the rollouts ran
+    in the env's own simulator and were undone; vector: they ran in clones)."""
     planned, twin = RoverSlopeTraverseEnv(), RoverSlopeTraverseEnv()
     try:
         obs, _ = planned.reset(seed=4)
         twin.reset(seed=4)
         planner = PrivilegedPlanner(planned, crab_deg=(0.0, 20.0), horizon_steps=3,
-                                    replan_steps=2)
+                                    replan_steps=2, backend=backend)
         for k in range(6):
             action, _ = planner.predict(obs, episode_start=np.array([k == 0]))
             obs, reward, *_ , info = planned.step(action)
@@ -25,16 +28,20 @@ def test_rollouts_restore_the_simulator_exactly():
             np.testing.assert_array_equal(obs, obs_twin)
             assert reward == reward_twin and info["energy_j"] == info_twin["energy_j"]
             assert info["time_s"] == info_twin["time_s"]
+        assert planner.rollout_steps > 0
+        planner.close()
     finally:
         planned.close()
         twin.close()
 
 
-@pytest.mark.parametrize("condition", ["randomized", "hard"])
-def test_the_vector_backend_plans_as_the_sequential_one(condition):
+@pytest.mark.parametrize("condition, kwargs", [("randomized", {}), ("hard", {}),
+                                               ("nominal", {"deformable_terrain": True})])
+def test_the_vector_backend_plans_as_the_sequential_one(condition, kwargs):
     """The 16 candidates in clones of the env (one batched physics step for all) score as in
-    the env's own simulator: the same actions, the same rollout cost."""
-    env = RoverSlopeTraverseEnv(condition=condition)
+    the env's own simulator: the same actions, the same rollout cost (with ruts too: the clones
+    get the env's ruts, or fresh soil, before every batch)."""
+    env = RoverSlopeTraverseEnv(condition=condition, **kwargs)
     try:
         runs = {}
         for backend in ("sequential", "vector"):
@@ -89,3 +96,26 @@ def test_planner_crabs_uphill_on_the_nominal_slope():
         PrivilegedPlanner(RoverSlopeTraverseEnv(), horizon_steps=0)
     with pytest.raises(ValueError, match="backend='ray' is invalid"):
         PrivilegedPlanner(RoverSlopeTraverseEnv(), backend="ray")
+
+
+def test_clone_rollouts_start_every_batch_from_the_env_state_ruts_included():
+    """On deformable terrain a batch in clones that earlier batches rutted rolls out from the
+    env's soil (fresh here), as the sequential rollouts in the env's own simulator do."""
+    env = RoverSlopeTraverseEnv(deformable_terrain=True)
+    clones = CloneRollouts(env, 4)
+    try:
+        env.reset(seed=2)
+        planner = PrivilegedPlanner(env, backend="sequential")
+        candidates = planner.candidates[::4]
+        assert clones.ready(1)
+        first = clones.rollout(candidates, 8, planner._commands, planner._ended_at)
+        again = clones.rollout(candidates, 8, planner._commands, planner._ended_at)
+        snapshot = env.sim.save_state()
+        in_env = rollout_sequential(env, candidates, 8, planner._commands, planner._ended_at,
+                                    snapshot)
+        env.sim.remove_state(snapshot)
+        assert first == again == in_env
+        assert len(first) == 4 and all(len(r.slips) == 8 for r in first)
+    finally:
+        clones.close()
+        env.close()

@@ -167,6 +167,30 @@ def test_evaluate_in_lockstep_writes_the_rows_of_one_env_in_turn(spec, condition
     assert ("trajectory" in together[0]) == (condition == "nominal")
 
 
+def test_run_episodes_uses_at_most_one_env_per_seed_and_refuses_other_wrappers():
+    import gymnasium as gym
+
+    from agents.registry import make_agent
+    from agents.rollout import run_episode, run_episodes
+    from rover_env import ENV_ID
+
+    envs = [gym.make(ENV_ID, max_episode_steps=30) for _ in range(3)]
+    try:
+        agents = [make_agent("closed_loop", env) for env in envs]
+        assert run_episodes(agents, envs, []) == []
+        together = run_episodes(agents, envs, [7])  # two envs never reset: left out
+        assert together == [run_episode(agents[0], envs[0], seed=7)]
+        assert together[0]["termination_reason"] == "time_limit"
+        wrapped = [gym.wrappers.ClipReward(env, -1.0, 1.0) for env in envs]
+        with pytest.raises(ValueError, match="no wrappers but gym.make's"):
+            run_episodes(agents, wrapped, [7])
+        with pytest.raises(ValueError, match="one agent per env"):
+            run_episodes(agents[:2], envs, [7])
+    finally:
+        for env in envs:
+            env.close()
+
+
 def test_physics_dt_reaches_every_env_of_the_condition():
     """--physics-dt overrides the env's physics step: the same seed at 1/240 s ends the same way
     but not bit-identically (held-out has several envs: one per variant)."""

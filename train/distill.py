@@ -167,6 +167,8 @@ def collect_episode(job: dict) -> dict:
             done = terminated or truncated
     finally:
         sim.step = counter.inner
+        if hasattr(teacher, "close"):  # the planners' clones (agents.candidates)
+            teacher.close()
     if rollout_steps0 is not None:  # the planners count their rollouts' control steps
         teacher_calls = teacher.rollout_steps - rollout_steps0
     return {"seed": job["seed"], "condition": job["condition"], "iteration": job["iteration"],

@@ -101,8 +101,9 @@ def _evaluate_one(job: tuple) -> list[dict]:
     lockstep = 1 if spec in (PLANNER, CEM_PLANNER) else min(int(rest[0]) if rest else 1,
                                                             len(seeds))
     envs = [gym.make(ENV_ID, condition=condition, **overrides) for _ in range(max(lockstep, 1))]
+    agents: list = []
     try:
-        agents = [make_agent(spec, env) for env in envs]
+        agents.extend(make_agent(spec, env) for env in envs)
 
         def record(k: int) -> bool:
             return condition == "nominal" and k < recorded
@@ -127,6 +128,9 @@ def _evaluate_one(job: tuple) -> list[dict]:
                 row["goal_m"] = (out["goal_x_m"], out["goal_y_m"])
             rows.append(row)
     finally:
+        for agent in agents:
+            if hasattr(agent, "close"):  # the planners' clones (agents.candidates)
+                agent.close()
         for env in envs:
             env.close()
     return rows

@@ -78,7 +78,8 @@ def main(argv=None) -> list[dict[str, str]]:
                         help="episodes.csv of the run with ruts (setting B)")
     parser.add_argument("--names", nargs=2, metavar=("A", "B"),
                         default=("without ruts", "with ruts"),
-                        help="the two settings' names in the table (default: %(default)s)")
+                        help="the two settings' names in the table (default: 'without "
+                             "ruts' 'with ruts')")
     args = parser.parse_args(argv)
     table = rows(args.without, args.with_ruts)
     a, b = args.names
