@@ -207,6 +207,12 @@ class CloneRollouts:
             out += [Rollout(ends[i], slips[i], failed[i]) for i in range(len(part))]
         return out
 
+    def __del__(self):  # pragma: no cover - best effort, for owners that are not closed
+        try:
+            self.close()
+        except Exception:
+            pass
+
     def close(self) -> None:
         """Close the clone vector env (if any) and remove its state-file folder."""
         if self.clones is not None:

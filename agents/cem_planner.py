@@ -263,14 +263,8 @@ class CEMPlanner:
         return plans[int(np.argmax(scores))]
 
     def close(self) -> None:
-        """Close the clone vector env (if any) and remove its state file."""
+        """Close the clone vector env (if any; otherwise closed when collected)."""
         self._clones.close()
-
-    def __del__(self):  # pragma: no cover - best effort
-        try:
-            self.close()
-        except Exception:
-            pass
 
     # ------------------------------------------------------------------ SB3 interface
     def predict(self, observation, state=None, episode_start=None, deterministic=True):

@@ -111,14 +111,8 @@ class PrivilegedPlanner:
         return self.candidates[int(np.argmax(scores))]
 
     def close(self) -> None:
-        """Close the clone vector env (if any)."""
+        """Close the clone vector env (if any; otherwise closed when collected)."""
         self._clones.close()
-
-    def __del__(self):  # pragma: no cover - best effort
-        try:
-            self.close()
-        except Exception:
-            pass
 
     # ------------------------------------------------------------------ SB3 interface
     def predict(self, observation, state=None, episode_start=None, deterministic=True):
