@@ -184,7 +184,7 @@ class CloneRollouts:
                 sim.time_s, sim.energy_j, sim._last_joints = main.time_s, main.energy_j, \
                     main._last_joints
                 sim.set_commands(steer, wheels)
-                if deformable:  # the env's ruts, or fresh soil (a clone's last rollout left its own)
+                if deformable:  # the env's ruts, or fresh soil (None), over the clone's own
                     sim.deformation.set_state(ruts)
             active = [True] * len(part) + [False] * (len(sims) - len(part))
             ends = [start] * len(part)

@@ -143,8 +143,7 @@ def run_episodes(agents: Sequence, envs: Sequence, seeds: Sequence[int],
                                               episode_start=np.array([run["steps"] == 0]),
                                               deterministic=True)
                 bases[i].begin_step(action)
-        if batch is None or any(a is not b.sim for a, b in zip(batch.sims, bases, strict=True)):
-            batch = SimBatch([b.sim for b in bases])
+        batch = SimBatch.of([b.sim for b in bases], batch)
         batch.step([b.physics_steps_per_control if r is not None else 0
                     for b, r in zip(bases, running, strict=True)])
         for i, run in enumerate(running):

@@ -619,6 +619,16 @@ class SimBatch:
         self._keys: list[tuple | None] = [None] * n
         self._cache: dict[tuple[int, ...], tuple] = {}
 
+    @classmethod
+    def of(cls, sims: Sequence[RoverSim], batch: SimBatch | None = None) -> SimBatch:
+        """``batch`` if it holds exactly ``sims`` (the same objects, in order), else a new
+        batch of them: what a stepper of several envs calls every step, since an env may
+        replace its simulation."""
+        if batch is not None and len(batch.sims) == len(sims) and all(
+                a is b for a, b in zip(batch.sims, sims)):
+            return batch
+        return cls(sims)
+
     def _refresh(self) -> None:
         """Re-read each simulation's contact parameters and terrain if they changed."""
         changed = False

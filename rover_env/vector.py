@@ -313,8 +313,5 @@ class RoverSlopeTraverseVectorEnv(VectorEnv):
 
     def _sim_batch(self) -> SimBatch:
         """The batch of the sub-envs' simulations (rebuilt if a sub-env rebuilt its sim)."""
-        batch = self._batch
-        if batch is None or any(s is not env.sim for s, env in zip(batch.sims, self.envs,
-                                                                    strict=True)):
-            batch = self._batch = SimBatch([env.sim for env in self.envs])
-        return batch
+        self._batch = SimBatch.of([env.sim for env in self.envs], self._batch)
+        return self._batch

@@ -27,8 +27,9 @@ Work is split into jobs of (policy, condition, at most ``--chunk-episodes`` cons
 run by a process pool of ``--workers`` or as Ray tasks; a seed's row does not depend on the
 split. Within a job, ``--lockstep`` envs (8 by default; the privileged planners 1) play its
 seeds together with one batched physics step for all (:func:`agents.rollout.run_episodes`),
-with the rows one env playing them in turn writes. A progress bar per condition counts its episodes done (``--no-progress-bar``, or stdout
-not a terminal: none). ``python -m train.report`` merges the ``episodes.csv`` of several runs into one report.
+with the rows one env playing them in turn writes. A progress bar per condition counts its
+episodes done (``--no-progress-bar``, or stdout not a terminal: none). ``python -m
+train.report`` merges the ``episodes.csv`` of several runs into one report.
 """
 
 from __future__ import annotations
