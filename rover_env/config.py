@@ -72,6 +72,7 @@ from .sim import (
 )
 from .terrain import DEFAULT_HALF_EXTENT_M, MAX_SLOPE_RAD
 from .terramechanics import SOIL_PRESETS, SoilParameters, WheelGeometry, static_sinkage
+from .terramechanics.contact_model import CONTACT_MODELS, ContactModel, resolve_contact_model
 from .undulating_terrain import MAX_UNDULATION_DEG, combined_slope_ok, undulation_ok
 from .validation import (
     bounded,
@@ -158,20 +159,21 @@ def _bearing_load_n(gravity_m_s2: float) -> float:
 
 
 def _check_bearing(name: str, value: Any, soil: SoilParameters, wheel: WheelGeometry,
-                   gravity_m_s2: float) -> None:
+                   gravity_m_s2: float, model: ContactModel) -> None:
     """ValueError naming the argument if ``soil`` cannot carry the rover's wheels at the
     configured gravity."""
     try:
-        static_sinkage(soil, wheel, _bearing_load_n(gravity_m_s2), gravity_m_s2=gravity_m_s2)
+        static_sinkage(soil, wheel, _bearing_load_n(gravity_m_s2), gravity_m_s2=gravity_m_s2,
+                       model=model)
     except ValueError as e:
         raise invalid(name, value, f"the soil cannot carry the rover ({e})") from None
 
 
 def _check_stable_step(name: str, value: Any, soil: SoilParameters, wheel: WheelGeometry,
-                      gravity_m_s2: float, physics_dt_s: float) -> None:
+                      gravity_m_s2: float, physics_dt_s: float, model: ContactModel) -> None:
     """ValueError naming the argument if ``soil`` is too stiff for the physics step: the
     explicit soil force is unstable past :func:`rover_env.sim.max_stable_physics_dt_s`."""
-    limit_s = max_stable_physics_dt_s(soil, wheel, gravity_m_s2)
+    limit_s = max_stable_physics_dt_s(soil, wheel, gravity_m_s2, model=model)
     if physics_dt_s > limit_s:
         raise invalid(name, value, f"the soil is too stiff for physics_dt_s={physics_dt_s:.6g} "
                       f"s: its vertical stiffness under a wheel needs physics_dt_s <= "
@@ -281,6 +283,7 @@ class EnvConfig:
     slope_undulation_wavelength_m: float = 1.5
     grouser_height_m: float = 0.0
     grouser_count: int = 0
+    contact_model: ContactModel | str = "paper"
     deformable_terrain: bool = False
     start_pose_noise: tuple[float, float] = (0.05, 5.0)
     goal_offset_range_m: float = 0.5
@@ -307,6 +310,7 @@ class EnvConfig:
     render_height: int = 240
     soil_name: str | None = dataclasses.field(default=None, compare=False)
     sensing_name: str | None = dataclasses.field(default=None, compare=False)
+    contact_model_name: str | None = dataclasses.field(default=None, compare=False)
 
     # ------------------------------------------------------------------ validation
     def __post_init__(self) -> None:
@@ -359,6 +363,12 @@ class EnvConfig:
             raise ValueError(str(e)) from None
         put("grouser_height_m", wheel.grouser_height_m)
         put("grouser_count", wheel.grouser_count)
+        contact_model, model_name = self.contact_model, self.contact_model_name
+        put("contact_model", resolve_contact_model(contact_model))
+        # a name kept by dataclasses.replace stays only while it still names this model
+        put("contact_model_name", contact_model if isinstance(contact_model, str) else (
+            model_name if model_name is not None
+            and CONTACT_MODELS.get(model_name) == contact_model else None))
         n1_range = self.n1_range
         if n1_range is not None:
             put("n1_range", pair("n1_range", n1_range))
@@ -457,13 +467,15 @@ class EnvConfig:
         except (TypeError, ValueError) as e:
             raise ValueError(f"sim_config={dict(sim_config)!r} is invalid: {e}") from None
         gravity_m_s2 = self.sim.gravity_m_s2
-        _check_bearing("soil", given_soil, soil, wheel, gravity_m_s2)
-        _check_stable_step("soil", given_soil, soil, wheel, gravity_m_s2, self.physics_dt_s)
+        model = self.contact_model
+        _check_bearing("soil", given_soil, soil, wheel, gravity_m_s2, model)
+        _check_stable_step("soil", given_soil, soil, wheel, gravity_m_s2, self.physics_dt_s,
+                           model)
         if self.randomize:
             for scaled in range_soils:
-                _check_bearing("soil_ranges", ranges, scaled, wheel, gravity_m_s2)
+                _check_bearing("soil_ranges", ranges, scaled, wheel, gravity_m_s2, model)
                 _check_stable_step("soil_ranges", ranges, scaled, wheel, gravity_m_s2,
-                                   self.physics_dt_s)
+                                   self.physics_dt_s, model)
         # the physics steps of a control step (an integer number, else a ValueError)
         physics_steps_per_period(self.control_period_s, self.physics_dt_s, "control_period_s")
         # the action scaling validates its three fields (steering and motor limits included)
@@ -598,6 +610,8 @@ class EnvConfig:
                 value = self.soil_name or value
             elif f.name == "sensing":
                 value = self.sensing_name or value
+            elif f.name == "contact_model":
+                value = self.contact_model_name or value
             elif f.name == "sim":
                 value = {k: v for k, v in dataclasses.asdict(value).items()
                          if k != "physics_dt_s"}
@@ -629,4 +643,4 @@ class EnvConfig:
 _KWARG_OF_FIELD = {"sim": "sim_config"}
 _FIELD_OF_KWARG = {v: k for k, v in _KWARG_OF_FIELD.items()}
 #: Fields that are not env arguments (set from the preset names).
-_LABEL_FIELDS = ("soil_name", "sensing_name")
+_LABEL_FIELDS = ("soil_name", "sensing_name", "contact_model_name")

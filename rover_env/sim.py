@@ -55,7 +55,14 @@ import pybullet as p
 from . import rover as rover_mod
 from .rover import WHEEL_RADIUS_M, WHEEL_WIDTH_M, Rover
 from .terrain import SlopeTerrain, Terrain
-from .terramechanics import SoilParameters, WheelGeometry, contact_forces, static_sinkage
+from .terramechanics import (
+    PAPER_MODEL,
+    ContactModel,
+    SoilParameters,
+    WheelGeometry,
+    contact_forces,
+    static_sinkage,
+)
 from .terramechanics.forces import (
     N_KERNEL_PARAMETERS,
     N_RUT_PARAMETERS,
@@ -98,7 +105,8 @@ WHEEL_LINK_MASS_KG = 1.0
 @functools.lru_cache(maxsize=4096)
 def max_stable_physics_dt_s(soil: SoilParameters, wheel: WheelGeometry,
                             gravity_m_s2: float = EARTH_GRAVITY_M_S2,
-                            mass_kg: float = WHEEL_LINK_MASS_KG) -> float:
+                            mass_kg: float = WHEEL_LINK_MASS_KG,
+                            model: ContactModel = PAPER_MODEL) -> float:
     """Largest physics step [s] at which the soil spring under a wheel is integrated stably:
     ``2 sqrt(m / K)``, the limit ``omega h < 2`` of the symplectic (semi-implicit) Euler step
     PyBullet takes, with ``K = dF_z/dz`` at the static sinkage of a quarter of the rover's
@@ -113,10 +121,10 @@ def max_stable_physics_dt_s(soil: SoilParameters, wheel: WheelGeometry,
     Cached: the env checks the same soils (a condition's, its ranges' corners) at every
     construction."""
     load_n = rover_mod.ROVER_MASS_KG * gravity_m_s2 / 4.0
-    z = float(static_sinkage(soil, wheel, load_n, gravity_m_s2=gravity_m_s2))
+    z = float(static_sinkage(soil, wheel, load_n, gravity_m_s2=gravity_m_s2, model=model))
     dz = max(1e-3 * z, 1e-9)
     fz = contact_forces(soil, wheel, np.array([z + dz, max(z - dz, 0.0)]), 0.0, 0.0,
-                        gravity_m_s2).vertical_force_n
+                        gravity_m_s2, model).vertical_force_n
     stiffness = float(fz[0] - fz[1]) / (z + dz - max(z - dz, 0.0))
     return 2.0 * math.sqrt(mass_kg / max(stiffness, 1e-12))
 
@@ -296,10 +304,13 @@ class RoverSim:
         gui: open the PyBullet GUI instead of a headless (DIRECT) client.
         wheel: wheel geometry for the soil model (default: the rover's rim, no grousers); its
             radius and width must be the rover's (the URDF's).
+        contact_model: the wheel-soil model's options
+            (:class:`~rover_env.terramechanics.ContactModel`; None: the paper's model).
     """
 
     def __init__(self, terrain: Terrain, soil: SoilParameters, config: SimConfig | None = None,
-                 gui: bool = False, wheel: WheelGeometry | None = None) -> None:
+                 gui: bool = False, wheel: WheelGeometry | None = None,
+                 contact_model: ContactModel | None = None) -> None:
         self.terrain = terrain
         self.config = config or SimConfig()
         wheel = wheel or WheelGeometry(WHEEL_RADIUS_M, WHEEL_WIDTH_M)
@@ -316,7 +327,7 @@ class RoverSim:
             gravity_m_s2=cfg.gravity_m_s2, n_wheels=4, vertical_scheme=cfg.vertical_scheme,
             vertical_mass_kg=cfg.vertical_mass_kg, vertical_substeps=cfg.vertical_substeps,
             slip_damping_scheme=cfg.slip_damping_scheme,
-            slip_damping_mass_kg=cfg.slip_damping_mass_kg)
+            slip_damping_mass_kg=cfg.slip_damping_mass_kg, model=contact_model)
         self.client_id = p.connect(p.GUI if gui else p.DIRECT)
         try:
             self._build_world(terrain)
@@ -390,7 +401,9 @@ class RoverSim:
     def static_sinkage_m(self, load_n: float | None = None) -> float:
         """Sinkage at which one wheel carries ``load_n`` (default: a quarter of the weight)."""
         load = self.wheel_mass_share_n if load_n is None else load_n
-        return float(static_sinkage(self.soil, self.wheel, load, gravity_m_s2=self.config.gravity_m_s2))
+        return float(static_sinkage(self.soil, self.wheel, load,
+                                    gravity_m_s2=self.config.gravity_m_s2,
+                                    model=self.contact.model))
 
     def reset(self, x_m: float = 0.0, y_m: float = 0.0, yaw_rad: float = 0.0,
               steering_rad=None) -> None:

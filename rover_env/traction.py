@@ -23,7 +23,13 @@ import math
 
 import numpy as np
 
-from .terramechanics import SoilParameters, WheelGeometry, contact_forces, static_sinkage
+from .terramechanics import (
+    ContactModel,
+    SoilParameters,
+    WheelGeometry,
+    contact_forces,
+    static_sinkage,
+)
 from .validation import finite, invalid
 
 __all__ = ["traction_margin", "SLIP_GRID", "SLIP_ANGLE_GRID_RAD"]
@@ -34,9 +40,11 @@ SLIP_ANGLE_GRID_RAD = np.radians(np.linspace(0.0, 45.0, 46))
 
 
 def traction_margin(soil: SoilParameters, wheel: WheelGeometry, slope_rad: float,
-                    mass_kg: float, gravity_m_s2: float) -> float:
+                    mass_kg: float, gravity_m_s2: float,
+                    model: ContactModel | None = None) -> float:
     """The traction margin (see the module docstring); ``inf`` on flat ground, 0 for a soil on
-    which the wheel cannot roll free (F_x < 0 at every slip) or cannot be carried."""
+    which the wheel cannot roll free (F_x < 0 at every slip) or cannot be carried. ``model``:
+    the contact model's options (None: the paper's)."""
     if not 0.0 <= finite("slope_rad", slope_rad) < math.pi / 2:
         raise invalid("slope_rad", slope_rad, "must be in [0, pi/2)")
     pull_n = mass_kg * gravity_m_s2 * math.sin(slope_rad) / 4.0
@@ -45,19 +53,20 @@ def traction_margin(soil: SoilParameters, wheel: WheelGeometry, slope_rad: float
     load_n = mass_kg * gravity_m_s2 * math.cos(slope_rad) / 4.0
     r = wheel.radius_m
     capacity = contact_forces(soil, wheel, np.full(SLIP_GRID.shape, r), SLIP_GRID, 0.0,
-                              gravity_m_s2).vertical_force_n
+                              gravity_m_s2, model).vertical_force_n
     carried = capacity >= load_n
     if not carried.any():
         return 0.0
     s = SLIP_GRID[carried]
     z = np.atleast_1d(static_sinkage(soil, wheel, np.full(s.shape, load_n), s, 0.0,
-                                     gravity_m_s2))
-    f_x = contact_forces(soil, wheel, z, s, 0.0, gravity_m_s2).drawbar_pull_n
+                                     gravity_m_s2, model=model))
+    f_x = contact_forces(soil, wheel, z, s, 0.0, gravity_m_s2, model).drawbar_pull_n
     crossing = np.flatnonzero((f_x[:-1] < 0.0) & (f_x[1:] >= 0.0))
     if crossing.size == 0:
         return 0.0
     i = crossing[0]
     w = -f_x[i] / (f_x[i + 1] - f_x[i])  # linear interpolation to F_x = 0
     s0, z0 = s[i] + w * (s[i + 1] - s[i]), z[i] + w * (z[i + 1] - z[i])
-    f_y = contact_forces(soil, wheel, z0, s0, SLIP_ANGLE_GRID_RAD, gravity_m_s2).side_force_n
+    f_y = contact_forces(soil, wheel, z0, s0, SLIP_ANGLE_GRID_RAD, gravity_m_s2,
+                         model).side_force_n
     return float(np.max(np.abs(f_y)) / pull_n)

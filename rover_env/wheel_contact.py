@@ -36,6 +36,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from .terramechanics.contact_model import PAPER_MODEL, ContactModel
 from .terramechanics.forces import (
     N_KERNEL_PARAMETERS,
     QUADRATURE_TABLE,
@@ -356,6 +357,8 @@ class WheelSoilContact:
         vertical_scheme, vertical_mass_kg, vertical_substeps: the time integration of the
             vertical soil force (see :class:`rover_env.sim.SimConfig`); "explicit" (the
             default) ignores the other two.
+        model: the wheel-soil model's options (None: the paper's model), fixed for the
+            contact's life; its columns ride in every wheel's soil row.
     """
 
     def __init__(self, soil: SoilParameters, wheel: WheelGeometry, *, dt_s: float,
@@ -364,9 +367,14 @@ class WheelSoilContact:
                  n_wheels: int = 4, vertical_scheme: str = "explicit",
                  vertical_mass_kg: float = 9.0, vertical_substeps: int = 4,
                  slip_damping_scheme: str = "explicit",
-                 slip_damping_mass_kg: float = 1.0) -> None:
+                 slip_damping_mass_kg: float = 1.0,
+                 model: ContactModel | None = None) -> None:
         if not isinstance(wheel, WheelGeometry):
             raise ValueError(f"wheel must be WheelGeometry, got {wheel!r}")
+        model = PAPER_MODEL if model is None else model
+        if not isinstance(model, ContactModel):
+            raise ValueError(f"model must be ContactModel, got {model!r}")
+        self._model = model
         self._wheel = wheel
         self.gravity_m_s2 = float(gravity_m_s2)
         self.n_wheels = int(n_wheels)
@@ -393,6 +401,11 @@ class WheelSoilContact:
         return self._wheel
 
     @property
+    def model(self) -> ContactModel:
+        """The wheel-soil model's options."""
+        return self._model
+
+    @property
     def soil(self) -> SoilParameters:
         """The soil under the wheels; may be replaced between steps (e.g. on an env reset)."""
         return self._soil
@@ -403,8 +416,8 @@ class WheelSoilContact:
             raise ValueError(f"soil must be SoilParameters, got {soil!r}")
         self._soil = soil
         #: Each wheel's soil parameters, a row of the contact step's ``soil_rows``.
-        self._soil_rows = np.tile(kernel_parameters(soil, self._wheel, self.gravity_m_s2),
-                                  (self.n_wheels, 1))
+        self._soil_rows = np.tile(kernel_parameters(soil, self._wheel, self.gravity_m_s2,
+                                                    self._model), (self.n_wheels, 1))
 
     def reset(self) -> None:
         """Zero the slip states (wheels at rest, soil undeformed sideways) and the telemetry."""

@@ -18,7 +18,7 @@ from rover_env.config import DEFAULT_REWARD_WEIGHTS, EnvConfig, FrozenMapping
 from rover_env.envs.slope_traverse import RoverSlopeTraverseEnv
 from rover_env.sensing import SENSOR_PRESETS, SensorNoise
 from rover_env.sim import SimConfig
-from rover_env.terramechanics import SOIL_PRESETS
+from rover_env.terramechanics import CONTACT_MODELS, PAPER_MODEL, SOIL_PRESETS, ContactModel
 
 pytestmark = pytest.mark.filterwarnings("ignore:.*Box observation space m.*:UserWarning")
 
@@ -30,9 +30,10 @@ KWARGS = [
      "soil_ranges": {"k_c": (0.8, 1.2), "cohesion_pa": [0.9, 1.1]}, "slope_undulation_deg": 5.0,
      "grouser_height_m": 0.01, "grouser_count": 12, "sim_config": {"gravity_m_s2": 3.71},
      "reward_weights": {"energy": 0.1}, "traction_margin_range": (0.0, 5.0),
-     "physics_dt_s": 1 / 480, "control_period_s": 0.05},
+     "physics_dt_s": 1 / 480, "control_period_s": 0.05, "contact_model": "calibrated_cmu"},
     {"soil": dataclasses.replace(SOIL_PRESETS["ishigami_lunar_simulant"], cohesion_pa=900.0),
-     "sensing": SensorNoise(velocity_std_m_s=0.01), "sim_config": SimConfig(soil_damping_n_s_m=400.0)},
+     "sensing": SensorNoise(velocity_std_m_s=0.01), "sim_config": SimConfig(soil_damping_n_s_m=400.0),
+     "contact_model": ContactModel(skid_bulldozing=1.0)},
 ]
 
 
@@ -105,6 +106,17 @@ def test_replace_keeps_preset_names_while_they_hold():
         "ishigami_lunar_simulant_slip_sinkage")
 
 
+def test_replace_keeps_the_contact_model_name_while_it_holds():
+    cfg = EnvConfig(contact_model="calibrated_cmu")
+    assert cfg.contact_model == CONTACT_MODELS["calibrated_cmu"]
+    assert dataclasses.replace(cfg, slope_deg=15.0).to_kwargs()["contact_model"] == "calibrated_cmu"
+    other = dataclasses.replace(cfg, contact_model=cfg.contact_model.with_changes(skid_sinkage=0.0))
+    assert other.contact_model_name is None and other.to_kwargs()["contact_model"] == (
+        other.contact_model)
+    assert EnvConfig().contact_model == PAPER_MODEL and EnvConfig().to_kwargs()["contact_model"] == (
+        "paper")
+
+
 def test_physics_step_variations():
     cfg = EnvConfig(sim={"gravity_m_s2": 3.71})
     fine = cfg.with_kwargs(physics_dt_s=1 / 480)
@@ -166,6 +178,8 @@ def test_config_and_kwargs_together_is_an_error():
     ({"sim": {"soil_damping_n_s_m": -1.0}}, "sim_config={'soil_damping_n_s_m': -1.0} is invalid"),
     ({"randomize": "yes"}, "randomize='yes' is invalid: must be a bool"),
     ({"render_width": 2.5}, "render_width=2.5 is invalid: must be an int in [1, 4096]"),
+    ({"contact_model": "bekker"}, "contact_model='bekker' is invalid: must be a ContactModel or "
+                                  "one of ['calibrated_cmu', 'paper']"),
 ])
 def test_a_bad_field_names_field_and_value(fields, message):
     with pytest.raises(ValueError) as direct:

@@ -61,6 +61,7 @@ from rover_env.conditions import CONDITION_NAMES, EXTRA_CONDITIONS, MARGIN_BANDS
 from rover_env.config import EnvConfig
 from rover_env.progress import ProgressBars, add_progress_bar_flag, progress_enabled
 from rover_env.sensing import SENSOR_PRESETS
+from rover_env.terramechanics import CONTACT_MODELS
 
 from . import stats
 
@@ -538,6 +539,10 @@ def build_parser() -> argparse.ArgumentParser:
                         help="every condition with deformable_terrain=True (ruts the wheels "
                              "leave and the wheels behind them feel; docs/experiments/"
                              "deformable_terrain.md), to pair with a run without it")
+    parser.add_argument("--contact-model", choices=sorted(CONTACT_MODELS), default=None,
+                        help="every condition with this wheel-soil contact model (default: the "
+                             "paper's; calibrated_cmu: docs/experiments/single_wheel_data.md); "
+                             "a seed draws the same episode under every model")
     parser.add_argument("--sensing-noise-scale", type=float, default=None, metavar="K",
                         help="every condition with sensing = the realistic preset's noise and "
                              "delay times K (0: ideal, 2: the strong preset), replacing each "
@@ -577,6 +582,8 @@ def main(argv=None) -> dict:
             parser.error(f"argument --physics-dt: {exc}")
     if args.deformable_terrain:
         overrides["deformable_terrain"] = True
+    if args.contact_model is not None:
+        overrides["contact_model"] = args.contact_model
     if args.sensing_noise_scale is not None:
         try:
             overrides["sensing"] = SENSOR_PRESETS["realistic"].scaled(args.sensing_noise_scale)

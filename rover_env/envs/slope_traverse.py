@@ -324,6 +324,7 @@ class RoverSlopeTraverseEnv(gym.Env, EzPickle):
     | `slope_undulation_wavelength_m` | float             | 1.5                         | Wavelength of that variation along x, > 0 m |
     | `grouser_height_m`      | float                     | 0.0                         | Paddle (grouser) height on every wheel, [0, 0.045] m (the paper's test bed: 0.01) |
     | `grouser_count`         | int                       | 0                           | Paddles per wheel (>= 1 when `grouser_height_m` > 0) |
+    | `contact_model`         | str or ContactModel       | "paper"                     | Wheel-soil model: the paper's, or options beyond it (`ContactModel`; a name in `CONTACT_MODELS`, e.g. "calibrated_cmu", fitted to measured single-wheel trials) |
     | `deformable_terrain`    | bool                      | False                       | The soil keeps the wheels' ruts over the episode and the wheels behind feel them (multi-pass: `rover_env.deformable_terrain`); `info["rut_depth_m"]`, `env.unwrapped.rut_map()` |
     | `start_pose_noise`      | (float, float)            | (0.05, 5.0)                 | Start position half-range (m) and yaw half-range (deg) when randomizing |
     | `goal_offset_range_m`   | float                     | 0.5                         | Half-range of the goal's lateral (y) offset when randomizing (larger than the tolerance: reaching the goal takes steering to it) |
@@ -615,7 +616,8 @@ class RoverSlopeTraverseEnv(gym.Env, EzPickle):
         and put the rover at the episode's start, at rest."""
         if self.sim is None:
             self.sim = RoverSim(episode.terrain, episode.soil, self._config.sim,
-                                gui=self.render_mode == "human", wheel=self.wheel)
+                                gui=self.render_mode == "human", wheel=self.wheel,
+                                contact_model=self._config.contact_model)
         else:
             # same PyBullet client (and GUI window), its world rebuilt: every episode is played
             # in the state of a fresh simulation (same seed, same trajectory, whatever the env

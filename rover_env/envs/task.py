@@ -150,7 +150,9 @@ class SlopeTraverseTask:
     # ------------------------------------------------------------------ the episode
     def traction_margin(self, slope_deg: float, soil: SoilParameters) -> float:
         """Traction margin of the rover on ``soil`` at ``slope_deg`` (this config's wheel and
-        gravity)."""
+        gravity), on the paper's contact model whatever ``contact_model`` is: the margin defines
+        a condition's draw, so a seed draws the same slope, soil and goal under every contact
+        model and models compare on the same episodes."""
         return traction_margin(soil, self.config.wheel, math.radians(slope_deg),
                                rover_mod.ROVER_MASS_KG, self.config.sim.gravity_m_s2)
 

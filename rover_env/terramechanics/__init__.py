@@ -4,6 +4,7 @@ The model is Ishigami, Miwa, Nagatani & Yoshida's wheel-soil contact model with 
 side force (see ``docs/model.md``). This package imports neither pybullet nor gymnasium.
 """
 
+from .contact_model import CONTACT_MODELS, PAPER_MODEL, ContactModel
 from .forces import (
     BULLDOZING_FADE_RAD,
     QUADRATURE_NODES,
@@ -18,6 +19,9 @@ from .kinematics import V_EPS_M_S, relax_slip, rolling_direction, slip_angle, sl
 from .soil import SOIL_PRESETS, SoilParameters, WheelGeometry
 
 __all__ = [
+    "CONTACT_MODELS",
+    "PAPER_MODEL",
+    "ContactModel",
     "BULLDOZING_FADE_RAD",
     "QUADRATURE_NODES",
     "STANDARD_GRAVITY_M_S2",

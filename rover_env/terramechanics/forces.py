@@ -75,6 +75,7 @@ import numpy as np
 
 from ..units import MAX_GRAVITY_M_S2, STANDARD_GRAVITY_M_S2
 from ..validation import bounded, positive
+from .contact_model import N_MODEL_PARAMETERS, PAPER_MODEL, ContactModel, model_parameters
 from .soil import SoilParameters, WheelGeometry
 
 __all__ = [
@@ -89,11 +90,16 @@ __all__ = [
     "MAX_GRAVITY_M_S2",
     "check_gravity",
     "hegedus_coefficients",
+    "MAX_SLIP_ANGLE_RAD",
 ]
 
 QUADRATURE_NODES = 8
-#: Columns of a :func:`kernel_parameters` row.
-N_KERNEL_PARAMETERS = 18
+#: Largest |slip angle| the model evaluates [rad] (89.91 deg): tan(beta) stays finite; beyond
+#: it the shear is saturated anyway.
+MAX_SLIP_ANGLE_RAD = 1.5692
+#: Columns of a :func:`kernel_parameters` row: 18 of soil and wheel, then the contact model's.
+MODEL_COLUMN = 18
+N_KERNEL_PARAMETERS = MODEL_COLUMN + N_MODEL_PARAMETERS
 #: First of the four optional columns of a wheel in a rut (rover_env.deformable_terrain): the
 #: rut floor's depth below the undisturbed surface [m], the reloading slope k_u [Pa/m] (0: the
 #: soil ahead never carried a wheel), and the depth of the rut floor below the soil surface
@@ -159,17 +165,21 @@ def _kernel(z, s, beta, params, nodes):
     a0, a1, kx, ky, lam = params[6], params[7], params[8], params[9], params[10]
     d1, d2, rho_g, fade_rad = params[11], params[12], params[13], params[14]
     n1, grouser_h, grouser_count = params[15], params[16], params[17]
+    lat_velocity, resultant, skid_heap = params[18], params[19], params[20]
+    n_beta, full_face, n_skid, side_sin = params[21], params[22], params[23], params[24]
     p_rear, w_rear, p_front, w_front = nodes[0], nodes[1], nodes[2], nodes[3]
     rut = params.shape[0] > N_KERNEL_PARAMETERS and bool(np.any(params[RUT_FLOOR_COLUMN:] != 0.0))
     z = np.minimum(np.maximum(z, 0.0), r)
     s = np.minimum(np.maximum(s, -1.0), 1.0)
-    # |beta| < 90 deg keeps tan(beta) finite; beyond 89.9 deg the shear is saturated anyway.
-    beta = np.minimum(np.maximum(beta, -1.5692), 1.5692)
+    beta = np.minimum(np.maximum(beta, -MAX_SLIP_ANGLE_RAD), MAX_SLIP_ANGLE_RAD)
+    sin_b = np.abs(np.sin(beta))
     cos_f = 1.0 - z / r
     theta_f = np.arccos(cos_f)
     theta_r = -np.arccos(1.0 - lam * z / r)
     theta_m = np.minimum(np.maximum((a0 + a1 * s) * theta_f, theta_r), theta_f)
     n_eff = n + n1 * np.abs(s)  # slip-sinkage (Ding et al. 2011)
+    if n_beta != 0.0 or n_skid != 0.0:
+        n_eff = n_eff + n_beta * sin_b + n_skid * np.maximum(-s, 0.0)
     k_sigma = (r**n_eff * k_mod).reshape(-1, 1)
     # shearing radius of a wheel with grousers (Ding et al. 2011), see the module docstring
     engaged = np.minimum(grouser_count * (theta_f - theta_r) / (2.0 * np.pi), 1.0)
@@ -200,13 +210,13 @@ def _kernel(z, s, beta, params, nodes):
     if rut:  # Wong's reloading line up to the Bekker curve (see _forces_one)
         z_floor, k_reload = params[RUT_FLOOR_COLUMN], params[RUT_FLOOR_COLUMN + 1]
         below = z_floor + r * base
-        if n == 1.0 and n1 == 0.0:
+        if n == 1.0 and n1 == 0.0 and n_beta == 0.0 and n_skid == 0.0:
             sigma = k_mod * below
         else:
             sigma = k_mod * below ** n_eff.reshape(-1, 1)
         if k_reload > 0.0:
             sigma = np.minimum(k_reload * r * base, sigma)
-    elif n == 1.0 and n1 == 0.0:
+    elif n == 1.0 and n1 == 0.0 and n_beta == 0.0 and n_skid == 0.0:
         sigma = k_sigma * base
     else:
         sigma = k_sigma * base ** n_eff.reshape(-1, 1)
@@ -215,9 +225,16 @@ def _kernel(z, s, beta, params, nodes):
     one_minus_s = (1.0 - s).reshape(-1, 1)
     j_x = r_s * (theta_f.reshape(-1, 1) - theta) - r * one_minus_s * (sf - sin_t)
     tan_b = np.tan(beta).reshape(-1, 1)
-    j_y = r * one_minus_s * (theta_f.reshape(-1, 1) - theta) * tan_b
-    tau_x = tau_max * np.sign(j_x) * (1.0 - np.exp(-np.abs(j_x) / kx))
-    tau_y = tau_max * np.sign(j_y) * (1.0 - np.exp(-np.abs(j_y) / ky))
+    lateral_factor = np.minimum(one_minus_s, 1.0) if lat_velocity != 0.0 else one_minus_s
+    j_y = r * lateral_factor * (theta_f.reshape(-1, 1) - theta) * tan_b
+    if resultant != 0.0:  # Janosi on the resultant displacement, stress along it
+        q = np.sqrt((j_x / kx) ** 2 + (j_y / ky) ** 2)
+        gain = np.where(q > 1e-12, -np.expm1(-q) / np.maximum(q, 1e-12), 1.0)
+        tau_x = tau_max * gain * (j_x / kx)
+        tau_y = tau_max * gain * (j_y / ky)
+    else:
+        tau_x = tau_max * np.sign(j_x) * (1.0 - np.exp(-np.abs(j_x) / kx))
+        tau_y = tau_max * np.sign(j_y) * (1.0 - np.exp(-np.abs(j_y) / ky))
 
     h = r * np.maximum(cos_t - cf, 0.0)
     side = np.zeros((z.shape[0], 1))
@@ -244,7 +261,27 @@ def _kernel(z, s, beta, params, nodes):
     m_u_x = r * r * b * np.sum(weight * tau_y * cos_t, axis=1)
     m_s_z = r * np.sum(weight * blade * sin_t, axis=1)
     m_s_x = np.sum(weight * blade * (r * cf + (depth - side if rut else depth)), axis=1)
+    if full_face != 0.0:  # the whole sunk side face, -theta_f..theta_f (symmetric: twice 0..theta_f)
+        th_face = theta_f.reshape(-1, 1) * p_front.reshape(1, -1)
+        w_face = 2.0 * theta_f.reshape(-1, 1) * w_front.reshape(1, -1)
+        cos_face = np.cos(th_face)
+        h_face = r * np.maximum(cos_face - cf, 0.0)
+        if rut:
+            h_face = np.maximum(h_face + side, 0.0)
+        den_face = c * h_face + 0.5 * d2 * rho_g * h_face * h_face
+        depth_face = np.where(den_face > 0.0, (0.5 * c * h_face * h_face + d2 * rho_g * h_face
+                                               * h_face * h_face / 3.0)
+                              / np.maximum(den_face, 1e-300), 0.0)
+        slice_face = w_face * d1 * den_face * r * cos_face
+        f_s = np.sum(slice_face, axis=1)
+        m_s_z = np.zeros_like(f_s)  # the face is symmetric about the axle
+        m_s_x = np.sum(slice_face * (r * cf + (depth_face - side if rut else depth_face)), axis=1)
+    if skid_heap != 0.0:  # soil heaped ahead of a skidding wheel (a blade as deep as z)
+        f_x = f_x - (skid_heap * np.maximum(-s, 0.0) * np.cos(beta) * b * d1
+                     * (c * z + 0.5 * d2 * rho_g * z * z))
     fade = np.tanh(beta / fade_rad)
+    if side_sin != 0.0:  # the side face ploughs with the lateral part of the travel
+        fade = np.sin(beta)
     f_y = -(f_u + fade * f_s)
     m_align = -(m_u_z + fade * m_s_z)
     m_over = -(m_u_x + fade * m_s_x)
@@ -261,6 +298,8 @@ def _forces_one(z, s, beta, params, nodes):
     a0, a1, kx, ky, lam = params[6], params[7], params[8], params[9], params[10]
     d1, d2, rho_g, fade_rad = params[11], params[12], params[13], params[14]
     n1, grouser_h, grouser_count = params[15], params[16], params[17]
+    lat_velocity, resultant, skid_heap = params[18], params[19], params[20]
+    n_beta, full_face, n_skid, side_sin = params[21], params[22], params[23], params[24]
     # a rut under the wheel (rover_env.deformable_terrain): four more columns, all 0 on fresh
     # soil, where the arithmetic below is the single-pass model's, operation for operation
     rut = False
@@ -271,21 +310,25 @@ def _forces_one(z, s, beta, params, nodes):
         rut = z_floor != 0.0 or k_reload != 0.0 or side_l != 0.0 or side_r != 0.0
     z = min(max(z, 0.0), r)
     s = min(max(s, -1.0), 1.0)
-    beta = min(max(beta, -1.5692), 1.5692)
+    beta = min(max(beta, -MAX_SLIP_ANGLE_RAD), MAX_SLIP_ANGLE_RAD)
     side = side_l if beta >= 0.0 else side_r  # the face that ploughs: towards the lateral slip
+    sin_b = abs(math.sin(beta))
     cos_f = 1.0 - z / r
     theta_f = math.acos(cos_f)
     theta_r = -math.acos(1.0 - lam * z / r)
     theta_m = min(max((a0 + a1 * s) * theta_f, theta_r), theta_f)
     n_eff = n + n1 * abs(s)
+    if n_beta != 0.0 or n_skid != 0.0:
+        n_eff = n_eff + n_beta * sin_b + n_skid * max(-s, 0.0)
     k_sigma = r**n_eff * k_mod
     r_s = r + grouser_h * min(grouser_count * (theta_f - theta_r) / (2.0 * math.pi), 1.0)
-    linear = n == 1.0 and n1 == 0.0
+    linear = n == 1.0 and n1 == 0.0 and n_beta == 0.0 and n_skid == 0.0
     span_f = theta_f - theta_m
     span_r = theta_m - theta_r
     sin_f = math.sin(theta_f)
     tan_b = math.tan(beta)
     one_minus_s = 1.0 - s
+    lateral_factor = min(one_minus_s, 1.0) if lat_velocity != 0.0 else one_minus_s
     sxt = sxs = szt = szs = st = su = ss = muz = mux = msz = msx = 0.0
     for seg in range(2):
         for k in range(nodes.shape[1]):
@@ -312,9 +355,15 @@ def _forces_one(z, s, beta, params, nodes):
                 sigma = k_sigma * base if linear else k_sigma * base**n_eff
             tau_max = c + sigma * tan_phi
             j_x = r_s * (theta_f - theta) - r * one_minus_s * (sin_f - sin_t)
-            j_y = r * one_minus_s * (theta_f - theta) * tan_b
-            tau_x = tau_max * math.copysign(1.0 - math.exp(-abs(j_x) / kx), j_x)
-            tau_y = tau_max * math.copysign(1.0 - math.exp(-abs(j_y) / ky), j_y)
+            j_y = r * lateral_factor * (theta_f - theta) * tan_b
+            if resultant != 0.0:  # Janosi on the resultant displacement, stress along it
+                q = math.sqrt((j_x / kx) ** 2 + (j_y / ky) ** 2)
+                gain = -math.expm1(-q) / q if q > 1e-12 else 1.0
+                tau_x = tau_max * gain * (j_x / kx)
+                tau_y = tau_max * gain * (j_y / ky)
+            else:
+                tau_x = tau_max * math.copysign(1.0 - math.exp(-abs(j_x) / kx), j_x)
+                tau_y = tau_max * math.copysign(1.0 - math.exp(-abs(j_y) / ky), j_y)
             h = r * max(cos_t - cos_f, 0.0)
             if rut:  # the side face reaches from the soil surface on its side
                 h = max(h + side, 0.0)
@@ -334,8 +383,30 @@ def _forces_one(z, s, beta, params, nodes):
             mux += w * tau_y * cos_t
             msz += w * blade * sin_t
             msx += w * blade * (r * cos_f + depth)
+    if full_face != 0.0:  # the whole sunk side face, -theta_f..theta_f (twice 0..theta_f)
+        ss = msz = msx = 0.0
+        for k in range(nodes.shape[1]):
+            theta = theta_f * nodes[2, k]
+            w = 2.0 * theta_f * nodes[3, k]
+            cos_t = math.cos(theta)
+            h = r * max(cos_t - cos_f, 0.0)
+            if rut:
+                h = max(h + side, 0.0)
+            den = c * h + 0.5 * d2 * rho_g * h * h
+            depth = (0.5 * c * h * h + d2 * rho_g * h * h * h / 3.0) / den if den > 0.0 else 0.0
+            if rut:
+                depth -= side
+            slice_force = w * d1 * den * r * cos_t
+            ss += slice_force
+            msx += slice_force * (r * cos_f + depth)
+        # msz stays 0: the face is symmetric about the axle
     fade = math.tanh(beta / fade_rad)
+    if side_sin != 0.0:  # the side face ploughs with the lateral part of the travel
+        fade = math.sin(beta)
     f_x = b * (r_s * sxt - r * sxs)
+    if skid_heap != 0.0:  # soil heaped ahead of a skidding wheel (a blade as deep as z)
+        f_x -= (skid_heap * max(-s, 0.0) * math.cos(beta) * b * d1
+                * (c * z + 0.5 * d2 * rho_g * z * z))
     f_z = b * (r_s * szt + r * szs)
     f_y = -(r * b * su + fade * ss)
     m_align = -(r * r * b * muz + fade * r * msz)
@@ -395,11 +466,13 @@ QUADRATURE_TABLE = np.stack([_P_REAR, _W_REAR, _P_FRONT, _W_FRONT])
 
 
 @functools.lru_cache(maxsize=64)
-def kernel_parameters(soil: SoilParameters, wheel: WheelGeometry, gravity_m_s2: float) -> np.ndarray:
+def kernel_parameters(soil: SoilParameters, wheel: WheelGeometry, gravity_m_s2: float,
+                      model: ContactModel = PAPER_MODEL) -> np.ndarray:
     """The kernel's parameter array, derived from the parameters (cached: they are frozen).
 
     Order: r, b, c, tan(phi), k_c/b + k_phi, n, a0, a1, k_x, k_y, lambda, D1, D2, rho g,
-    bulldozing fade angle, n1, grouser height, grouser count. Callers must not modify it.
+    bulldozing fade angle, n1, grouser height, grouser count, then the contact model's columns
+    (:func:`~.contact_model.model_parameters`). Callers must not modify it.
     """
     d1, d2 = hegedus_coefficients(soil.friction_angle_rad)
     r, b = float(wheel.radius_m), float(wheel.width_m)
@@ -407,7 +480,7 @@ def kernel_parameters(soil: SoilParameters, wheel: WheelGeometry, gravity_m_s2: 
         r, b, soil.cohesion_pa, math.tan(soil.friction_angle_rad), soil.k_c / b + soil.k_phi,
         soil.n, soil.a0, soil.a1, soil.k_x_m, soil.k_y_m, soil.sinkage_ratio, d1, d2,
         soil.density_kg_m3 * gravity_m_s2, BULLDOZING_FADE_RAD, soil.n1, wheel.grouser_height_m,
-        wheel.grouser_count,
+        wheel.grouser_count, *model_parameters(model),
     ], dtype=float)
     params.flags.writeable = False
     return params
@@ -425,8 +498,11 @@ def check_gravity(gravity_m_s2, name: str = "gravity_m_s2") -> float:
     return bounded(name, gravity_m_s2, 0.0, MAX_GRAVITY_M_S2, " m/s^2", low_open=True)
 
 
-def _evaluate(kernel, soil, wheel, sinkage_m, slip_ratio, slip_angle_rad, gravity_m_s2):
+def _evaluate(kernel, soil, wheel, sinkage_m, slip_ratio, slip_angle_rad, gravity_m_s2, model):
     g = check_gravity(gravity_m_s2)  # a scalar: once per call
+    model = PAPER_MODEL if model is None else model
+    if not isinstance(model, ContactModel):
+        raise TypeError(f"model must be ContactModel, got {type(model).__name__}")
     if not isinstance(soil, SoilParameters):
         raise TypeError(f"soil must be SoilParameters, got {type(soil).__name__}")
     if not isinstance(wheel, WheelGeometry):
@@ -443,7 +519,7 @@ def _evaluate(kernel, soil, wheel, sinkage_m, slip_ratio, slip_angle_rad, gravit
     if not math.isfinite(z.sum() + s.sum() + beta.sum()):  # one cheap test on the hot path
         for name, value in (("sinkage_m", z), ("slip_ratio", s), ("slip_angle_rad", beta)):
             _check_finite(name, value)
-    out = kernel(z, s, beta, kernel_parameters(soil, wheel, g), QUADRATURE_TABLE)
+    out = kernel(z, s, beta, kernel_parameters(soil, wheel, g, model), QUADRATURE_TABLE)
     return ContactForces(*(a.reshape(shape) for a in out))
 
 
@@ -454,6 +530,7 @@ def contact_forces(
     slip_ratio,
     slip_angle_rad,
     gravity_m_s2: float = STANDARD_GRAVITY_M_S2,
+    model: ContactModel | None = None,
 ) -> ContactForces:
     """Drawbar pull, side force, vertical force and resisting torque of rigid wheels.
 
@@ -465,19 +542,23 @@ def contact_forces(
         slip_angle_rad: beta [rad], see :func:`~.kinematics.slip_angle`.
         gravity_m_s2: gravity for the soil weight rho*g in the bulldozing term (Earth by
             default: the paper's test bed), in (0, ``MAX_GRAVITY_M_S2``] (else ValueError).
+        model: the contact model's options (:class:`~.contact_model.ContactModel`); None is
+            the paper's model.
 
     The three arrays broadcast against each other (scalars, shape (4,) for four wheels, (N,)
     for a batch); every field of the result has the broadcast shape. Uses the numba kernel when
     numba is installed, else :func:`contact_forces_numpy` (identical results, tested).
     """
     return _evaluate(_kernel_fast, soil, wheel, sinkage_m, slip_ratio, slip_angle_rad,
-                     gravity_m_s2)
+                     gravity_m_s2, model)
 
 
 def contact_forces_numpy(soil, wheel, sinkage_m, slip_ratio, slip_angle_rad,
-                         gravity_m_s2: float = STANDARD_GRAVITY_M_S2) -> ContactForces:
+                         gravity_m_s2: float = STANDARD_GRAVITY_M_S2,
+                         model: ContactModel | None = None) -> ContactForces:
     """The pure-numpy reference path of :func:`contact_forces` (same signature)."""
-    return _evaluate(_kernel, soil, wheel, sinkage_m, slip_ratio, slip_angle_rad, gravity_m_s2)
+    return _evaluate(_kernel, soil, wheel, sinkage_m, slip_ratio, slip_angle_rad, gravity_m_s2,
+                     model)
 
 
 def static_sinkage(
@@ -488,6 +569,7 @@ def static_sinkage(
     slip_angle_rad=0.0,
     gravity_m_s2: float = STANDARD_GRAVITY_M_S2,
     tolerance_m: float = 1e-9,
+    model: ContactModel | None = None,
 ):
     """Sinkage [m] at which the vertical force F_z equals ``load_n`` (bisection, vectorized).
 
@@ -505,7 +587,7 @@ def static_sinkage(
     s = np.broadcast_to(np.asarray(slip_ratio, dtype=float), shape)
     beta = np.broadcast_to(np.asarray(slip_angle_rad, dtype=float), shape)
     r = wheel.radius_m
-    capacity = contact_forces(soil, wheel, np.full(shape, r), s, beta, gravity_m_s2)
+    capacity = contact_forces(soil, wheel, np.full(shape, r), s, beta, gravity_m_s2, model)
     too_heavy = load > capacity.vertical_force_n
     if np.any(too_heavy):
         i = np.flatnonzero(too_heavy.ravel())[0]
@@ -517,7 +599,7 @@ def static_sinkage(
     hi = np.full(shape, float(r))
     for _ in range(int(np.ceil(np.log2(r / tolerance_m))) + 1):
         mid = 0.5 * (lo + hi)
-        f_z = contact_forces(soil, wheel, mid, s, beta, gravity_m_s2).vertical_force_n
+        f_z = contact_forces(soil, wheel, mid, s, beta, gravity_m_s2, model).vertical_force_n
         below = f_z < load
         lo = np.where(below, mid, lo)
         hi = np.where(below, hi, mid)

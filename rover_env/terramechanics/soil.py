@@ -250,6 +250,16 @@ SOIL_PRESETS: dict[str, SoilParameters] = {
         cohesion_pa=1.03e3, friction_angle_rad=19.7 * _DEG, k_c=4.37e3, k_phi=196.72e3, n=1.6,
         a0=0.40, a1=0.15, k_x_m=0.03, k_y_m=0.03, density_kg_m3=400.0,
     ),
+    # The sand of the CMU K10 single-wheel trials, calibrated on the smooth wheel's trials of
+    # 0-75 deg slip angle with the "calibrated_cmu" contact model (CONTACT_MODELS), values to 4
+    # digits: `python -m train.studies.single_wheel --preset` prints them
+    # (docs/experiments/single_wheel_data.md). Density 1330 kg/m^3 and the friction angle's
+    # window (29 +- 5 deg) are the trials' measured values; k_c = 0 (one wheel width).
+    "cmu_sand_calibrated": SoilParameters(
+        cohesion_pa=212.2, friction_angle_rad=0.5934, k_c=0.0, k_phi=2.567e7, n=1.5,
+        a0=0.4959, a1=0.03344, k_x_m=0.01265, k_y_m=0.01277, density_kg_m3=1330.0,
+        sinkage_ratio=0.0, n1=0.07201,
+    ),
     # Lunar soil, nominal values as copied from Wong / Bekker. K about 0.018 m. Density
     # 1600 kg/m^3 assumed (Apollo bulk densities are 1500-1700 kg/m^3).
     "lunar_nominal": SoilParameters(
