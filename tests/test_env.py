@@ -9,6 +9,7 @@ same seed -> same trajectory, randomized starts, and no observation that stays c
 from __future__ import annotations
 
 import math
+import re
 import subprocess
 import sys
 import warnings
@@ -64,16 +65,40 @@ def env():
 
 
 # ---------------------------------------------------------------------- API conformance
-@pytest.mark.parametrize("randomize", [False, True])
-def test_gymnasium_check_env(randomize):
+@pytest.mark.parametrize(("randomize", "render_mode"), [(False, None), (True, "rgb_array")])
+def test_gymnasium_check_env_headless(randomize, render_mode, monkeypatch):
+    """check_env as a user calls it, render check included, on a machine without a display:
+    it builds the env in every advertised render mode, so "human" is not advertised there.
+    Its only warnings are the deliberate infinite observation bounds."""
     from gymnasium.utils.env_checker import check_env
 
-    e = gym.make(ENV_ID, randomize=randomize, render_mode="rgb_array")
+    monkeypatch.delenv("DISPLAY", raising=False)
+    monkeypatch.setattr(sys, "platform", "linux")
+    e = gym.make(ENV_ID, randomize=randomize, render_mode=render_mode)
     e.action_space.seed(0)  # the checker samples an action before it seeds the action space
     try:
-        check_env(e.unwrapped, skip_render_check=True)  # the render check would open "human"
+        assert e.unwrapped.metadata["render_modes"] == ["rgb_array"]
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            check_env(e.unwrapped)
     finally:
         e.close()
+    messages = sorted({re.sub(r"\x1b\[[0-9;]*m", "", str(w.message)) for w in caught})
+    assert messages == [
+        "WARN: A Box observation space maximum value is infinity. This is probably too high.",
+        "WARN: A Box observation space minimum value is -infinity. This is probably too low.",
+    ]
+
+
+def test_human_render_mode_is_advertised_with_a_display(monkeypatch):
+    monkeypatch.setattr(sys, "platform", "linux")
+    monkeypatch.setenv("DISPLAY", ":0")
+    e = RoverSlopeTraverseEnv()  # (no GUI opens before reset)
+    assert e.metadata["render_modes"] == ["human", "rgb_array"]
+    monkeypatch.delenv("DISPLAY")
+    with pytest.raises(RuntimeError, match="render_mode='human' needs a display"):
+        RoverSlopeTraverseEnv(render_mode="human")
+    assert RoverSlopeTraverseEnv.metadata["render_modes"] == ["human", "rgb_array"]
 
 
 def test_sb3_check_env():

@@ -88,6 +88,11 @@ FAMILY_SHARED_SETTINGS: tuple[str, ...] = (
     "render_width", "render_height")
 
 
+def display_available() -> bool:
+    """Whether PyBullet's GUI can open: on Linux it needs an X display (``DISPLAY``)."""
+    return not sys.platform.startswith("linux") or bool(os.environ.get("DISPLAY"))
+
+
 class _StepState(NamedTuple):
     """What the env reads off the simulation once per control step (and at reset)."""
 
@@ -208,6 +213,13 @@ class RoverSlopeTraverseEnv(gym.Env, EzPickle):
     a real rover estimates them by comparing wheel odometry (``r w``) with the wheel-centre
     velocity from visual odometry, so they are legitimate observations. All values are read at
     the end of the control period (the wheel values from its last physics step).
+
+    The velocities, spin rates and the goal vector have no bound the env enforces (a rover
+    sliding down a steep slope keeps speeding up; one driving away from the goal sees it
+    recede), so their bounds are +-inf rather than a guess; Gymnasium's ``check_env`` warns
+    about infinite bounds ("probably too high"), which is expected here. The training scripts
+    scale the observation with VecNormalize's running statistics, not with the bounds, and a
+    trained model stores this space: finite bounds would be a new env version.
 
     With ``sensing="ideal"`` (default) these are the simulator's exact values. ``"realistic"``
     and ``"strong"`` (:mod:`rover_env.sensing`) add what a real rover's estimates have: the body
@@ -346,7 +358,7 @@ class RoverSlopeTraverseEnv(gym.Env, EzPickle):
     | `sensing`               | str or SensorNoise        | "ideal"                     | Sensor noise and visual-odometry delay on the observation: "ideal", "realistic", "strong" (`SENSOR_PRESETS`) or a `SensorNoise` |
     | `traction_margin_range` | (float, float) or None    | None                        | When randomizing, redraw the slope and soil until `info["traction_margin"]` is in [low, high] (rejection sampling, at most 1000 draws) |
     | `reward_weights`        | dict[str, float] or None  | `DEFAULT_REWARD_WEIGHTS`    | Weights in [0, 1e6]; given keys override the defaults |
-    | `render_mode`           | str or None               | None                        | None, "human" (PyBullet GUI; needs a display: without DISPLAY on Linux, RuntimeError) or "rgb_array" (chase camera, headless) |
+    | `render_mode`           | str or None               | None                        | None, "human" (PyBullet GUI; needs a display: without DISPLAY on Linux, RuntimeError, and the instance's `metadata["render_modes"]` leaves it out) or "rgb_array" (chase camera, headless) |
     | `render_width`          | int                       | 320                         | Width of "rgb_array" frames, [1, 4096] px |
     | `render_height`         | int                       | 240                         | Height of "rgb_array" frames, [1, 4096] px |
 
@@ -392,14 +404,18 @@ class RoverSlopeTraverseEnv(gym.Env, EzPickle):
             EzPickle.__init__(self, **configs[0].to_kwargs())
         else:
             EzPickle.__init__(self, condition=cond.name, **kwargs)
-        if self.render_mode == "human" and sys.platform.startswith("linux") and not (
-                os.environ.get("DISPLAY")):
+        if self.render_mode == "human" and not display_available():
             raise RuntimeError(
                 "render_mode='human' needs a display, but DISPLAY is not set (PyBullet's GUI "
                 "would end the process); use render_mode='rgb_array', which renders headless, "
                 "or run under a display server such as xvfb-run"
             )
-        self.metadata = dict(self.metadata, render_fps=round(1.0 / self.control_period_s))
+        # the modes this env can open here: without a display "human" is not one of them, so
+        # that tools trying every advertised mode (Gymnasium's check_env) run headless
+        self.metadata = dict(
+            self.metadata, render_fps=round(1.0 / self.control_period_s),
+            render_modes=[m for m in self.metadata["render_modes"]
+                          if m != "human" or display_available()])
         self.action_space = spaces.Box(-1.0, 1.0, shape=(8,), dtype=np.float32)
         self.observation_space = observation_space()
         self.sim: RoverSim | None = None
