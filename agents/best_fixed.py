@@ -26,6 +26,7 @@ import gymnasium as gym
 
 from rover_env import ENV_ID
 from rover_env.action_scaling import DEFAULT_MAX_WHEEL_SPEED_RAD_S, ActionScaling
+from rover_env.cli import command_prog
 from rover_env.progress import add_progress_bar_flag, progress_bar, progress_enabled
 from rover_env.units import PAPER_WHEEL_RPM, rad_s_to_rpm
 
@@ -89,7 +90,8 @@ def search_best_fixed(slope_deg: float = 10.0, soil: str = "ishigami_lunar_simul
 
 
 def main(argv=None) -> SearchResult:
-    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser = argparse.ArgumentParser(prog=command_prog("agents.best_fixed"),
+                                     description=__doc__.split("\n\n")[0])
     parser.add_argument("--slope-deg", type=float, default=10.0)
     parser.add_argument("--soil", default="ishigami_lunar_simulant")
     parser.add_argument("--angles-deg", type=float, nargs="+", default=list(DEFAULT_ANGLES_DEG))

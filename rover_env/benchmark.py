@@ -47,7 +47,7 @@ import numpy as np
 import pybullet as p
 
 from .action_scaling import ActionScaling
-from .cli import int_at_least, positive_float
+from .cli import command_prog, int_at_least, positive_float
 from .config import EnvConfig
 from .sim import DEFAULT_PHYSICS_DT_S, RoverSim, SimConfig
 from .terrain import SlopeTerrain
@@ -357,7 +357,8 @@ def profile_env_step(steps: int = 600, physics_dt_s: float = DEFAULT_PHYSICS_DT_
 
 
 def main(argv=None) -> dict:
-    parser = argparse.ArgumentParser(description="coupled vs bare physics step cost")
+    parser = argparse.ArgumentParser(prog=command_prog("rover_env.benchmark"),
+                                     description="coupled vs bare physics step cost")
     parser.add_argument("--steps", type=int_at_least(5), default=4000,
                         help="physics steps of each kind measured")
     parser.add_argument("--env-steps", type=int_at_least(1), default=1000,

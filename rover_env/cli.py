@@ -1,14 +1,24 @@
-"""argparse value types shared by the command lines (``rover_env.soak`` and :mod:`train`):
-each rejects a bad value with argparse's usage error, which names the flag (``argument
---episodes: must be >= 1, got 0``) before any work is done."""
+"""What the command lines (``rover_env.soak`` and :mod:`train`) share: the name on their usage
+line (:func:`command_prog`) and argparse value types, each of which rejects a bad value with
+argparse's usage error, naming the flag (``argument --episodes: must be >= 1, got 0``), before
+any work is done."""
 
 from __future__ import annotations
 
 import argparse
+import sys
+from pathlib import Path
 
 from .validation import positive
 
-__all__ = ["int_at_least", "positive_float"]
+__all__ = ["command_prog", "int_at_least", "positive_float"]
+
+
+def command_prog(module: str) -> str:
+    """The command's name for its usage line: the console script's (``rover-train``) when the
+    process runs as one, else ``python -m <module>``."""
+    name = Path(sys.argv[0]).name if sys.argv and sys.argv[0] else ""
+    return name if name.startswith("rover-") else f"python -m {module}"
 
 
 def int_at_least(minimum: int, below: int | None = None):

@@ -1,7 +1,6 @@
 """Progress bars of the long commands (evaluation, the demo, the best-fixed search, the
-margin study, the soak): tqdm when it is installed (it comes with the train extra, not with the
-env) and stdout is a terminal, otherwise objects with tqdm's methods that draw nothing. Every
-command turns them off with ``--no-progress-bar``."""
+margin study, the soak): tqdm (a base dependency) when stdout is a terminal, otherwise objects
+with tqdm's methods that draw nothing. Every command turns them off with ``--no-progress-bar``."""
 
 from __future__ import annotations
 
@@ -70,7 +69,7 @@ def progress_bar(iterable: Iterable | None = None, *, total: int | None = None,
         return _NoBar(iterable)
     try:
         from tqdm.auto import tqdm
-    except ImportError:  # a plain env install: no bar
+    except ImportError:  # tqdm removed from the install: no bar
         return _NoBar(iterable)
 
     return tqdm(iterable, total=total, desc=desc, unit=unit, dynamic_ncols=True, **kwargs)

@@ -80,7 +80,7 @@ import gymnasium as gym
 import numpy as np
 
 from . import ENV_NAME as ENV_ID
-from .cli import int_at_least
+from .cli import command_prog, int_at_least
 from .config import EnvConfig
 from .progress import add_progress_bar_flag, progress_bar, progress_enabled
 from .terramechanics import SOIL_PRESETS  # importing the package registered the env
@@ -560,7 +560,7 @@ def _write(path: Path, report: dict[str, Any]) -> None:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m rover_env.soak", description=__doc__.split(
+    parser = argparse.ArgumentParser(prog=command_prog("rover_env.soak"), description=__doc__.split(
         "\n\n")[0], formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--steps", type=int_at_least(1), required=True,
                         help="env steps (sub-env steps with --num-envs N >= 2)")

@@ -1,8 +1,11 @@
 """rover_env installs like any Gymnasium env package: the wheel holds the URDF, the shipped
-policy and the configs (package data), and works outside the checkout."""
+policy and the configs (package data), and works outside the checkout, with only its base
+dependencies importable (what a plain ``pip install .`` gives): the env, the shipped policy's
+evaluation and every console script's ``--help``."""
 
 from __future__ import annotations
 
+import importlib.metadata as metadata
 import os
 import shutil
 import subprocess
@@ -11,6 +14,8 @@ from pathlib import Path
 
 import pytest
 import tomllib
+from packaging.requirements import Requirement
+from packaging.utils import canonicalize_name
 from setuptools import find_namespace_packages
 
 REPO = Path(__file__).resolve().parent.parent
@@ -58,12 +63,67 @@ def installed(tmp_path_factory) -> Path:
     return target
 
 
-def _run_outside(target: Path, code: str, cwd: Path) -> str:
-    env = {**os.environ, "PYTHONPATH": str(target)}
-    out = subprocess.run([sys.executable, "-c", code], cwd=cwd, env=env, capture_output=True,
-                         text=True, timeout=600)
-    assert out.returncode == 0, out.stderr[-3000:]
-    return out.stdout
+def _base_closure() -> set[str]:
+    """The base dependencies of pyproject.toml and, recursively, what they require (as
+    installed here, markers evaluated, no extras)."""
+    seen: set[str] = set()
+    todo = [canonicalize_name(Requirement(r).name)
+            for r in _pyproject()["project"]["dependencies"]]
+    while todo:
+        name = todo.pop()
+        if name in seen:
+            continue
+        seen.add(name)
+        try:
+            requires = metadata.requires(name) or []
+        except metadata.PackageNotFoundError:
+            continue
+        for text in requires:
+            req = Requirement(text)
+            if req.marker is None or req.marker.evaluate({"extra": ""}):
+                todo.append(canonicalize_name(req.name))
+    return seen
+
+
+@pytest.fixture(scope="module")
+def base_site(tmp_path_factory) -> Path:
+    """A site folder holding only the base dependencies and what they require (links to this
+    venv's installed files): with the wheel, what a clean ``pip install .`` gives."""
+    site = tmp_path_factory.mktemp("base_site")
+    for name in sorted(_base_closure()):
+        try:
+            files = metadata.files(name) or []
+        except metadata.PackageNotFoundError:
+            continue
+        for top in {f.parts[0] for f in files if f.parts and f.parts[0] != ".."}:
+            source = Path(metadata.distribution(name).locate_file(top))
+            if source.exists() and not (site / top).exists():
+                (site / top).symlink_to(source)
+    return site
+
+
+def _run_outside(target: Path, code: str, cwd: Path, *, check: bool = True,
+                 base_site: Path | None = None) -> subprocess.CompletedProcess:
+    """``code`` in a child process in ``cwd`` with the installed wheel first on the path;
+    with ``base_site``, nothing else importable but the standard library and that folder
+    (no site-packages: ``python -S``)."""
+    path = [str(target)] + ([str(base_site)] if base_site is not None else [])
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join(path)}
+    flags = ["-S"] if base_site is not None else []
+    out = subprocess.run([sys.executable, *flags, "-c", code], cwd=cwd, env=env,
+                         capture_output=True, text=True, timeout=600)
+    if check:
+        assert out.returncode == 0, out.stderr[-3000:]
+    return out
+
+
+def _console_script(target: Path, name: str) -> str:
+    """Code running the installed console script ``name`` with ``args`` as its command line."""
+    script = target / "bin" / name
+    assert script.is_file(), f"{name} not installed in {target / 'bin'}"
+    return ("import runpy\n"
+            f"sys.argv = [{str(script)!r}, *ARGS]\n"
+            f"runpy.run_path({str(script)!r}, run_name='__main__')\n")
 
 
 def test_wheel_holds_the_package_data(installed):
@@ -75,9 +135,10 @@ def test_wheel_holds_the_package_data(installed):
     assert (installed / "train" / "hyperparams" / "ppo_residual_v5.yml").is_file()
 
 
-def test_installed_wheel_runs_outside_the_checkout(installed, tmp_path):
-    """From another folder, with the wheel's packages first on the path: gym.make with a
-    condition and one step, then a one-episode ``--policy shipped`` evaluation."""
+def test_installed_wheel_runs_outside_the_checkout(installed, base_site, tmp_path):
+    """From another folder, with only the wheel and its base dependencies importable:
+    gym.make with a condition and one step, then a one-episode ``--policy shipped``
+    evaluation."""
     code = (
         "import gymnasium as gym, numpy as np, rover_env, agents, train\n"
         f"root = {str(installed)!r}\n"
@@ -92,5 +153,25 @@ def test_installed_wheel_runs_outside_the_checkout(installed, tmp_path):
         "               '--workers', '1', '--out', 'eval'])\n"
         "print(open('eval/episodes.csv').read())\n"
     )
-    out = _run_outside(installed, code, tmp_path)
+    out = _run_outside(installed, code, tmp_path, base_site=base_site).stdout
     assert "shipped,nominal,0,1,goal_reached" in out
+
+
+@pytest.mark.parametrize("name", sorted(_pyproject()["project"]["scripts"]))
+def test_console_script_help_runs_from_the_base_install(installed, base_site, tmp_path, name):
+    """``<script> --help`` from the installed wheel, in another folder, without the extras:
+    exit status 0, the usage line names the script."""
+    code = "import sys\nARGS = ['--help']\n" + _console_script(installed, name)
+    out = _run_outside(installed, code, tmp_path, base_site=base_site)
+    assert out.stdout.startswith(f"usage: {name} "), out.stdout[:300]
+
+
+def test_record_without_the_video_extra_fails_with_one_line(installed, base_site, tmp_path):
+    code = ("import sys\nARGS = ['--policy', 'paper_A_12rpm', '--out', 'a.gif']\n"
+            + _console_script(installed, "rover-record"))
+    out = _run_outside(installed, code, tmp_path, check=False, base_site=base_site)
+    assert out.returncode == 1
+    assert out.stderr.strip().splitlines() == [
+        "rover-record: writing .gif needs imageio, which is not installed: install the video "
+        "extra (pip install 'rover_env[video]')"]
+    assert not (tmp_path / "a.gif").exists()

@@ -18,7 +18,7 @@ import logging
 import time
 from pathlib import Path
 
-from rover_env.cli import int_at_least
+from rover_env.cli import command_prog, int_at_least
 from rover_env.progress import add_progress_bar_flag, progress_bar, progress_enabled
 from rover_env.terramechanics import curves
 from train import evaluate, reproduce_paper
@@ -29,7 +29,7 @@ STAGES = (("single-wheel curves", "curves"), ("the paper's experiments", "paper"
 
 
 def main(argv=None) -> None:
-    parser = argparse.ArgumentParser(prog="python -m train.demo",
+    parser = argparse.ArgumentParser(prog=command_prog("train.demo"),
                                      description="run the main job and write results")
     parser.add_argument("--out", type=Path, default=Path("results"))
     parser.add_argument("--episodes", type=int_at_least(1), default=20,

@@ -60,7 +60,7 @@ from pathlib import Path
 
 import numpy as np
 
-from rover_env.cli import int_at_least
+from rover_env.cli import command_prog, int_at_least
 
 __all__ = ["TEACHERS", "collect_episode", "main", "select_success", "train_student",
            "worker_pool"]
@@ -262,7 +262,7 @@ def _parse_teacher_kwargs(args) -> dict:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="python -m train.distill",
+    parser = argparse.ArgumentParser(prog=command_prog("train.distill"),
                                      description=__doc__.split("\n\n")[0])
     parser.add_argument("--out", type=Path, required=True)
     parser.add_argument("--seed", type=int_at_least(0), default=1,
@@ -518,7 +518,7 @@ def pairs(csv_paths: list[Path], policy: str, against: list[str]) -> list[dict]:
 
 
 def _pairs_main(argv) -> list[dict]:
-    parser = argparse.ArgumentParser(prog="python -m train.distill pairs",
+    parser = argparse.ArgumentParser(prog=f"{command_prog('train.distill')} pairs",
                                      description="a policy paired with others, per condition")
     parser.add_argument("--episodes-csv", type=Path, nargs="+", required=True)
     parser.add_argument("--policy", required=True)

@@ -56,7 +56,7 @@ from agents.registry import (
     policy_label,
 )
 from rover_env import ENV_ID
-from rover_env.cli import int_at_least
+from rover_env.cli import command_prog, int_at_least
 from rover_env.conditions import CONDITION_NAMES, EXTRA_CONDITIONS, MARGIN_BANDS, get_condition
 from rover_env.config import EnvConfig
 from rover_env.progress import ProgressBars, add_progress_bar_flag, progress_enabled
@@ -493,7 +493,7 @@ def run_jobs(jobs: list[tuple], backend: str = "local", workers: int = 1,
 
 def build_parser() -> argparse.ArgumentParser:
     """The command line; every value is checked here, before any episode runs."""
-    parser = argparse.ArgumentParser(prog="python -m train.evaluate",
+    parser = argparse.ArgumentParser(prog=command_prog("train.evaluate"),
                                      description=__doc__.split("\n\n")[0])
     parser.add_argument("--policy", nargs="+", default=None,
                         help="model .zip paths and/or baseline names (default: shipped + all "

@@ -23,6 +23,8 @@ import argparse
 import shutil
 from pathlib import Path
 
+from rover_env.cli import command_prog
+
 STEM = "ppo_rover_slope_traverse"
 
 
@@ -74,7 +76,8 @@ def export_student(student: Path, dest: Path = Path("assets/policies")) -> Path:
 
 
 def main(argv=None) -> Path:
-    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser = argparse.ArgumentParser(prog=command_prog("train.export_policy"),
+                                     description=__doc__.split("\n\n")[0])
     parser.add_argument("run_dir", type=Path, nargs="?", default=None)
     parser.add_argument("--which", default="best", choices=("best", "final"))
     parser.add_argument("--model", type=Path, default=None,

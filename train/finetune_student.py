@@ -43,7 +43,7 @@ import numpy as np
 from stable_baselines3.common.vec_env import VecEnvWrapper
 
 from rover_env import ENV_NAME
-from rover_env.cli import int_at_least
+from rover_env.cli import command_prog, int_at_least
 
 __all__ = ["U_LIMIT", "StudentFeatureVecEnv", "main", "ppo_from_student", "student_from_ppo"]
 
@@ -172,7 +172,7 @@ def _set_actor_trainable(model, trainable: bool) -> None:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="python -m train.finetune_student",
+    parser = argparse.ArgumentParser(prog=command_prog("train.finetune_student"),
                                      description="PPO fine-tuning of a distilled student")
     parser.add_argument("--student", type=Path, required=True, help="a student .zip")
     parser.add_argument("--out", type=Path, required=True)

@@ -30,6 +30,8 @@ from pathlib import Path
 
 import numpy as np
 
+from rover_env.cli import command_prog
+
 from .stats import wilson
 
 _CHECKPOINT_LABEL = re.compile(r"^(?P<run>[^/]+)/model(_(?P<steps>\d+)_steps)?$")
@@ -106,7 +108,7 @@ def _plot_mean(ax, curves: dict, label: str) -> list[tuple[str, int, float]]:
 
 
 def main(argv=None) -> list[tuple[str, int, float]]:
-    parser = argparse.ArgumentParser(prog="python -m train.plot_learning_curves",
+    parser = argparse.ArgumentParser(prog=command_prog("train.plot_learning_curves"),
                                      description=__doc__.split("\n\n")[0])
     parser.add_argument("runs", nargs="*", type=Path, help="run folders (evaluations.npz)")
     parser.add_argument("--episodes-csv", type=Path, default=None,

@@ -10,12 +10,14 @@ imageio's ffmpeg plugin (H.264, the binary shipped by imageio-ffmpeg), ``.gif`` 
 frame is taken at the reset and one per control step; played at ``--speed`` x real time (the
 env's ``render_fps`` is 1 / control period, 10 fps by default).
 
-Needs the ``video`` extra (``pip install -e .[video]``; it is in ``dev`` too).
+Needs the ``video`` extra (``pip install "rover_env[video]"``, or ``-e ".[video]"`` in a
+checkout; it is in ``dev`` too): without it the command stops with one line saying so.
 """
 
 from __future__ import annotations
 
 import argparse
+import importlib
 import math
 import sys
 from collections.abc import Sequence
@@ -25,11 +27,27 @@ from typing import Any
 import numpy as np
 
 from rover_env import ENV_ID
-from rover_env.cli import int_at_least, positive_float
+from rover_env.cli import command_prog, int_at_least, positive_float
 
 __all__ = ["record_episode", "main", "VIDEO_SUFFIXES"]
 
 VIDEO_SUFFIXES = (".mp4", ".gif")
+#: The modules a video needs, by suffix (.gif: Pillow, a matplotlib dependency).
+_VIDEO_MODULES = {".mp4": ("imageio", "imageio_ffmpeg"), ".gif": ("imageio", "PIL")}
+VIDEO_EXTRA_HINT = "pip install 'rover_env[video]'"
+
+
+def check_video_support(out: Path) -> None:
+    """ImportError naming the video extra unless the packages writing ``out`` are installed."""
+    missing = []
+    for module in _VIDEO_MODULES[out.suffix]:
+        try:
+            importlib.import_module(module)
+        except ImportError:
+            missing.append(module)
+    if missing:
+        raise ImportError(f"writing {out.suffix} needs {', '.join(missing)}, which is not "
+                          f"installed: install the video extra ({VIDEO_EXTRA_HINT})")
 
 
 class _Writer:
@@ -80,6 +98,7 @@ def record_episode(policy: str, out: str | Path, condition: str = "nominal", see
     if out.suffix not in VIDEO_SUFFIXES:
         raise ValueError(f"out={str(out)!r} is invalid: must end in one of {VIDEO_SUFFIXES}")
     get_condition(condition)  # ValueError naming the conditions
+    check_video_support(out)
     if not (math.isfinite(speed) and speed > 0):
         raise ValueError(f"speed={speed!r} is invalid: must be finite and > 0")
     env = gym.make(ENV_ID, condition=condition, render_mode="rgb_array", render_width=width,
@@ -113,7 +132,7 @@ def record_episode(policy: str, out: str | Path, condition: str = "nominal", see
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="python -m train.record",
+    parser = argparse.ArgumentParser(prog=command_prog("train.record"),
                                      description=__doc__.split("\n\n")[0])
     parser.add_argument("--policy", required=True,
                         help="baseline name, 'shipped' or a model .zip (as train.evaluate)")
@@ -140,6 +159,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     if args.condition not in CONDITION_NAMES:
         parser.error(f"argument --condition: must be one of {list(CONDITION_NAMES)}, got "
                      f"{args.condition!r}")
+    try:
+        check_video_support(args.out)
+    except ImportError as e:
+        raise SystemExit(f"{parser.prog}: {e}") from None
     try:
         result = record_episode(args.policy, args.out, args.condition, args.seed,
                                 speed=args.speed, max_steps=args.max_steps, width=args.width,

@@ -24,6 +24,7 @@ import csv
 import sys
 from pathlib import Path
 
+from rover_env.cli import command_prog
 from rover_env.conditions import CONDITION_NAMES, EXTRA_CONDITIONS
 
 from . import evaluate
@@ -98,7 +99,7 @@ def merge(tables: list[list[dict]], names: list[str]) -> list[dict]:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="python -m train.report",
+    parser = argparse.ArgumentParser(prog=command_prog("train.report"),
                                      description=__doc__.split("\n\n")[0])
     parser.add_argument("--episodes-csv", nargs="+", type=Path, required=True,
                         help="episodes.csv files of train.evaluate runs")

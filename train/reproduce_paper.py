@@ -32,6 +32,7 @@ from pathlib import Path
 
 import numpy as np
 
+from rover_env.cli import command_prog
 from rover_env.rover import WHEEL_NAMES
 from rover_env.sim import DEFAULT_PHYSICS_DT_S, RoverSim, SimConfig
 from rover_env.terrain import FlatTerrain, SlopeTerrain
@@ -221,7 +222,8 @@ def plot(results: dict[str, dict[str, np.ndarray]], out: Path) -> list[Path]:
 
 
 def main(argv=None) -> dict[str, dict[str, float]]:
-    parser = argparse.ArgumentParser(description="reproduce the paper's five experiments")
+    parser = argparse.ArgumentParser(prog=command_prog("train.reproduce_paper"),
+                                     description="reproduce the paper's five experiments")
     parser.add_argument("--out", type=Path, required=True)
     parser.add_argument("--physics-dt-s", type=float, default=DEFAULT_PHYSICS_DT_S,
                         help="physics step [s] (default: the simulation's, 1/240 s)")

@@ -54,7 +54,7 @@ from typing import Any
 import numpy as np
 import yaml
 
-from rover_env.cli import int_at_least
+from rover_env.cli import command_prog, int_at_least
 
 from . import common
 from . import train as train_mod
@@ -268,7 +268,7 @@ def trainable(config: dict[str, Any], sweep: SweepConfig) -> None:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="python -m train.sweep",
+    parser = argparse.ArgumentParser(prog=command_prog("train.sweep"),
                                      description=__doc__.split("\n\n")[0])
     parser.add_argument("--config", type=Path, required=True, help="the sweep's YAML file")
     parser.add_argument("--address", default=None,

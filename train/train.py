@@ -24,7 +24,8 @@ command-line flags override them. Each run gets its own folder
 * ``checkpoints/``   periodic ``model_<N>_steps.zip`` + ``model_vecnormalize_<N>_steps.pkl``
   (each checkpoint is evaluable: ``train.evaluate --policy <run>/checkpoints/model_<N>_steps.zip``);
 * ``evaluations.npz``   EvalCallback's log, with the success rate (a resumed run appends to it);
-* ``tb/``   tensorboard logs (``tensorboard --logdir runs``).
+* ``tb/``   tensorboard logs (``tensorboard --logdir runs``; with the ``train`` extra, which
+  installs tensorboard).
 
 Interrupting: SIGINT (Ctrl-C) or SIGTERM stops training at the next env step, saves
 ``model.zip`` + ``vecnormalize.pkl`` of that state, closes the workers (terminating any that
@@ -70,7 +71,7 @@ import numpy as np
 import yaml
 
 from rover_env import ENV_NAME
-from rover_env.cli import int_at_least
+from rover_env.cli import command_prog, int_at_least
 
 from .common import (
     ARCHIVE_DIR,
@@ -166,7 +167,7 @@ class TrainConfig:
 def build_parser() -> argparse.ArgumentParser:
     """The command line: one flag per TrainConfig field. Defaults are left out of the parsed
     namespace (``argparse.SUPPRESS``) so that it holds exactly the flags given."""
-    parser = argparse.ArgumentParser(prog="python -m train.train",
+    parser = argparse.ArgumentParser(prog=command_prog("train.train"),
                                      description=__doc__.split("\n\n")[0],
                                      argument_default=argparse.SUPPRESS)
     for f in dataclasses.fields(TrainConfig):
@@ -350,6 +351,16 @@ def _callbacks(cfg: TrainConfig, run_dir: Path, eval_venv, n_envs: int, normaliz
     return eval_cb, CallbackList([StopOnRequest(), eval_cb, ckpt_cb])
 
 
+def _tensorboard_dir(run_dir: Path) -> str | None:
+    """``<run>/tb`` when tensorboard is installed (the train extra), else None: no logs."""
+    try:
+        from torch.utils.tensorboard import SummaryWriter  # noqa: F401  (what SB3 writes with)
+    except ImportError:
+        log.info("tensorboard is not installed: no tb/ logs (pip install 'rover_env[train]')")
+        return None
+    return str(run_dir / "tb")
+
+
 def wrapper_spec_of(hp: dict[str, Any]) -> dict | None:
     """The hyperparameters' ``env_wrapper`` (None or empty: none)."""
     return hp.get("env_wrapper") or None
@@ -446,7 +457,8 @@ def train(cfg: TrainConfig) -> Path:
                 if normalize:
                     venv = VecNormalize(venv, **norm_kwargs)
                 model = algo_cls(hp["policy"], venv, seed=cfg.seed, device=cfg.device,
-                                 tensorboard_log=str(run_dir / "tb"), verbose=0, **algo_kwargs(hp))
+                                 tensorboard_log=_tensorboard_dir(run_dir), verbose=0,
+                                 **algo_kwargs(hp))
             if normalize:
                 eval_venv = VecNormalize(eval_venv, training=False, norm_reward=False,
                                          **{k: v for k, v in norm_kwargs.items() if k != "norm_reward"})

@@ -24,7 +24,7 @@ from pathlib import Path
 from typing import Any
 
 from rover_env import ENV_NAME
-from rover_env.cli import int_at_least, positive_float
+from rover_env.cli import command_prog, int_at_least, positive_float
 from train.common import default_hyperparams_path, load_hyperparams
 
 from . import ray_backend
@@ -49,7 +49,7 @@ def _env_config(text: str) -> dict[str, Any]:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="python -m train.scaleout.rllib_ppo",
+    parser = argparse.ArgumentParser(prog=command_prog("train.scaleout.rllib_ppo"),
                                      description=__doc__.split("\n\n")[0])
     parser.add_argument("--iterations", type=int_at_least(1), default=10,
                         help="algo.train() calls (default: 10)")

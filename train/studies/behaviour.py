@@ -22,7 +22,7 @@ import numpy as np
 
 from agents.registry import make_agent
 from rover_env import ENV_ID
-from rover_env.cli import int_at_least
+from rover_env.cli import command_prog, int_at_least
 from rover_env.conditions import CONDITION_NAMES
 
 
@@ -101,7 +101,7 @@ def plot(traces: dict[str, dict], condition: str, seed: int, out: Path) -> None:
 
 
 def main(argv=None) -> dict[str, dict]:
-    parser = argparse.ArgumentParser(prog="python -m train.studies.behaviour",
+    parser = argparse.ArgumentParser(prog=command_prog("train.studies.behaviour"),
                                      description=__doc__.split("\n\n")[0])
     parser.add_argument("--policy", nargs="+", required=True)
     parser.add_argument("--condition", default="hard")

@@ -29,7 +29,7 @@ import rover_env  # noqa: F401
 from agents.cem_planner import CEMPlanner
 from agents.planner import PrivilegedPlanner
 from rover_env import ENV_ID
-from rover_env.cli import int_at_least
+from rover_env.cli import command_prog, int_at_least
 from rover_env.conditions import CONDITION_NAMES
 
 
@@ -55,7 +55,8 @@ def _episode(agent, env, seed: int) -> dict:
 
 
 def main(argv=None) -> dict:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap = argparse.ArgumentParser(prog=command_prog("train.studies.cem_cost"),
+                                 description=__doc__.splitlines()[0])
     ap.add_argument("--condition", choices=CONDITION_NAMES, default="hard")
     ap.add_argument("--first-seed", type=int, default=1000)
     ap.add_argument("--episodes", type=int_at_least(1), default=2)

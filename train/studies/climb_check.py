@@ -27,12 +27,13 @@ import rover_env  # noqa: F401
 from agents.cem_planner import CEMPlanner
 from agents.planner import PrivilegedPlanner
 from rover_env import ENV_ID
-from rover_env.cli import int_at_least
+from rover_env.cli import command_prog, int_at_least
 from rover_env.conditions import CONDITION_NAMES
 
 
 def main(argv=None) -> dict:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap = argparse.ArgumentParser(prog=command_prog("train.studies.climb_check"),
+                                 description=__doc__.splitlines()[0])
     ap.add_argument("--condition", choices=CONDITION_NAMES, default="hard")
     ap.add_argument("--seed", type=int, default=1009)
     ap.add_argument("--at", type=int_at_least(0), default=100)

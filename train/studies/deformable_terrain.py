@@ -34,6 +34,7 @@ from pathlib import Path
 
 import numpy as np
 
+from rover_env.cli import command_prog
 from rover_env.deformable_terrain import WONG_SANDY_TERRAIN, DeformationGrid, ReloadParameters
 from rover_env.rover import ROVER_MASS_KG, WHEEL_NAMES, WHEEL_RADIUS_M, WHEEL_WIDTH_M
 from rover_env.sim import DEFAULT_PHYSICS_DT_S, RoverSim
@@ -235,7 +236,8 @@ def _figures(pass_rows, runs, out: Path) -> list[Path]:
 
 
 def main(argv=None) -> dict:
-    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser = argparse.ArgumentParser(prog=command_prog("train.studies.deformable_terrain"),
+                                     description=__doc__.split("\n\n")[0])
     parser.add_argument("--json", type=Path, help="also write the result here")
     parser.add_argument("--figures", type=Path, help="draw the two figures into this folder")
     args = parser.parse_args(argv)

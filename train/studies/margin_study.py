@@ -20,7 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
-from rover_env.cli import int_at_least
+from rover_env.cli import command_prog, int_at_least
 from rover_env.conditions import FEASIBLE_MARGIN, HARD_MARGIN_BAND, MARGIN_STUDY_BANDS
 from rover_env.progress import add_progress_bar_flag, progress_bar, progress_enabled
 
@@ -68,7 +68,7 @@ def band_table(rows: list[dict]) -> list[tuple[str, str, int, float]]:
 
 
 def main(argv=None) -> list[dict]:
-    parser = argparse.ArgumentParser(prog="python -m train.studies.margin_study",
+    parser = argparse.ArgumentParser(prog=command_prog("train.studies.margin_study"),
                                      description=__doc__.split("\n\n")[0])
     parser.add_argument("--episodes", type=int_at_least(1), default=300)
     parser.add_argument("--sensing", default="realistic")

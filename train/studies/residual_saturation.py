@@ -18,7 +18,7 @@ import numpy as np
 
 from agents.registry import make_agent
 from rover_env import ENV_ID
-from rover_env.cli import int_at_least
+from rover_env.cli import command_prog, int_at_least
 from rover_env.conditions import CONDITION_NAMES
 
 
@@ -63,7 +63,7 @@ def saturation(policy: str, condition: str, seeds: list[int],
 
 
 def main(argv=None) -> dict:
-    parser = argparse.ArgumentParser(prog="python -m train.studies.residual_saturation",
+    parser = argparse.ArgumentParser(prog=command_prog("train.studies.residual_saturation"),
                                      description=__doc__.split("\n\n")[0])
     parser.add_argument("--policy", default="shipped")
     parser.add_argument("--condition", default="hard", choices=list(CONDITION_NAMES))

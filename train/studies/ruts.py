@@ -26,6 +26,7 @@ import numpy as np
 import pybullet as p
 
 import rover_env
+from rover_env.cli import command_prog
 from rover_env.rover import WHEEL_NAMES
 
 #: Case C: 15 deg on every wheel (the action's steering is a fraction of max_steering_deg).
@@ -132,7 +133,8 @@ def render_ms(repeats: int = 20) -> float:
 
 
 def main(argv=None) -> dict:
-    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser = argparse.ArgumentParser(prog=command_prog("train.studies.ruts"),
+                                     description=__doc__.split("\n\n")[0])
     parser.add_argument("--out", type=Path, default=Path("assets/figures/ruts_case_c.png"))
     parser.add_argument("--json", type=Path, help="also write the result here")
     args = parser.parse_args(argv)

@@ -24,6 +24,7 @@ from __future__ import annotations
 import argparse
 from collections import defaultdict
 
+from rover_env.cli import command_prog
 from train.report import read_rows
 from train.stats import paired_success, wilson
 
@@ -72,7 +73,8 @@ def rows(off_path: str, on_path: str) -> list[dict[str, str]]:
 
 
 def main(argv=None) -> list[dict[str, str]]:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(prog=command_prog("train.studies.ruts_effect"),
+                                     description=__doc__.splitlines()[0])
     parser.add_argument("without", help="episodes.csv of the run without ruts (setting A)")
     parser.add_argument("with_ruts", metavar="with",
                         help="episodes.csv of the run with ruts (setting B)")

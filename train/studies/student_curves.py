@@ -19,6 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
+from rover_env.cli import command_prog
 from train.stats import wilson
 
 
@@ -71,7 +72,7 @@ def plot(curves: list[dict], out: Path) -> None:
 
 
 def main(argv=None) -> list[dict]:
-    parser = argparse.ArgumentParser(prog="python -m train.studies.student_curves",
+    parser = argparse.ArgumentParser(prog=command_prog("train.studies.student_curves"),
                                      description=__doc__.split("\n\n")[0])
     parser.add_argument("runs", type=Path, nargs="+", help="train.distill output folders")
     parser.add_argument("--out", type=Path, required=True, help="the figure (.png)")

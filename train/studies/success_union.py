@@ -16,6 +16,7 @@ import argparse
 import fnmatch
 from pathlib import Path
 
+from rover_env.cli import command_prog
 from train.report import read_rows
 
 
@@ -40,7 +41,7 @@ def success_union(rows: list[dict], condition: str, patterns: list[str],
 
 
 def main(argv=None) -> dict:
-    parser = argparse.ArgumentParser(prog="python -m train.studies.success_union",
+    parser = argparse.ArgumentParser(prog=command_prog("train.studies.success_union"),
                                      description=__doc__.split("\n\n")[0])
     parser.add_argument("--episodes-csv", type=Path, required=True)
     parser.add_argument("--condition", required=True)

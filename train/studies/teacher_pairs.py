@@ -18,6 +18,7 @@ import argparse
 from collections import Counter
 from pathlib import Path
 
+from rover_env.cli import command_prog
 from train import stats
 from train.report import read_rows
 
@@ -56,7 +57,8 @@ def pair_lines(rows: list[dict], reference: str, policies: list[str] | None) -> 
 
 
 def main(argv=None) -> None:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap = argparse.ArgumentParser(prog=command_prog("train.studies.teacher_pairs"),
+                                 description=__doc__.splitlines()[0])
     ap.add_argument("--episodes-csv", nargs="+", type=Path, required=True)
     ap.add_argument("--reference", default="privileged_planner")
     ap.add_argument("--policy", nargs="+")

@@ -31,7 +31,7 @@ from pathlib import Path
 import numpy as np
 
 from rover_env import ENV_NAME
-from rover_env.cli import int_at_least
+from rover_env.cli import command_prog, int_at_least
 from train.common import (
     algo_kwargs,
     close_vec_env,
@@ -100,7 +100,7 @@ def steps_per_s(n_envs: int, steps: int, seed: int = 0, native: bool = False,
 
 
 def main(argv=None) -> dict:
-    parser = argparse.ArgumentParser(prog="python -m train.studies.throughput",
+    parser = argparse.ArgumentParser(prog=command_prog("train.studies.throughput"),
                                      description=__doc__.split("\n\n")[0])
     parser.add_argument("--n-envs", type=int_at_least(1), nargs="+", default=[1, 2, 4])
     parser.add_argument("--native-n-envs", type=int_at_least(1), nargs="*", default=[],

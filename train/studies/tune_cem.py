@@ -26,7 +26,7 @@ from agents.cem_planner import CEMPlanner
 from agents.planner import PrivilegedPlanner
 from agents.rollout import run_episode
 from rover_env import ENV_ID
-from rover_env.cli import int_at_least
+from rover_env.cli import command_prog, int_at_least
 from rover_env.conditions import CONDITION_NAMES
 from train.evaluate import write_csv
 
@@ -45,7 +45,8 @@ def parse_config(text: str) -> tuple[str, dict]:
 
 
 def main(argv=None) -> None:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap = argparse.ArgumentParser(prog=command_prog("train.studies.tune_cem"),
+                                 description=__doc__.splitlines()[0])
     ap.add_argument("--condition", choices=CONDITION_NAMES, default="hard")
     ap.add_argument("--first-seed", type=int, default=1000)
     ap.add_argument("--episodes", type=int_at_least(1), default=20)

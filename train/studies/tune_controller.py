@@ -19,7 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
-from rover_env.cli import int_at_least
+from rover_env.cli import command_prog, int_at_least
 
 #: The grid: yaw-hold gain and its integral, course gain, wheel speed [rad/s].
 GRID = {
@@ -52,7 +52,7 @@ def _run(job: tuple[dict, list[int]]) -> dict:
 
 
 def main(argv=None) -> list[dict]:
-    parser = argparse.ArgumentParser(prog="python -m train.studies.tune_controller",
+    parser = argparse.ArgumentParser(prog=command_prog("train.studies.tune_controller"),
                                      description=__doc__.split("\n\n")[0])
     parser.add_argument("--episodes", type=int_at_least(1), default=40)
     parser.add_argument("--first-seed", type=int_at_least(0), default=1000)

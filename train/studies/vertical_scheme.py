@@ -23,6 +23,7 @@ import time
 
 import numpy as np
 
+from rover_env.cli import command_prog
 from rover_env.sim import RoverSim, SimConfig
 from rover_env.terrain import FlatTerrain
 from rover_env.units import PAPER_WHEEL_RPM, rpm_to_rad_s
@@ -179,7 +180,8 @@ def env_check(episodes: int, settings: dict[str, dict] = ENV_SETTINGS,
 
 
 def main(argv=None) -> list[dict]:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(prog=command_prog("train.studies.vertical_scheme"),
+                                     description=__doc__.splitlines()[0])
     parser.add_argument("--json", help="also write the rows to this JSON file")
     parser.add_argument("--episodes", type=int, default=0,
                         help="instead of the paper-case table: the env-level check on this many "
