@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import csv
 import hashlib
+import json
 import math
 import os
 import pickle
@@ -455,17 +456,84 @@ def test_resume_continues_from_the_interrupted_state_and_appends_evaluations(int
     assert hashlib.sha256((run / "model.zip").read_bytes()).hexdigest() == weights
     assert not (run / "monitor_resume1").exists()
 
-    # PPO collects whole rollouts (n_steps 512 x 2 envs): one more step is one more rollout
+    # PPO collects whole rollouts (n_steps 512 x 2 envs = 1024): the run goes on from the start
+    # of the rollout it was interrupted in (never learned from) to the budget rounded up to
+    # whole rollouts, as an uninterrupted run would
+    rollout = 1024
+    start, budget = steps - steps % rollout, -(-(steps + 1) // rollout) * rollout
     _run("-m", "train.train", "--resume", str(run), "--total-timesteps", str(steps + 1),
          "--no-progress-bar")
-    assert PPO.load(str(run / "model.zip"), device="cpu").num_timesteps == steps + 1024
+    assert PPO.load(str(run / "model.zip"), device="cpu").num_timesteps == budget
     assert (run / "monitor_resume1").is_dir()
     after = np.load(run / "evaluations.npz")
-    n = len(before["timesteps"])
-    assert n >= 1 and len(after["timesteps"]) > n
+    kept = before["timesteps"] <= start  # later ones were of the discarded steps
+    n = int(kept.sum())
     for key in ("timesteps", "results", "ep_lengths", "successes"):
-        np.testing.assert_array_equal(after[key][:n], before[key])
-    assert np.all(np.diff(after["timesteps"]) > 0) and after["timesteps"][n] > steps
+        np.testing.assert_array_equal(after[key][:n], before[key][kept])
+    # every 256 steps of the run (--eval-freq), the first part's and the resumed part's
+    np.testing.assert_array_equal(after["timesteps"], np.arange(256, budget + 1, 256))
+
+
+def test_an_interrupted_run_resumes_to_the_budget_with_the_run_checkpoint_names(tmp_path,
+                                                                               monkeypatch):
+    """SIGINT in the middle of the third rollout (rollouts of 32 steps x 2 envs = 64), then
+    --resume: the run ends at the budget (300) rounded up to whole rollouts, 320 steps, as an
+    uninterrupted one would, its checkpoints every 40 steps of the run, and the summary is
+    strict JSON (no evaluation ran: best_mean_reward null)."""
+    from stable_baselines3 import PPO
+    from stable_baselines3.common.callbacks import BaseCallback
+
+    hp = yaml.safe_load((REPO / "train" / "hyperparams" / "ppo.yml").read_text())
+    hp["RoverSlopeTraverse-v1"].update(n_steps=32, batch_size=64, n_epochs=1, n_envs=2)
+    hyperparams = tmp_path / "ppo_tiny.yml"
+    hyperparams.write_text(yaml.safe_dump(hp))
+    rollout, total, checkpoint_freq, interrupt_at = 64, 300, 40, 150
+
+    class InterruptAt(BaseCallback):
+        """Sends this process SIGINT (as Ctrl-C does) once the run has ``interrupt_at`` steps."""
+
+        def _on_step(self) -> bool:
+            if self.num_timesteps == interrupt_at:
+                os.kill(os.getpid(), signal.SIGINT)
+            return True
+
+    callbacks = train_mod._callbacks
+
+    def with_interrupt(*args, **kwargs):
+        eval_cb, callback_list = callbacks(*args, **kwargs)
+        callback_list.callbacks.append(InterruptAt())
+        return eval_cb, callback_list
+
+    monkeypatch.setattr(train_mod, "_callbacks", with_interrupt)
+    with pytest.raises(SystemExit) as stopped:
+        train_mod.main(["--seed", "7", "--hyperparams", str(hyperparams), "--vec-env", "native",
+                        "--total-timesteps", str(total), "--eval-freq", "100000",
+                        "--checkpoint-freq", str(checkpoint_freq), "--out", str(tmp_path),
+                        "--run-name", "run", "--no-progress-bar"])
+    assert stopped.value.code == 128 + signal.SIGINT
+    run = tmp_path / "run"
+    steps = PPO.load(str(run / "model.zip"), device="cpu").num_timesteps
+    assert interrupt_at < steps < 3 * rollout
+    monkeypatch.setattr(train_mod, "_callbacks", callbacks)
+
+    train_mod.main(["--resume", str(run), "--torch-threads", "1", "--no-progress-bar"])
+    budget = -(-total // rollout) * rollout
+    assert PPO.load(str(run / "model.zip"), device="cpu").num_timesteps == budget
+    names = sorted((p.name for p in (run / "checkpoints").glob("model_*_steps.zip")),
+                   key=lambda name: int(name.split("_")[1]))
+    assert names == [f"model_{n}_steps.zip" for n in range(checkpoint_freq, budget + 1,
+                                                            checkpoint_freq)]
+
+    def no_constants(name):
+        raise AssertionError(f"train_summary.json holds {name}, which is not JSON")
+
+    summary = json.loads((run / "train_summary.json").read_text(), parse_constant=no_constants)
+    assert summary["num_timesteps"] == budget and summary["best_mean_reward"] is None
+    assert summary["interrupted_by"] is None
+    assert summary["wall_time_s"] > summary["learn_time_s"] > 0
+    resumed_from = steps - steps % rollout
+    assert summary["steps_per_s"] == pytest.approx((budget - resumed_from)
+                                                   / summary["learn_time_s"])
 
 
 def test_checkpoint_is_evaluable_with_its_own_vecnormalize(tiny_run, tmp_path):

@@ -34,11 +34,27 @@ after one line saying what was saved. The SubprocVecEnv workers ignore both sign
 reaches the whole process group): the main process alone decides when to stop. A second
 signal aborts at once, without saving.
 
+The budget: SB3 collects whole rollouts (PPO: ``n_steps`` x ``n_envs`` env steps; SAC:
+``train_freq`` steps x ``n_envs``), so a run trains to ``--total-timesteps`` rounded up to whole
+rollouts, counted from the run's first step (``--total-timesteps 12000`` with rollouts of 2048
+steps trains 12288), and the log says so when it rounds. Checkpoints and evaluations fall every
+``--checkpoint-freq`` / ``--eval-freq`` steps counted from the same start.
+
 Resuming: ``--resume RUN`` continues from the run's newest saved state by ``num_timesteps``
 (``model.zip`` or the latest checkpoint, whichever has more steps; the final model on a tie),
-up to ``--total-timesteps``; if the run already has that many steps nothing is trained and no
-file is touched. Only ``--total-timesteps``, ``--device`` and ``--[no-]progress-bar`` may be
-given with ``--resume`` (and ``--torch-threads``): the other flags are the run's own.
+up to ``--total-timesteps`` as above: a resumed run ends where the run would have ended had it
+not been interrupted, and keeps its checkpoint and evaluation cadence. A state saved in the
+middle of a rollout (an interrupt, or a checkpoint between rollout ends) holds the weights of
+the last whole rollout; the unfinished rollout was never learned from, so the resumed run
+counts from that rollout's start and collects it again. If the run already has the budget's
+steps nothing is trained and no file is touched. Only ``--total-timesteps``, ``--device``,
+``--torch-threads`` and ``--[no-]progress-bar`` may be given with ``--resume``: the other flags
+are the run's own.
+
+``train_summary.json`` (strict JSON): ``num_timesteps``, ``wall_time_s`` (from the command's
+start: start-up, learning and saving), ``learn_time_s`` (``model.learn`` alone),
+``steps_per_s`` (the steps of this invocation over ``learn_time_s``), ``best_mean_reward``
+(``null`` before any evaluation) and ``interrupted_by`` (the signal's name, or ``null``).
 
 ``--vec-env native`` runs the training envs in this process as one
 :class:`rover_env.vector.RoverSlopeTraverseVectorEnv` (one batched wheel-soil step for all of
@@ -57,6 +73,7 @@ import dataclasses
 import datetime as _dt
 import json
 import logging
+import math
 import platform
 import re
 import signal
@@ -72,6 +89,7 @@ import yaml
 
 from rover_env import ENV_NAME
 from rover_env.cli import command_prog, int_at_least
+from rover_env.progress import progress_enabled
 
 from .common import (
     ARCHIVE_DIR,
@@ -184,6 +202,13 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _flag_name(field: str) -> str:
+    """The command-line spelling of a TrainConfig field (``--[no-]progress-bar`` for a bool)."""
+    flag = field.replace("_", "-")
+    kind = next(f.type for f in dataclasses.fields(TrainConfig) if f.name == field)
+    return f"--[no-]{flag}" if kind in ("bool", bool) else f"--{flag}"
+
+
 def parse_args(argv=None) -> TrainConfig:
     """Parse and validate the flags; an invalid value or combination exits with argparse's
     usage error naming the flag and the value."""
@@ -193,8 +218,9 @@ def parse_args(argv=None) -> TrainConfig:
         extra = sorted(set(given) - set(RESUME_FLAGS))
         if extra:
             flags = ", ".join(f"--{name.replace('_', '-')}" for name in extra)
+            allowed = ", ".join(_flag_name(name) for name in RESUME_FLAGS if name != "resume")
             parser.error(f"{flags} cannot be given with --resume (a resumed run keeps its own "
-                         "flags; only --total-timesteps, --device and --[no-]progress-bar)")
+                         f"flags; only {allowed})")
     return TrainConfig(**given)
 
 
@@ -305,7 +331,18 @@ def _callbacks(cfg: TrainConfig, run_dir: Path, eval_venv, n_envs: int, normaliz
     class _EvaluationAborted(Exception):
         pass
 
-    class StoppableEval(EvalCallback):
+    class OnRunSteps:
+        """Counts calls from the run's first step, so that a resumed part keeps the run's
+        cadence (every N steps of the run, not N steps after the resume point)."""
+
+        def _on_training_start(self) -> None:
+            super()._on_training_start()
+            self.n_calls = self.model.num_timesteps // self.model.n_envs
+
+    class RunCheckpoints(OnRunSteps, CheckpointCallback):
+        """CheckpointCallback every ``save_freq`` calls of the run."""
+
+    class StoppableEval(OnRunSteps, EvalCallback):
         """EvalCallback that abandons an evaluation in progress when a stop is requested
         (a full evaluation takes up to eval_episodes x 600 env steps)."""
 
@@ -344,7 +381,7 @@ def _callbacks(cfg: TrainConfig, run_dir: Path, eval_venv, n_envs: int, normaliz
         best_model_save_path=str(run_dir), log_path=str(run_dir), deterministic=True,
         callback_on_new_best=SaveBestNormalization(), verbose=0,
     )
-    ckpt_cb = CheckpointCallback(
+    ckpt_cb = RunCheckpoints(
         save_freq=max(cfg.checkpoint_freq // n_envs, 1), save_path=str(run_dir / "checkpoints"),
         name_prefix="model", save_vecnormalize=normalize,
     )
@@ -366,11 +403,28 @@ def wrapper_spec_of(hp: dict[str, Any]) -> dict | None:
     return hp.get("env_wrapper") or None
 
 
-def train(cfg: TrainConfig) -> Path:
+def rollout_steps(model) -> int | None:
+    """Env steps per rollout of an SB3 model (all envs together): the unit its ``learn`` counts
+    in; None when it collects whole episodes (an off-policy ``train_freq`` in episodes)."""
+    from stable_baselines3.common.on_policy_algorithm import OnPolicyAlgorithm
+    from stable_baselines3.common.type_aliases import TrainFrequencyUnit
+
+    if isinstance(model, OnPolicyAlgorithm):
+        return model.n_steps * model.n_envs
+    train_freq = getattr(model, "train_freq", None)
+    if train_freq is not None and train_freq.unit == TrainFrequencyUnit.STEP:
+        return train_freq.frequency * model.n_envs
+    return None
+
+
+def train(cfg: TrainConfig, started_s: float | None = None) -> Path:
     """Run one training (or continue one, ``cfg.resume``); returns the run folder.
+    ``started_s``: the command's start (``time.perf_counter()``) for ``wall_time_s``; default
+    now.
 
     On SIGINT/SIGTERM it saves the state reached and raises SystemExit(128 + signal number)
     (see the module docstring)."""
+    started_s = time.perf_counter() if started_s is None else started_s
     from stable_baselines3.common.utils import set_random_seed
     from stable_baselines3.common.vec_env import VecNormalize
 
@@ -379,7 +433,7 @@ def train(cfg: TrainConfig) -> Path:
         run_dir = Path(cfg.resume)
         saved = yaml.safe_load((run_dir / "config.yml").read_text())
         flags = dict(saved["flags"], resume=cfg.resume, progress_bar=cfg.progress_bar,
-                     device=cfg.device)
+                     device=cfg.device, torch_threads=cfg.torch_threads)
         if cfg.total_timesteps is not None:
             flags["total_timesteps"] = cfg.total_timesteps
         cfg = TrainConfig(**flags)
@@ -462,15 +516,24 @@ def train(cfg: TrainConfig) -> Path:
             if normalize:
                 eval_venv = VecNormalize(eval_venv, training=False, norm_reward=False,
                                          **{k: v for k, v in norm_kwargs.items() if k != "norm_reward"})
+            rollout = rollout_steps(model)
+            start = 0 if state is None else int(model.num_timesteps)
+            budget = total
+            if rollout is not None:
+                start -= start % rollout  # an unfinished rollout is collected again
+                budget = -(-total // rollout) * rollout
+            model.num_timesteps = start
             eval_cb, callbacks = _callbacks(cfg, run_dir, eval_venv, n_envs, normalize, stop)
             if state is not None and (run_dir / "evaluations.npz").is_file():
-                _load_evaluation_history(eval_cb, run_dir / "evaluations.npz", done_steps)
-            log.info("training %s: %d steps to go", run_dir, remaining)
+                _load_evaluation_history(eval_cb, run_dir / "evaluations.npz", start)
+            rounded = (f" (the budget of {total} rounded up to whole rollouts of {rollout} "
+                       "steps)" if budget != total else "")
+            log.info("training %s: steps %d to %d%s", run_dir, start, budget, rounded)
             t0 = time.perf_counter()
-            model.learn(total_timesteps=remaining, callback=callbacks,
-                        progress_bar=cfg.progress_bar, reset_num_timesteps=state is None,
-                        tb_log_name=cfg.algo)
-            wall_s = time.perf_counter() - t0
+            model.learn(total_timesteps=budget - start, callback=callbacks,
+                        progress_bar=progress_enabled(cfg.progress_bar),
+                        reset_num_timesteps=state is None, tb_log_name=cfg.algo)
+            learn_s = time.perf_counter() - t0
             model.save(str(run_dir / "model.zip"))
             if normalize:
                 model.get_vec_normalize_env().save(str(run_dir / "vecnormalize.pkl"))
@@ -479,23 +542,28 @@ def train(cfg: TrainConfig) -> Path:
                 if v is not None:
                     close_vec_env(v)
     steps = int(model.num_timesteps)
-    summary = {"num_timesteps": steps, "wall_time_s": wall_s,
-               "steps_per_s": (steps - done_steps) / wall_s if wall_s > 0 else None,
-               "best_mean_reward": float(eval_cb.best_mean_reward),
+    best = float(eval_cb.best_mean_reward)
+    wall_s = time.perf_counter() - started_s
+    summary = {"num_timesteps": steps, "wall_time_s": wall_s, "learn_time_s": learn_s,
+               "steps_per_s": (steps - start) / learn_s if learn_s > 0 else None,
+               "best_mean_reward": best if math.isfinite(best) else None,
                "interrupted_by": stop.name or None}
-    (run_dir / "train_summary.json").write_text(json.dumps(summary, indent=2))
+    (run_dir / "train_summary.json").write_text(json.dumps(summary, indent=2, allow_nan=False))
     if stop.requested:
         saved_files = "model.zip + vecnormalize.pkl" if normalize else "model.zip"
+        redo = (f"; a resumed run collects the unfinished rollout again from step "
+                f"{steps - steps % rollout}" if rollout is not None and steps % rollout else "")
         print(f"interrupted by {stop.name} at {steps} steps: saved {saved_files} in {run_dir} "
-              f"(continue with: python -m train.train --resume {run_dir})")
+              f"(continue with: {command_prog('train.train')} --resume {run_dir}{redo})")
         raise SystemExit(128 + stop.signum)
     print(f"run written to {run_dir} ({steps} steps in {wall_s:.0f} s)")
     return run_dir
 
 
 def main(argv=None) -> Path:
+    started_s = time.perf_counter()
     logging.basicConfig(level=logging.INFO, format="%(message)s")
-    return train(parse_args(argv))
+    return train(parse_args(argv), started_s)
 
 
 if __name__ == "__main__":
