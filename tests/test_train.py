@@ -475,11 +475,13 @@ def test_resume_continues_from_the_interrupted_state_and_appends_evaluations(int
 
 
 def test_an_interrupted_run_resumes_to_the_budget_with_the_run_checkpoint_names(tmp_path,
-                                                                               monkeypatch):
+                                                                               monkeypatch,
+                                                                               capsys):
     """SIGINT in the middle of the third rollout (rollouts of 32 steps x 2 envs = 64), then
     --resume: the run ends at the budget (300) rounded up to whole rollouts, 320 steps, as an
-    uninterrupted one would, its checkpoints every 40 steps of the run, and the summary is
-    strict JSON (no evaluation ran: best_mean_reward null)."""
+    uninterrupted one would, its checkpoints every 40 steps of the run, no bar drawn into a
+    stdout that is not a terminal, and the summary is strict JSON (no evaluation ran:
+    best_mean_reward null)."""
     from stable_baselines3 import PPO
     from stable_baselines3.common.callbacks import BaseCallback
 
@@ -516,8 +518,12 @@ def test_an_interrupted_run_resumes_to_the_budget_with_the_run_checkpoint_names(
     assert interrupt_at < steps < 3 * rollout
     monkeypatch.setattr(train_mod, "_callbacks", callbacks)
 
-    train_mod.main(["--resume", str(run), "--torch-threads", "1", "--no-progress-bar"])
     budget = -(-total // rollout) * rollout
+    capsys.readouterr()
+    train_mod.main(["--resume", str(run), "--torch-threads", "1"])  # the bar's flag on (default)
+    printed = capsys.readouterr()
+    assert "━" not in printed.out + printed.err  # stdout is not a terminal: no bar
+    assert printed.out.startswith(f"run written to {run} ({budget} steps in ")
     assert PPO.load(str(run / "model.zip"), device="cpu").num_timesteps == budget
     names = sorted((p.name for p in (run / "checkpoints").glob("model_*_steps.zip")),
                    key=lambda name: int(name.split("_")[1]))
