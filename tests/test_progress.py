@@ -4,6 +4,7 @@ coming back in any order but written in the order of the jobs."""
 from __future__ import annotations
 
 import io
+import sys
 
 import pytest
 
@@ -55,6 +56,48 @@ def test_an_enabled_bar_counts_to_its_total():
         bar.update(1)
         assert bar.n == 4
     assert "stage" in out.getvalue() and "4/4" in out.getvalue()
+
+
+def _screen(written: str) -> list[str]:
+    """The lines a terminal shows for ``written``: a carriage return moves to the line's start,
+    text overwrites what is there (tqdm's single-bar output: text, ``\\r``, ``\\n``)."""
+    lines, col = [[]], 0
+    for char in written:
+        if char == "\r":
+            col = 0
+        elif char == "\n":
+            lines.append([])
+            col = 0
+        else:
+            line = lines[-1]
+            line[col:col + 1] = [char]
+            col += 1
+    return ["".join(line).rstrip() for line in lines]
+
+
+def test_lines_printed_and_logged_beside_a_bar_land_above_it(monkeypatch):
+    """A terminal where stdout, the log and the bar share one screen: a print() and a log line
+    while the bar is drawn each get a line of their own above the bar, not the bar's line."""
+    import logging
+
+    terminal = _Stream(tty=True)
+    monkeypatch.setattr("sys.stdout", terminal)
+    handler = logging.StreamHandler(terminal)
+    handler.setFormatter(logging.Formatter("%(message)s"))
+    root = logging.getLogger()
+    monkeypatch.setattr(root, "handlers", [handler])
+    monkeypatch.setattr(root, "level", logging.INFO)
+    with common.progress_bar(total=3, desc="demo", unit="stage", file=terminal, ncols=60,
+                             dynamic_ncols=False, mininterval=0) as bar:
+        print("results/curves/curves.csv")
+        bar.update(1)
+        logging.getLogger("rover_env.test").info("a log line")
+        bar.update(2)
+        assert sys.stdout is not terminal and handler.stream is not terminal
+    assert sys.stdout is terminal and handler.stream is terminal  # restored at the close
+    screen = [line for line in _screen(terminal.getvalue()) if line]
+    assert screen[:2] == ["results/curves/curves.csv", "a log line"]
+    assert len(screen) == 3 and screen[2].startswith("demo: 100%") and "3/3" in screen[2]
 
 
 def test_one_bar_per_key():
