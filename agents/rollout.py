@@ -8,11 +8,24 @@ from collections.abc import Callable, Sequence
 
 import numpy as np
 
-__all__ = ["EPISODE_FIELDS", "run_episode", "run_episodes"]
+__all__ = ["EPISODE_FIELDS", "EpisodeOutcome", "run_episode", "run_episodes"]
 
 #: The episode's draw, read from the env (``env.unwrapped``) when the episode starts and
 #: returned with its outcome, where the env has them (RoverSlopeTraverse's do).
 EPISODE_FIELDS = ("episode_slope_deg", "episode_traction_margin", "goal_x_m", "goal_y_m")
+
+
+class EpisodeOutcome(dict):
+    """An episode's outcome: a dict whose values keep their full precision (for programs); its
+    repr, what ``print`` shows a person, gives floats to 6 significant digits (``'time_s': 15``,
+    not ``14.999999999999789``, the sum of the physics steps)."""
+
+    def __repr__(self) -> str:
+        return "{" + ", ".join(f"{key!r}: {_readable(value)}" for key, value in self.items()) + "}"
+
+
+def _readable(value) -> str:
+    return f"{value:.6g}" if isinstance(value, float) else repr(value)
 
 
 class _EpisodeLog:
@@ -39,8 +52,8 @@ class _EpisodeLog:
             self.ys.append(info["y_m"])
             self.yaws.append(info["yaw_rad"])
 
-    def outcome(self, info: dict, truncated: bool) -> dict:
-        out = {
+    def outcome(self, info: dict, truncated: bool) -> EpisodeOutcome:
+        out = EpisodeOutcome({
             "success": bool(info["is_success"]),
             "termination_reason": info["termination_reason"] or (
                 "time_limit" if truncated else None),
@@ -51,7 +64,7 @@ class _EpisodeLog:
             "max_sinkage_m": float(np.max(self.sinkages)),
             "return": self.total,
             **self.episode,
-        }
+        })
         if self.record:
             out.update(x_m=np.array(self.xs), y_m=np.array(self.ys), yaw_rad=np.array(self.yaws))
         return out
@@ -64,7 +77,7 @@ def run_episode(agent, env, seed: int | None = None, record_trajectory: bool = F
     Returns ``success, termination_reason, time_s, mean_cross_track_error_m, energy_j,
     mean_slip_ratio, max_sinkage_m, return``, the episode's draw (:data:`EPISODE_FIELDS`) and,
     with ``record_trajectory``, ``x_m, y_m, yaw_rad`` arrays (one entry per control step, the
-    start included).
+    start included), as an :class:`EpisodeOutcome` (a dict printed with rounded floats).
     """
     obs, info = env.reset(seed=seed)
     log = _EpisodeLog(env, info, record_trajectory)

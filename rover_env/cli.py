@@ -1,7 +1,7 @@
 """What the command lines (``rover_env.soak`` and :mod:`train`) share: the name on their usage
-line (:func:`command_prog`) and argparse value types, each of which rejects a bad value with
-argparse's usage error, naming the flag (``argument --episodes: must be >= 1, got 0``), before
-any work is done."""
+line (:func:`command_prog`), the counts in their messages (:func:`counted`) and argparse value
+types, each of which rejects a bad value with argparse's usage error, naming the flag
+(``argument --episodes: must be >= 1, got 0``), before any work is done."""
 
 from __future__ import annotations
 
@@ -11,7 +11,7 @@ from pathlib import Path
 
 from .validation import positive
 
-__all__ = ["command_prog", "int_at_least", "positive_float"]
+__all__ = ["command_prog", "counted", "int_at_least", "positive_float"]
 
 
 def command_prog(module: str) -> str:
@@ -19,6 +19,12 @@ def command_prog(module: str) -> str:
     process runs as one, else ``python -m <module>``."""
     name = Path(sys.argv[0]).name if sys.argv and sys.argv[0] else ""
     return name if name.startswith("rover-") else f"python -m {module}"
+
+
+def counted(n: int, noun: str, plural: str | None = None) -> str:
+    """``n`` and the noun, singular for one: ``counted(1, "episode")`` is ``"1 episode"``,
+    ``counted(3, "policy", "policies")`` is ``"3 policies"``."""
+    return f"{n} {noun if n == 1 else (plural or noun + 's')}"
 
 
 def int_at_least(minimum: int, below: int | None = None):

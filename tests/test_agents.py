@@ -15,7 +15,7 @@ import rover_env  # noqa: F401  (registers the env)
 from agents import FixedSteeringAgent, SlipCompensatingController, paper_cases
 from agents.best_fixed import main as best_fixed_main
 from agents.best_fixed import search_best_fixed
-from agents.rollout import run_episode
+from agents.rollout import EpisodeOutcome, run_episode
 from rover_env import ENV_ID
 
 
@@ -49,6 +49,16 @@ def test_paper_case_a_fails_on_the_nominal_condition(env):
     out = run_episode(cases["A"], env)
     assert not out["success"]  # the paper: slides off the slope, fails to traverse
     assert out["termination_reason"] in ("missed_goal", "slid_downhill")
+    assert isinstance(out, EpisodeOutcome)  # printed with rounded floats
+
+
+def test_an_episode_outcome_keeps_its_values_and_prints_them_rounded():
+    time_s = 1800 * (1 / 120) - 2.1e-13  # the sum of 1800 physics steps, as the sim adds them
+    out = EpisodeOutcome({"success": True, "termination_reason": "goal_reached",
+                          "time_s": time_s, "energy_j": 123.456789, "steps": 150})
+    assert out["time_s"] == time_s and out == dict(out)
+    assert repr(out) == str(out) == ("{'success': True, 'termination_reason': 'goal_reached', "
+                                     "'time_s': 15, 'energy_j': 123.457, 'steps': 150}")
 
 
 def test_best_fixed_beats_the_paper_cases(env):

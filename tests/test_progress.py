@@ -156,7 +156,11 @@ def test_evaluate_draws_one_bar_per_condition_when_enabled(monkeypatch, tmp_path
     assert "nominal" in err and "hard" in err and "2/2" in err  # 2 policies x 1 episode each
     evaluate.main(["--policy", "paper_A_12rpm", "--conditions", "nominal", "--episodes", "1",
                    "--workers", "1", "--out", str(tmp_path / "off"), "--no-progress-bar"])
-    assert "episode" not in capsys.readouterr().err
+    out = capsys.readouterr()
+    assert "episode" not in out.err
+    # counts in the singular for one (not "1 policies x 1 conditions x 1 episodes")
+    assert "evaluated 1 policy x 1 condition x 1 episode in " in out.out
+    assert (tmp_path / "off" / "report.md").read_text().count("1 episode per policy") == 1
 
 
 def test_no_tqdm_means_no_bar(monkeypatch):

@@ -134,3 +134,14 @@ def test_centre_of_pressure_at_the_paper_operating_points(runs):
             assert np.all((ahead >= 0.01) & (ahead <= 0.05)), (name, w, ahead.min(), ahead.max())
             assert np.all((below >= 0.06) & (below <= 0.09)), (name, w, below.min(), below.max())
             assert np.all(np.sign(f.aligning_moment_nm) == np.sign(f.side_force_n))
+
+
+def test_help_states_the_envs_default_physics_step(capsys):
+    from rover_env.config import EnvConfig
+
+    with pytest.raises(SystemExit):
+        rp.main(["--help"])
+    help_text = " ".join(capsys.readouterr().out.split())
+    env_dt_s = EnvConfig().physics_dt_s
+    assert f"(default: the simulation's, 1/{round(1 / env_dt_s)} s)" in help_text
+    assert rp.run_case.__defaults__[0] == env_dt_s

@@ -4,9 +4,10 @@
     python -m train.evaluate --policy runs/ppo_s1/best_model.zip closed_loop --episodes 20 --out DIR
     python -m train.evaluate ... --backend ray [--address HEAD:6379]  # Ray tasks (train.scaleout.ray_backend)
 
-A policy is a name of ``agents.AGENT_NAMES`` (the baselines, ``shipped``, and
-``privileged_planner``, the upper bound, about 30x the cost of an episode and so not in the
-default set; see :mod:`agents.registry`) or a trained model (a ``.zip`` path; its VecNormalize
+A policy is a name of ``agents.AGENT_NAMES`` (the baselines, ``shipped``, and the privileged
+planners ``privileged_planner``, the upper bound, about 30x the cost of an episode, and
+``privileged_cem``, twice that: both only by name, not in the default set; see
+:mod:`agents.registry`) or a trained model (a ``.zip`` path; its VecNormalize
 pickle is found beside it). The conditions are the benchmark's (:mod:`rover_env.conditions`):
 seed s of a condition is ``gym.make(ENV_ID, condition=c).reset(seed=s)``, the same episode for
 every policy.
@@ -56,7 +57,7 @@ from agents.registry import (
     policy_label,
 )
 from rover_env import ENV_ID
-from rover_env.cli import command_prog, int_at_least
+from rover_env.cli import command_prog, counted, int_at_least
 from rover_env.conditions import CONDITION_NAMES, EXTRA_CONDITIONS, MARGIN_BANDS, get_condition
 from rover_env.config import EnvConfig
 from rover_env.progress import ProgressBars, add_progress_bar_flag, progress_enabled
@@ -326,8 +327,9 @@ def write_report(summary, policies: list[str], conditions: list[str], seeds: lis
     command and wall time, or the CSVs a merged report was built from) ends the header."""
     lines = [
         "# Evaluation report", "",
-        f"{len(seeds)} episodes per policy and condition, the same seeds ({seeds[0]}..{seeds[-1]}) "
-        "for every policy. Success rates with Wilson score 95% intervals. Cross-track error "
+        f"{counted(len(seeds), 'episode')} per policy and condition, the same seeds "
+        f"({seeds[0]}..{seeds[-1]}) for every policy. Success rates with Wilson score 95% "
+        "intervals. Cross-track error "
         "(mean |y - y_goal| over an episode), time and energy are means over the policy's "
         "successful episodes. Paired comparisons with the condition's best baseline: success "
         "difference with a percentile-bootstrap 95% interval of the paired differences, "
@@ -496,8 +498,8 @@ def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog=command_prog("train.evaluate"),
                                      description=__doc__.split("\n\n")[0])
     parser.add_argument("--policy", nargs="+", default=None,
-                        help="model .zip paths and/or baseline names (default: shipped + all "
-                             "baselines)")
+                        help="model .zip paths and/or agent names (default: shipped + all the "
+                             "baselines; privileged_planner and privileged_cem only by name)")
     parser.add_argument("--episodes", type=int_at_least(1), default=100,
                         help="episodes per condition")
     parser.add_argument("--conditions", nargs="+", default=list(CONDITION_NAMES),
@@ -613,8 +615,9 @@ def main(argv=None) -> dict:
     write_report(summary, policies, args.conditions, seeds, args.out / "report.md",
                  f"Command: `{command}`; wall time {wall_s:.0f} s.")
     plot(rows, summary, policies, args.conditions, args.out)
-    print(f"evaluated {len(policies)} policies x {len(args.conditions)} conditions x "
-          f"{args.episodes} episodes in {wall_s:.0f} s; report: {args.out / 'report.md'}")
+    print(f"evaluated {counted(len(policies), 'policy', 'policies')} x "
+          f"{counted(len(args.conditions), 'condition')} x {counted(args.episodes, 'episode')} "
+          f"in {wall_s:.0f} s; report: {args.out / 'report.md'}")
     return summary
 
 

@@ -24,7 +24,7 @@ import csv
 import sys
 from pathlib import Path
 
-from rover_env.cli import command_prog
+from rover_env.cli import command_prog, counted
 from rover_env.conditions import CONDITION_NAMES, EXTRA_CONDITIONS
 
 from . import evaluate
@@ -175,7 +175,8 @@ def main(argv=None) -> dict:
     if recorded:
         evaluate.plot_trajectories(recorded, policies, args.out)
     evaluate.plot_success_and_error(summary, policies, conditions, args.out)
-    print(f"{len(policies)} policies x {len(conditions)} conditions x {len(seeds)} episodes; "
+    print(f"{counted(len(policies), 'policy', 'policies')} x "
+          f"{counted(len(conditions), 'condition')} x {counted(len(seeds), 'episode')}; "
           f"report: {args.out / 'report.md'}")
     return summary
 

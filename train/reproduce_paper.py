@@ -226,7 +226,8 @@ def main(argv=None) -> dict[str, dict[str, float]]:
                                      description="reproduce the paper's five experiments")
     parser.add_argument("--out", type=Path, required=True)
     parser.add_argument("--physics-dt-s", type=float, default=DEFAULT_PHYSICS_DT_S,
-                        help="physics step [s] (default: the simulation's, 1/240 s)")
+                        help="physics step [s] (default: the simulation's, "
+                             f"1/{round(1 / DEFAULT_PHYSICS_DT_S)} s)")
     parser.add_argument("--cases", nargs="+", default=list(PAPER_CASES), choices=list(PAPER_CASES))
     parser.add_argument("--sensitivity", action="store_true",
                         help="also run slope-A and slope-C over Table 1's k_x x k_y ranges "

@@ -15,6 +15,7 @@ import time
 
 import numpy as np
 
+from ..cli import command_prog
 from .forces import HAVE_NUMBA, contact_forces, contact_forces_numpy
 from .soil import SOIL_PRESETS, WheelGeometry
 
@@ -47,7 +48,8 @@ def run(repeats: int = 5000) -> dict:
 
 
 def main(argv=None) -> dict:
-    parser = argparse.ArgumentParser(description="median cost of contact_forces")
+    parser = argparse.ArgumentParser(prog=command_prog("rover_env.terramechanics.benchmark"),
+                                     description="median cost of contact_forces")
     parser.add_argument("--repeats", type=int, default=5000)
     args = parser.parse_args(argv)
     result = run(args.repeats)

@@ -24,6 +24,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..cli import command_prog
 from .forces import contact_forces, static_sinkage
 from .soil import SOIL_PRESETS, WheelGeometry
 
@@ -164,7 +165,8 @@ def write_csv(rows, path: Path) -> None:
 
 
 def main(argv=None) -> list[Path]:
-    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser = argparse.ArgumentParser(prog=command_prog("rover_env.terramechanics.curves"),
+                                     description=__doc__.split("\n\n")[0])
     parser.add_argument("--soil", default="ishigami_lunar_simulant", choices=sorted(SOIL_PRESETS))
     parser.add_argument("--load-n", type=float, default=85.8, help="wheel load [N]")
     parser.add_argument("--radius-m", type=float, default=0.09)
