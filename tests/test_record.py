@@ -1,4 +1,5 @@
-"""train.record: a few frames of the chase camera to .mp4 and .gif, read back; bad arguments;
+"""train.record: a few frames of the chase camera to .mp4 and .gif, a still to .png, read back;
+bad arguments;
 Gymnasium's RecordVideo wrapper on the env (needs moviepy, skipped without it)."""
 
 from __future__ import annotations
@@ -39,6 +40,27 @@ def test_record_cli_to_the_episode_end(tmp_path, capsys):
     reason = line.split(" steps, ")[1].split(";")[0]
     assert reason in TERMINATION_REASONS and reason != "goal_reached"
     assert iio.imread(out, index=None).shape == (steps + 1, 24, 32, 3)
+
+
+def test_record_a_still_of_the_last_frame_on_an_extra_condition(tmp_path, capsys):
+    """.png keeps the frame after the last step; the by-name conditions are accepted too."""
+    out = tmp_path / "frame.png"
+    assert record.main(["--policy", "closed_loop", "--condition", "held-out-deformable",
+                        "--max-steps", "3", "--out", str(out), "--width", "64",
+                        "--height", "48"]) == 0
+    assert "held-out-deformable (seed 0): 3 steps, unfinished; the frame after step 3" in (
+        capsys.readouterr().out)
+    frame = iio.imread(out)
+    env = gym.make("rover_env:RoverSlopeTraverse-v1", condition="held-out-deformable",
+                   render_mode="rgb_array", render_width=64, render_height=48)
+    from agents.registry import make_agent
+
+    agent = make_agent("closed_loop", env)
+    obs, _ = env.reset(seed=0)
+    for _ in range(3):
+        obs, *_ = env.step(agent.predict(obs, deterministic=True)[0])
+    np.testing.assert_array_equal(frame, env.render())
+    env.close()
 
 
 @pytest.mark.parametrize("argv", [

@@ -2,13 +2,15 @@
 
     python -m train.record --policy shipped --condition nominal --seed 0 --out shipped.mp4
     python -m train.record --policy best_fixed_12rpm --seed 0 --out fixed.gif --speed 4
+    python -m train.record --policy shipped --seed 0 --max-steps 60 --out frame.png  # one frame
 
 ``--policy`` takes what :mod:`train.evaluate` takes (a baseline name, ``shipped`` or a model
-``.zip``), ``--condition`` one of its ``CONDITIONS`` (the seed picks the entry of a condition
+``.zip``), ``--condition`` one of its conditions (the seed picks the entry of a condition
 that has several, as in the evaluation, and seeds the episode). ``.mp4`` is written with
 imageio's ffmpeg plugin (H.264, the binary shipped by imageio-ffmpeg), ``.gif`` with Pillow. One
 frame is taken at the reset and one per control step; played at ``--speed`` x real time (the
-env's ``render_fps`` is 1 / control period, 10 fps by default).
+env's ``render_fps`` is 1 / control period, 10 fps by default). ``.png`` keeps the last frame
+only (the episode's end, or the step ``--max-steps`` stops at).
 
 Needs the ``video`` extra (``pip install "rover_env[video]"``, or ``-e ".[video]"`` in a
 checkout; it is in ``dev`` too): without it the command stops with one line saying so.
@@ -31,9 +33,10 @@ from rover_env.cli import command_prog, int_at_least, positive_float
 
 __all__ = ["record_episode", "main", "VIDEO_SUFFIXES"]
 
-VIDEO_SUFFIXES = (".mp4", ".gif")
-#: The modules a video needs, by suffix (.gif: Pillow, a matplotlib dependency).
-_VIDEO_MODULES = {".mp4": ("imageio", "imageio_ffmpeg"), ".gif": ("imageio", "PIL")}
+VIDEO_SUFFIXES = (".mp4", ".gif", ".png")
+#: The modules a video needs, by suffix (.gif, .png: Pillow, a matplotlib dependency).
+_VIDEO_MODULES = {".mp4": ("imageio", "imageio_ffmpeg"), ".gif": ("imageio", "PIL"),
+                  ".png": ("imageio", "PIL")}
 VIDEO_EXTRA_HINT = "pip install 'rover_env[video]'"
 
 
@@ -51,7 +54,8 @@ def check_video_support(out: Path) -> None:
 
 
 class _Writer:
-    """Frames appended one at a time: streamed to ffmpeg for .mp4, gathered for .gif."""
+    """Frames appended one at a time: streamed to ffmpeg for .mp4, gathered for .gif, the last
+    one kept for .png."""
 
     def __init__(self, out: Path, fps: float) -> None:
         import imageio.v2 as iio2
@@ -69,6 +73,8 @@ class _Writer:
         self.count += 1
         if self._mp4 is not None:
             self._mp4.append_data(frame)
+        elif self.out.suffix == ".png":
+            self.frames = [frame]
         else:
             self.frames.append(frame)
 
@@ -78,6 +84,9 @@ class _Writer:
             return
         import imageio.v3 as iio3
 
+        if self.out.suffix == ".png":
+            iio3.imwrite(self.out, self.frames[-1], plugin="pillow")
+            return
         # Pillow's GIF frame duration is in milliseconds (multiples of 10 in most viewers)
         iio3.imwrite(self.out, np.stack(self.frames), plugin="pillow",
                      duration=max(10, round(1000.0 / self.fps / 10) * 10), loop=0)
@@ -87,7 +96,8 @@ def record_episode(policy: str, out: str | Path, condition: str = "nominal", see
                    speed: float = 1.0, max_steps: int | None = None, width: int = 320,
                    height: int = 240) -> dict[str, Any]:
     """Drive one deterministic episode of ``policy`` on ``condition`` and write it to ``out``
-    (.mp4 or .gif). Returns frames, fps, steps, the end reason and the output path."""
+    (.mp4, .gif, or .png for the last frame). Returns frames, fps, steps, the end reason and
+    the output path."""
     import gymnasium as gym
 
     import rover_env  # noqa: F401  (registers the env)
@@ -137,9 +147,11 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--policy", required=True,
                         help="baseline name, 'shipped' or a model .zip (as train.evaluate)")
     parser.add_argument("--condition", default="nominal",
-                        help="one of rover_env.conditions.CONDITIONS (default nominal)")
+                        help="a condition of rover_env.conditions, as train.evaluate's "
+                             "(default nominal)")
     parser.add_argument("--seed", type=int_at_least(0), default=0)
-    parser.add_argument("--out", type=Path, required=True, help="output .mp4 or .gif")
+    parser.add_argument("--out", type=Path, required=True,
+                        help="output .mp4 or .gif, or .png for the last frame")
     parser.add_argument("--speed", type=positive_float, default=1.0,
                         help="playback speed-up over real time (default 1)")
     parser.add_argument("--max-steps", type=int_at_least(1), default=None,
@@ -154,11 +166,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = parser.parse_args(argv)
     if args.out.suffix not in VIDEO_SUFFIXES:
         parser.error(f"argument --out: must end in one of {VIDEO_SUFFIXES}, got {str(args.out)!r}")
-    from rover_env.conditions import CONDITION_NAMES
+    from rover_env.conditions import CONDITION_NAMES, EXTRA_CONDITIONS
 
-    if args.condition not in CONDITION_NAMES:
-        parser.error(f"argument --condition: must be one of {list(CONDITION_NAMES)}, got "
-                     f"{args.condition!r}")
+    if args.condition not in (*CONDITION_NAMES, *EXTRA_CONDITIONS):
+        parser.error(f"argument --condition: must be one of "
+                     f"{[*CONDITION_NAMES, *EXTRA_CONDITIONS]}, got {args.condition!r}")
     try:
         check_video_support(args.out)
     except ImportError as e:
@@ -169,9 +181,10 @@ def main(argv: Sequence[str] | None = None) -> int:
                                 height=args.height)
     except ValueError as e:  # e.g. an unknown policy name
         parser.error(str(e))
+    written = (f"the frame after step {result['steps']}" if args.out.suffix == ".png" else
+               f"{result['frames']} frames at {result['fps']:g} fps")
     print(f"record: {result['policy']} on {result['condition']} (seed {result['seed']}): "
-          f"{result['steps']} steps, {result['end_reason']}; {result['frames']} frames at "
-          f"{result['fps']:g} fps -> {result['out']}")
+          f"{result['steps']} steps, {result['end_reason']}; {written} -> {result['out']}")
     return 0
 
 

@@ -27,7 +27,7 @@ from gymnasium import spaces
 from gymnasium.utils import EzPickle
 
 from ..action_scaling import PAPER_WHEEL_SPEED_RAD_S
-from ..camera import GoalMarker, chase_camera, point_gui_camera, render_rgb
+from ..camera import CourseMarkings, chase_camera, point_gui_camera, render_rgb
 from ..conditions import Condition, get_condition
 from ..config import (
     DEFAULT_REWARD_WEIGHTS,
@@ -422,7 +422,8 @@ class RoverSlopeTraverseEnv(gym.Env, EzPickle):
         #: Each family's deformation grid (built at its first deformable episode).
         self._grids: dict[int, DeformationGrid] = {}
         self._family_index = 0
-        self._goal_marker: GoalMarker | None = None
+        #: The course drawn on the ground when rendering (visual-only bodies), else None.
+        self._markings: CourseMarkings | None = None
         self._wall_time_s = 0.0
 
     def _select_family(self, index: int) -> None:
@@ -611,6 +612,8 @@ class RoverSlopeTraverseEnv(gym.Env, EzPickle):
             raise RuntimeError("call reset() before render()")
         eye, target, up = self._camera()
         cid = self.sim.client_id
+        if self._markings is not None and self.rut_grid is not None:
+            self._markings.show_ruts(self.rut_map(), self.rut_map_extent())
         if self.render_mode == "human":
             point_gui_camera(cid, eye, target)
             now = time.perf_counter()
@@ -640,8 +643,6 @@ class RoverSlopeTraverseEnv(gym.Env, EzPickle):
             # played before); the ground body is the mean plane, the wheels' soil contact reads
             # the terrain object
             self.sim.rebuild(episode.terrain)
-        if self.render_mode is not None:
-            self._goal_marker = GoalMarker(self.sim.client_id, self.goal_tolerance_m)
         self.sim.soil = episode.soil  # RoverSim reads .soil at every physics step (and in reset)
         self.sim.deformation = self.rut_grid  # (cleared by sim.reset)
         # The slope frame's y is measured along the surface; the sim places the rover at world
@@ -649,14 +650,20 @@ class RoverSlopeTraverseEnv(gym.Env, EzPickle):
         self.sim.reset(episode.start_x_m,
                        episode.start_y_m * math.cos(math.radians(episode.slope_deg)),
                        episode.start_yaw_rad)
-        if self._goal_marker is not None:
-            self._goal_marker.place(episode.goal_x_m, episode.goal_y_m, self.sim.terrain)
+        if self.render_mode is not None:
+            # visual only, after the rover: the physics is that of every render mode
+            self._markings = CourseMarkings(
+                self.sim.client_id, self.sim.terrain, self.sim.terrain_id,
+                start_x_m=episode.start_x_m,
+                goal_x_m=episode.goal_x_m, goal_y_m=episode.goal_y_m,
+                goal_tolerance_m=self.goal_tolerance_m,
+                corridor_half_width_m=self.corridor_half_width_m)
 
     def _close_sim(self) -> None:
         if self.sim is not None:
             self.sim.close()
         self.sim = None
-        self._goal_marker = None
+        self._markings = None
 
     def _read_state(self) -> _StepState:
         """Pose, slope frame, wheel telemetry and body-frame kinematics, each read (computed)
