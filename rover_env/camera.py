@@ -52,7 +52,7 @@ GRID_LINE_RGB = (150, 128, 88)
 _GRID_TEXELS_PER_M = 64
 _GRID_LINE_TEXELS = 2
 #: Extent of the gridded patch around the course [m] (beyond it: the plain ground).
-GRID_MARGIN_M = 8.0
+GRID_MARGIN_M = 4.0
 #: Corridor edges and goal line: colours, widths [m].
 CORRIDOR_RGBA = (0.95, 0.45, 0.05, 1.0)
 GOAL_LINE_RGBA = (1.0, 1.0, 1.0, 1.0)

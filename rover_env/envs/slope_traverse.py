@@ -358,7 +358,7 @@ class RoverSlopeTraverseEnv(gym.Env, EzPickle):
     | `sensing`               | str or SensorNoise        | "ideal"                     | Sensor noise and visual-odometry delay on the observation: "ideal", "realistic", "strong" (`SENSOR_PRESETS`) or a `SensorNoise` |
     | `traction_margin_range` | (float, float) or None    | None                        | When randomizing, redraw the slope and soil until `info["traction_margin"]` is in [low, high] (rejection sampling, at most 1000 draws) |
     | `reward_weights`        | dict[str, float] or None  | `DEFAULT_REWARD_WEIGHTS`    | Weights in [0, 1e6]; given keys override the defaults |
-    | `render_mode`           | str or None               | None                        | None, "human" (PyBullet GUI; needs a display: without DISPLAY on Linux, RuntimeError, and the instance's `metadata["render_modes"]` leaves it out) or "rgb_array" (chase camera, headless) |
+    | `render_mode`           | str or None               | None                        | None, "human" (PyBullet GUI; needs a display: without DISPLAY on Linux, RuntimeError, and the instance's `metadata["render_modes"]` leaves it out) or "rgb_array" (chase camera, headless: the slope, its grid, the corridor, the goal line and disc, the ruts; `rover_env.camera`) |
     | `render_width`          | int                       | 320                         | Width of "rgb_array" frames, [1, 4096] px |
     | `render_height`         | int                       | 240                         | Height of "rgb_array" frames, [1, 4096] px |
 
@@ -379,7 +379,8 @@ class RoverSlopeTraverseEnv(gym.Env, EzPickle):
       ``condition=`` (the benchmark conditions of :mod:`rover_env.conditions` through the
       registry). The default physics step is 1/120 s (1/240 s before the speed round; the
       paper's cases move by at most 0.18 mm / 0.004 deg, ``physics_dt_s=1/240`` gives the
-      earlier step).
+      earlier step). The "rgb_array" frame draws the course (slope grid, corridor, goal line,
+      ruts) with the camera's up the world's vertical; the dynamics are the same.
     - v0: initial version.
     """
 
@@ -603,7 +604,9 @@ class RoverSlopeTraverseEnv(gym.Env, EzPickle):
         return obs, reward, reason is not None, False, info
 
     def render(self) -> np.ndarray | None:
-        """"rgb_array": an (H, W, 3) uint8 chase-camera frame (TinyRenderer, works headless).
+        """"rgb_array": an (H, W, 3) uint8 chase-camera frame (TinyRenderer, works headless) of
+        the rover on the slope, the course drawn on it (:class:`rover_env.camera.
+        CourseMarkings`: grid, corridor, goal line, ruts).
         "human": move the GUI camera behind the rover and pace the loop to real time."""
         if self.render_mode is None:
             gym.logger.warn("render() called without a render_mode; pass render_mode to make()")
