@@ -34,6 +34,8 @@ from pathlib import Path
 
 import numpy as np
 
+from rover_env.cli import command_prog
+
 OUT = Path(__file__).resolve().parents[2] / "rover_env" / "terramechanics" / "data"
 CSV_NAME = "cmu_k10_single_wheel.csv"
 WHEELS = {"smooth": "all_smooth_data.mat", "grouser": "all_grouser_data.mat"}
@@ -84,7 +86,8 @@ def read_mat(path: Path, wheel: str) -> list[dict]:
 
 
 def main(argv=None) -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(prog=command_prog("train.studies.convert_cmu_single_wheel"),
+                                     description=__doc__.splitlines()[0])
     parser.add_argument("--mat-dir", type=Path, required=True,
                         help="folder holding all_smooth_data.mat and all_grouser_data.mat")
     parser.add_argument("--commit", required=True,

@@ -39,6 +39,7 @@ from pathlib import Path
 
 import numpy as np
 
+from rover_env.cli import command_prog
 from rover_env.terramechanics import ContactModel
 from rover_env.terramechanics.single_wheel import (
     CMU_SAND,
@@ -237,7 +238,8 @@ def markdown(out: dict) -> str:
 
 
 def main(argv=None) -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(prog=command_prog("train.studies.single_wheel"),
+                                     description=__doc__.splitlines()[0])
     parser.add_argument("--out", type=Path, default=Path("results/single_wheel"))
     parser.add_argument("--figures", type=Path, default=None,
                         help="folder for the PNG figures (e.g. assets/figures)")
