@@ -350,7 +350,7 @@ def _residuals(tests, soil, model, sinkage_weight):
 
 def calibrate(tests: SingleWheelTests, model: ContactModel | None = None, *,
               start: SoilParameters | None = None, sinkage_weight: float = 1.0,
-              friction_angle_window_deg: float = 5.0,
+              friction_angle_window_deg: float = 5.0, bounds: dict | None = None,
               max_evaluations: int = 4000) -> Calibration:
     """Fit the soil (and the contact model's switched-on numeric options) to measured trials.
 
@@ -363,7 +363,8 @@ def calibrate(tests: SingleWheelTests, model: ContactModel | None = None, *,
     friction angle, which a shear test measures, within ``friction_angle_window_deg`` of
     ``start``'s (the wheel data alone hardly pin it: the fit's cost is flat along it). The
     structural options of ``model`` (lateral displacement, shear direction, side face) stay as
-    given. Works on any non-empty subset of the trials; deterministic.
+    given. ``bounds`` replaces some of :data:`SOIL_FIT_BOUNDS` (``{"n": (0.5, 2.0)}``), e.g. to
+    see where a bound holds the fit. Works on any non-empty subset of the trials; deterministic.
     """
     from scipy.optimize import least_squares
 
@@ -381,8 +382,17 @@ def calibrate(tests: SingleWheelTests, model: ContactModel | None = None, *,
     if not (math.isfinite(friction_angle_window_deg) and friction_angle_window_deg > 0.0):
         raise ValueError(f"friction_angle_window_deg={friction_angle_window_deg!r} is invalid: "
                          "must be finite, > 0")
-    bounds = {**SOIL_FIT_BOUNDS, **MODEL_FIT_BOUNDS}
-    phi_low, phi_high = SOIL_FIT_BOUNDS["friction_angle_rad"]
+    unknown = set(bounds or {}) - set(SOIL_FIT_BOUNDS)
+    if unknown:
+        raise ValueError(f"bounds={bounds!r} is invalid: unknown field(s) {sorted(unknown)}, "
+                         f"must be among {list(SOIL_FIT_BOUNDS)}")
+    soil_bounds = {**SOIL_FIT_BOUNDS, **(bounds or {})}
+    for name, (low, high) in soil_bounds.items():
+        if not (math.isfinite(low) and math.isfinite(high) and low < high):
+            raise ValueError(f"bounds[{name!r}]={(low, high)!r} is invalid: must be finite, "
+                             "low < high")
+    bounds = {**soil_bounds, **MODEL_FIT_BOUNDS}
+    phi_low, phi_high = soil_bounds["friction_angle_rad"]
     window = math.radians(friction_angle_window_deg)
     bounds["friction_angle_rad"] = (max(phi_low, start.friction_angle_rad - window),
                                     min(phi_high, start.friction_angle_rad + window))

@@ -20,12 +20,15 @@ What it measures (``docs/experiments/single_wheel_data.md`` reads its output):
 * ``grouser``: the grouser wheel predicted by the smooth wheel's calibration (all of 0-75 deg),
   changing only the wheel's geometry.
 * ``ninety``: the 90 deg trials predicted by that calibration.
+* ``wide_bounds``: the ``all`` calibration with the friction angle free in 25-45 deg and n in
+  0.5-2: where the bounds hold the fit and what they cost.
 * ``per_angle_in_sample``: the calibrated model fitted to each slip angle alone and scored on
   it, in sample, which is how the data set's authors tune their stress angles (per slip angle
   and slip ratio, in sample).
 
-The calibrated preset (``rover_env.terramechanics.calibrated``) is the ``all`` model fitted to
-every smooth trial of 0-75 deg; ``--preset`` prints it as Python.
+The calibrated presets (``SOIL_PRESETS["cmu_sand_calibrated"]``,
+``CONTACT_MODELS["calibrated_cmu"]``) are the ``all`` model fitted to every smooth trial of 0-75
+deg; ``--preset`` prints that calibration (4 digits, as the presets are written) and exits.
 """
 
 from __future__ import annotations
@@ -159,6 +162,12 @@ def run(workers: int) -> dict:
         out.setdefault("grouser", {})[label] = _table(g, predict(g, cal.soil, cal.model))
         n = smooth[deg == 90]
         out.setdefault("ninety", {})[label] = _table(n, predict(n, cal.soil, cal.model))
+    # where the bounds hold the fit: the friction angle's window opened to 25-45 deg, n to 2
+    wide = calibrate(smooth[deg <= 75], ALL_OPTIONS, friction_angle_window_deg=20.0,
+                     bounds={"n": (0.5, 2.0)})
+    out["wide_bounds"] = {"soil": asdict(wide.soil), "model": asdict(wide.model),
+                          "friction_angle_deg": math.degrees(wide.soil.friction_angle_rad),
+                          "train": wide.train_score.as_percent()}
     return out
 
 
@@ -190,11 +199,9 @@ def figures(out: dict, folder: Path) -> list[Path]:
         for ax, d in zip(axes, ANGLES_DEG + (90,)):
             m = deg == d
             s = smooth.slip_ratio[m]
-            order = np.argsort(s, kind="stable")
-            ax.plot(s, scale * getattr(smooth, key)[m], "ko", ms=3, label="measured")
-            for label, p, colour in predictions:
-                ax.plot(s[order], scale * getattr(p, key)[m][order], "-", color=colour,
-                        label=label, lw=1.4)
+            ax.plot(s, scale * getattr(smooth, key)[m], "ko", ms=4, label="measured")
+            for label, p, colour in predictions:  # each trial at its own load: markers
+                ax.plot(s, scale * getattr(p, key)[m], "x", color=colour, label=label, ms=5)
             ax.set_title(f"slip angle {d} deg" + (" (not fitted)" if d == 90 else ""))
             ax.set_xlabel("slip ratio")
             ax.grid(alpha=0.3)
@@ -210,6 +217,19 @@ def figures(out: dict, folder: Path) -> list[Path]:
     return paths
 
 
+def preset_text() -> str:
+    """The calibration the presets are written from, as Python (4 significant digits)."""
+    smooth = load_tests("cmu_k10_smooth")
+    cal = calibrate(smooth[smooth.slip_angle_deg <= 75], ALL_OPTIONS)
+
+    def fields_text(obj) -> str:
+        return ", ".join(f"{k}={v:.4g}" if isinstance(v, float) else f"{k}={v!r}"
+                         for k, v in asdict(obj).items())
+
+    return (f"SoilParameters({fields_text(cal.soil)})\nContactModel({fields_text(cal.model)})\n"
+            f"# in sample: {cal.train_score.as_percent()}")
+
+
 def markdown(out: dict) -> str:
     """The tables of the experiment page."""
     def row(label, t):
@@ -221,8 +241,14 @@ def markdown(out: dict) -> str:
 
     head = ("| model | long. | lat. | sinkage | " + " | ".join(f"{d} deg" for d in ANGLES_DEG)
             + " |\n|---|---|---|---|" + "---|" * len(ANGLES_DEG))
-    lines = ["Leave one slip angle out (0-75 deg), % of load (sinkage % of r); per angle: "
-             "long. / lat.", "", head]
+    lines = ["The paper's model with the authors' soil, untouched (every slip angle), % of "
+             "load (sinkage % of r); per angle: long. / lat.", "", head]
+    for name, t in out["as_is"].items():
+        lines.append(row(name, t))
+    lines += ["", f"(At 90 deg with the slip ratio of eq. 1 on v_x = 0, s = 1: lateral "
+              f"{out['as_is_naive_90deg_side_force_pct']:.0f}%.)", ""]
+    lines += ["Leave one slip angle out (0-75 deg), % of load (sinkage % of r); per angle: "
+              "long. / lat.", "", head]
     for label, r in out["loao"].items():
         lines.append(row(label, r["scores"]))
     lines += ["", "Held-out repeats (0-75 deg)", "", head]
@@ -234,6 +260,26 @@ def markdown(out: dict) -> str:
     lines += ["", "Per slip angle, in sample (the authors' way of tuning)", "", head]
     for label, r in out["per_angle"].items():
         lines.append(row(label, r["scores"]))
+    lines += ["", "90 deg (never fitted), from the calibration on 0-75 deg", "",
+              "| model | long. | lat. | sinkage |", "|---|---|---|---|"]
+    for label, t in out["ninety"].items():
+        a = t["all"]
+        lines.append(f"| {label} | {a['drawbar_pull_pct']:.1f} | {a['side_force_pct']:.1f} | "
+                     f"{a['sinkage_pct']:.1f} |")
+    lines += ["", "Calibrations on every smooth trial of 0-75 deg", "",
+              "| model | friction angle [deg] | cohesion [Pa] | n | plate pressure at 1 cm [kPa] "
+              "| k_x, k_y [mm] | in sample long. / lat. / sinkage |", "|---|---|---|---|---|---|---|"]
+    for label, c in [*out["calibration"].items(), ("all, 25-45 deg and n to 2",
+                                                   out["wide_bounds"])]:
+        soil, t = c["soil"], c["train"]
+        lines.append(
+            f"| {label} | {c['friction_angle_deg']:.1f} | {soil['cohesion_pa']:.0f} | "
+            f"{soil['n']:.2f} | {soil['k_phi'] * 0.01 ** soil['n'] / 1e3:.1f} | "
+            f"{1e3 * soil['k_x_m']:.1f}, {1e3 * soil['k_y_m']:.1f} | "
+            f"{t['drawbar_pull_pct']:.1f} / {t['side_force_pct']:.1f} / {t['sinkage_pct']:.1f} |")
+    lines += ["", "Friction angles of the leave-one-angle-out fits [deg]", ""]
+    for label, r in out["loao"].items():
+        lines.append(f"- {label}: {r['friction_angle_deg']}")
     return "\n".join(lines)
 
 
@@ -244,9 +290,14 @@ def main(argv=None) -> None:
     parser.add_argument("--figures", type=Path, default=None,
                         help="folder for the PNG figures (e.g. assets/figures)")
     parser.add_argument("--workers", type=int, default=2, help="processes for the fits")
+    parser.add_argument("--preset", action="store_true",
+                        help="print the calibration the presets are written from and exit")
     args = parser.parse_args(argv)
     if args.workers < 1:
         parser.error(f"--workers must be >= 1, got {args.workers}")
+    if args.preset:
+        print(preset_text())
+        return
     out = run(args.workers)
     args.out.mkdir(parents=True, exist_ok=True)
     (args.out / "single_wheel.json").write_text(json.dumps(out, indent=1))
