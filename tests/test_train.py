@@ -217,6 +217,38 @@ def test_deformable_terrain_flag_reaches_the_envs(tmp_path, monkeypatch):
     assert seen == [{"deformable_terrain": True}]
 
 
+def test_contact_model_flag_reaches_the_envs_and_the_effect_study_pairs_two_runs(tmp_path,
+                                                                                 monkeypatch):
+    """--contact-model NAME sets every job's contact model; train.studies.contact_model_effect
+    pairs two such runs seed by seed (the same episodes under either model)."""
+    from train.studies import contact_model_effect
+
+    seen = []
+    real = evaluate.make_jobs
+    monkeypatch.setattr(evaluate, "make_jobs",
+                        lambda *a: seen.append(a[4]) or real(*a))
+    for model in ("paper", "calibrated_cmu"):
+        evaluate.main(["--policy", "closed_loop", "paper_A_12rpm", "--episodes", "2",
+                       "--conditions", "nominal", "--contact-model", model,
+                       "--no-progress-bar", "--out", str(tmp_path / model)])
+    assert seen == [{"contact_model": "paper"}, {"contact_model": "calibrated_cmu"}]
+    first = contact_model_effect.load_outcomes(tmp_path / "paper")
+    second = contact_model_effect.load_outcomes(tmp_path / "calibrated_cmu")
+    assert set(first) == {("nominal", "closed_loop"), ("nominal", "paper_A_12rpm")}
+    result = contact_model_effect.compare(first, second, "closed_loop", block=1)
+    row = result["nominal"]["policies"]["paper_A_12rpm"]
+    a, b = first[("nominal", "paper_A_12rpm")], second[("nominal", "paper_A_12rpm")]
+    assert row["first"][0] == np.mean(list(a.values()))
+    assert row["second"][0] == np.mean(list(b.values()))
+    assert len(row["gain_blocks"]) == 2
+    text = contact_model_effect.markdown(result, ("paper", "calibrated_cmu"), "closed_loop")
+    assert "| paper_A_12rpm |" in text and "(reference)" in text
+    with pytest.raises(ValueError, match="reference='shipped' is not among"):
+        contact_model_effect.compare(first, second, "shipped")
+    with pytest.raises(ValueError, match="no episodes.csv"):
+        contact_model_effect.load_outcomes(tmp_path)
+
+
 def test_the_physics_before_the_speed_round_reaches_the_envs(tmp_path, monkeypatch):
     """--physics-dt 1/240 --slip-damping-scheme explicit: every job's env runs the physics of
     before the speed round (the default is 1/120 s with the implicit slip damping)."""
@@ -296,6 +328,7 @@ def test_report_gives_success_by_family_for_held_out():
     (["--conditions", "nominal", "nominal"], "--conditions"),
     (["--policy", "closed_loop", "closed_loop"], "--policy"), (["--episodes", "0"], "--episodes"),
     (["--workers", "0"], "--workers"), (["--first-seed", "-1"], "--first-seed"),
+    (["--contact-model", "bekker"], "--contact-model"),
 ])
 def test_evaluate_flags_are_checked_before_any_work(args, flag, tmp_path, capsys):
     out = tmp_path / "eval"
