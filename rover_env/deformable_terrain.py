@@ -63,7 +63,7 @@ import math
 
 import numpy as np
 
-from .terramechanics.forces import RUT_FLOOR_COLUMN
+from .terramechanics.forces import RUT_FLOOR_COLUMN, SKID_SINKAGE_COLUMN, SLIP_ANGLE_SINKAGE_COLUMN
 from .validation import finite, invalid, non_negative, positive
 
 __all__ = ["DeformationGrid", "ReloadParameters", "WONG_SANDY_TERRAIN", "CELL_SIZE_M",
@@ -204,7 +204,7 @@ def _read(cells, geometry, state, normal, ground, rows, start, floor_out):
 def _write(cells, geometry, state, normal, ground, rows, start, n_wheels, telemetry):
     """Record the pass of wheels ``start .. start + n_wheels`` in the cells under their lowest
     rim point (module docstring); their sinkage below the rut floor ``rows[:,
-    RUT_FLOOR_COLUMN]`` and slip are the contact step's telemetry rows 2 and 0."""
+    RUT_FLOOR_COLUMN]``, slip and slip angle are the contact step's telemetry rows 2, 0, 1."""
     ny, nx = cells.shape[1], cells.shape[2]
     flat_p, flat_z, flat_q = cells[0].ravel(), cells[1].ravel(), cells[2].ravel()
     x0, y0, cell, k0, a_u = geometry[0], geometry[1], geometry[2], geometry[3], geometry[4]
@@ -217,7 +217,11 @@ def _write(cells, geometry, state, normal, ground, rows, start, n_wheels, teleme
             continue
         r, b, k_mod, n, n1 = rows[i, 0], rows[i, 1], rows[i, 4], rows[i, 5], rows[i, 15]
         z = min(sinkage + rows[i, RUT_FLOOR_COLUMN], r)
-        pressure = k_mod * z ** (n + n1 * abs(slip))
+        n_eff = n + n1 * abs(slip)  # the kernel's exponent, the contact model's terms too
+        n_beta, n_skid = rows[i, SLIP_ANGLE_SINKAGE_COLUMN], rows[i, SKID_SINKAGE_COLUMN]
+        if n_beta != 0.0 or n_skid != 0.0:
+            n_eff = n_eff + n_beta * abs(math.sin(telemetry[1, i])) + n_skid * max(-slip, 0.0)
+        pressure = k_mod * z ** n_eff
         k_u = k0 + a_u * z
         fx, fy, ex, ey, lx, ly, _, _ = _wheel_frame(state, normal, ground, i)
         n_l = int(b / half) + 1
@@ -352,8 +356,8 @@ class DeformationGrid:
     def write(self, state: np.ndarray, normal: np.ndarray, ground: np.ndarray,
               rows: np.ndarray, telemetry: np.ndarray, start: int = 0) -> None:
         """Record the pass of the four wheels ``start .. start + 3`` (their sinkage below the
-        rut floor and slip: rows 2 and 0 of the contact step's ``telemetry``, the step that read
-        ``rows``)."""
+        rut floor, slip and slip angle: rows 2, 0 and 1 of the contact step's ``telemetry``, the
+        step that read ``rows``)."""
         if _write(self._cells, self._geometry, state, normal, ground, rows, start,
                   self.last_floor_m.shape[0], telemetry):
             self._dirty = True

@@ -305,12 +305,13 @@ class RoverSim:
         wheel: wheel geometry for the soil model (default: the rover's rim, no grousers); its
             radius and width must be the rover's (the URDF's).
         contact_model: the wheel-soil model's options
-            (:class:`~rover_env.terramechanics.ContactModel`; None: the paper's model).
+            (:class:`~rover_env.terramechanics.ContactModel` or a name of ``CONTACT_MODELS``;
+            None: the paper's model).
     """
 
     def __init__(self, terrain: Terrain, soil: SoilParameters, config: SimConfig | None = None,
                  gui: bool = False, wheel: WheelGeometry | None = None,
-                 contact_model: ContactModel | None = None) -> None:
+                 contact_model: ContactModel | str | None = None) -> None:
         self.terrain = terrain
         self.config = config or SimConfig()
         wheel = wheel or WheelGeometry(WHEEL_RADIUS_M, WHEEL_WIDTH_M)

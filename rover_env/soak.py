@@ -9,7 +9,8 @@ is reproducible step for step:
 
 * a condition per env: a soil preset (all of ``SOIL_PRESETS``), a slope uniform in [0, 59] deg
   and ``randomize`` on or off (on: the env draws the slope from ``(slope, slope + 10)`` deg, at
-  most 59, and the soil from its default ``soil_ranges`` at every reset);
+  most 59, and the soil from its default ``soil_ranges`` at every reset), and a contact model
+  (each of ``CONTACT_MODELS``);
 * ``--episodes-per-env`` episodes in each env (default 4), each seeded from the generator and
   driven by one action mode, the modes taken in turn (:data:`ACTION_MODES`): random, full
   reverse, point turns, flip-flop steering, bang-bang, zero (the nominal 12 rpm), max forward.
@@ -83,7 +84,7 @@ from . import ENV_NAME as ENV_ID
 from .cli import command_prog, int_at_least
 from .config import EnvConfig
 from .progress import add_progress_bar_flag, progress_bar, progress_enabled
-from .terramechanics import SOIL_PRESETS  # importing the package registered the env
+from .terramechanics import CONTACT_MODELS, SOIL_PRESETS  # importing the package registered the env
 from .vector import unbatch_info
 
 __all__ = ["ACTION_MODES", "MAX_SOAK_SLOPE_DEG", "MEMORY_BLOCK_AUTORESETS", "main", "rss_mb",
@@ -148,6 +149,8 @@ def _condition(rng: np.random.Generator, soils: Sequence[str]) -> dict[str, Any]
     if randomize:
         kwargs["slope_deg_range"] = (slope, min(slope + RANDOMIZED_SLOPE_SPAN_DEG,
                                                 MAX_SOAK_SLOPE_DEG))
+    models = sorted(CONTACT_MODELS)
+    kwargs["contact_model"] = models[int(rng.integers(len(models)))]
     return kwargs
 
 
@@ -161,6 +164,7 @@ class _Tally:
         self.end_reasons: dict[str, Counter] = {m: Counter() for m in modes}
         self.steps_by_mode: Counter = Counter()
         self.steps_by_soil: Counter = Counter()
+        self.steps_by_contact_model: Counter = Counter()
         self.steps_by_randomize: Counter = Counter()
         self.steps_by_slope_band: Counter = Counter()
         self.skipped: dict[str, dict[str, Any]] = {}
@@ -171,6 +175,7 @@ class _Tally:
     def count_step(self, mode: str, condition: dict[str, Any], slope_band: int) -> None:
         self.steps_by_mode[mode] += 1
         self.steps_by_soil[condition["soil"]] += 1
+        self.steps_by_contact_model[condition["contact_model"]] += 1
         self.steps_by_randomize[condition["randomize"]] += 1
         self.steps_by_slope_band[slope_band] += 1
 
@@ -226,6 +231,7 @@ class _Tally:
             "end_reasons": {m: dict(sorted(c.items())) for m, c in self.end_reasons.items()},
             "steps_by_mode": dict(self.steps_by_mode),
             "steps_by_soil": dict(sorted(self.steps_by_soil.items())),
+            "steps_by_contact_model": dict(sorted(self.steps_by_contact_model.items())),
             "steps_by_randomize": {str(k): v
                                    for k, v in sorted(self.steps_by_randomize.items())},
             "steps_by_slope_band_deg": {f"{10 * k}-{10 * k + 10}": v

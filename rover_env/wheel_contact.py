@@ -36,7 +36,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from .terramechanics.contact_model import PAPER_MODEL, ContactModel
+from .terramechanics.contact_model import PAPER_MODEL, ContactModel, resolve_contact_model
 from .terramechanics.forces import (
     N_KERNEL_PARAMETERS,
     QUADRATURE_TABLE,
@@ -357,8 +357,8 @@ class WheelSoilContact:
         vertical_scheme, vertical_mass_kg, vertical_substeps: the time integration of the
             vertical soil force (see :class:`rover_env.sim.SimConfig`); "explicit" (the
             default) ignores the other two.
-        model: the wheel-soil model's options (None: the paper's model), fixed for the
-            contact's life; its columns ride in every wheel's soil row.
+        model: the wheel-soil model's options, a ContactModel or a name (None: the paper's),
+            fixed for the contact's life; its columns ride in every wheel's soil row.
     """
 
     def __init__(self, soil: SoilParameters, wheel: WheelGeometry, *, dt_s: float,
@@ -368,13 +368,10 @@ class WheelSoilContact:
                  vertical_mass_kg: float = 9.0, vertical_substeps: int = 4,
                  slip_damping_scheme: str = "explicit",
                  slip_damping_mass_kg: float = 1.0,
-                 model: ContactModel | None = None) -> None:
+                 model: ContactModel | str | None = None) -> None:
         if not isinstance(wheel, WheelGeometry):
             raise ValueError(f"wheel must be WheelGeometry, got {wheel!r}")
-        model = PAPER_MODEL if model is None else model
-        if not isinstance(model, ContactModel):
-            raise ValueError(f"model must be ContactModel, got {model!r}")
-        self._model = model
+        self._model = PAPER_MODEL if model is None else resolve_contact_model(model)
         self._wheel = wheel
         self.gravity_m_s2 = float(gravity_m_s2)
         self.n_wheels = int(n_wheels)

@@ -21,6 +21,7 @@ from rover_env.terramechanics import (
     contact_forces_numpy,
     static_sinkage,
 )
+from rover_env.terramechanics.forces import HAVE_NUMBA
 
 SOIL = SOIL_PRESETS["ishigami_lunar_simulant"]
 WHEEL = WheelGeometry(radius_m=0.09, width_m=0.1)
@@ -38,6 +39,7 @@ def _inputs(seed: int, n: int = 400):
     ContactModel(side_face="full"), ContactModel(skid_bulldozing=1.5, skid_sinkage=0.4),
     ContactModel(lateral_displacement="slip_velocity", side_face_scaling="sin_beta"),
 ], ids=["paper", "every", "resultant", "full_face", "skid", "lateral"])
+@pytest.mark.skipif(not HAVE_NUMBA, reason="without numba both paths are the numpy kernel")
 def test_compiled_and_numpy_kernels_agree_with_every_option(model):
     z, s, beta = _inputs(0)
     fast = contact_forces(SOIL, WHEEL, z, s, beta, model=model)
@@ -47,12 +49,30 @@ def test_compiled_and_numpy_kernels_agree_with_every_option(model):
                                    atol=1e-9, err_msg=name)
 
 
-def test_the_paper_model_is_the_default_bit_for_bit():
-    z, s, beta = _inputs(1)
-    default = contact_forces(SOIL, WHEEL, z, s, beta)
-    paper = contact_forces(SOIL, WHEEL, z, s, beta, model=PAPER_MODEL)
-    for name in default._fields:
-        assert np.array_equal(getattr(default, name), getattr(paper, name)), name
+#: contact_forces of the code before the contact model existed (the slip-sinkage preset, a
+#: grouser wheel, a skidding, a driven and a slipping wheel at -30, 5 and 60 deg).
+BEFORE_OPTIONS = {
+    "drawbar_pull_n": [-1.2224448366950054, 3.208777905355567, 9.747842790747322],
+    "side_force_n": [1.8707334320330071, -7.95776257334305, -32.698330470278236],
+    "vertical_force_n": [0.3001453545617402, 39.586067365481945, 32.205222587633955],
+    "resisting_torque_nm": [-0.11291147696347562, 1.5726859459164808, 2.4193835339895506],
+    "entry_angle_rad": [0.33489615843937875, 0.6796738189082439, 0.9817653565786227],
+    "aligning_moment_nm": [0.0208096631494692, -0.17736819729383702, -1.1367535330688663],
+    "overturning_moment_nm": [0.1658308025359462, -0.659751485016896, -2.4810628387996037],
+}
+
+
+def test_the_paper_model_is_the_default_and_the_code_before_the_options():
+    soil = SOIL_PRESETS["ishigami_lunar_simulant_slip_sinkage"]
+    wheel = WheelGeometry(0.09, 0.11, grouser_height_m=0.01, grouser_count=12)
+    z, s, beta = np.array([0.005, 0.02, 0.04]), np.array([-0.7, 0.1, 0.6]), np.radians(
+        [-30.0, 5.0, 60.0])
+    for kernel in (contact_forces, contact_forces_numpy):
+        for model in (None, PAPER_MODEL):
+            f = kernel(soil, wheel, z, s, beta, model=model)
+            for name, expected in BEFORE_OPTIONS.items():
+                np.testing.assert_allclose(getattr(f, name), expected, rtol=1e-12, atol=1e-15,
+                                           err_msg=f"{kernel.__name__} {name}")
 
 
 def test_slip_velocity_lateral_displacement_changes_only_skidding_wheels():

@@ -197,6 +197,32 @@ def test_grid_reads_fresh_soil_outside_and_records_nothing_there():
     assert np.all(grid.rut_map() == 0.0)
 
 
+@pytest.mark.parametrize(("option", "slip", "beta"), [("slip_angle_sinkage", 0.2, 1.0),
+                                                     ("skid_sinkage", -0.5, 0.0)])
+def test_the_rut_records_the_pressure_of_the_contact_models_exponent(option, slip, beta):
+    """A pass records the pressure k z^n_eff the kernel applied, the contact model's sinkage
+    terms in n_eff: the rut's plastic part z - p / k_u scales by z^(delta n) in p."""
+    from rover_env.terramechanics import ContactModel
+
+    wheel, z = WheelGeometry(0.09, 0.11), 0.02
+    plastic = {}
+    for label, model in (("paper", ContactModel()), ("option", ContactModel(**{option: 0.5}))):
+        grid = DeformationGrid(0.0, 1.0, -0.5, 0.5)
+        rows = np.zeros((4, RUT_FLOOR_COLUMN + 4))
+        rows[:, :RUT_FLOOR_COLUMN] = kernel_parameters(SOIL_PRESETS["ishigami_lunar_simulant"],
+                                                       wheel, 9.81, model)
+        tel = np.zeros((13, 4))
+        tel[0], tel[1], tel[2] = slip, beta, z
+        grid.write(_wheel_state(0.5, 0.0, 0.09 - z), np.tile([0.0, 0.0, 1.0], (4, 1)),
+                   np.zeros(4), rows, tel)
+        plastic[label] = grid.rut_map().max()
+    n1 = SOIL_PRESETS["ishigami_lunar_simulant"].n1
+    delta_n = 0.5 * (abs(math.sin(beta)) if option == "slip_angle_sinkage" else max(-slip, 0.0))
+    assert n1 == 0.0 and delta_n > 0
+    assert (z - plastic["option"]) / (z - plastic["paper"]) == pytest.approx(z ** delta_n,
+                                                                            rel=1e-9)
+
+
 def test_grid_and_reload_arguments_are_validated():
     with pytest.raises(ValueError, match="cell_size_m"):
         DeformationGrid(0.0, 1.0, 0.0, 1.0, cell_size_m=0.02)

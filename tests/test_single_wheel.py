@@ -88,6 +88,10 @@ def test_slip_state_keeps_the_lateral_slip_limit_at_90_deg():
                        model=CONTACT_MODELS["calibrated_cmu"])
     assert np.all(np.isfinite(f.side_force_n))
     assert abs(f.side_force_n[-1] - f.side_force_n[-2]) < 0.01 * abs(f.side_force_n[-1])
+    # the limit carries the lateral shear that eq. 1 on v_x = 0 (s = 1) loses
+    naive = contact_forces(CMU_SAND, DATASETS["cmu_k10_smooth"][1], 0.02, 1.0, b_a[-1],
+                           model=CONTACT_MODELS["calibrated_cmu"])
+    assert abs(f.side_force_n[-1]) > 1.05 * abs(naive.side_force_n)  # + the lateral shear
     # a locked wheel sliding sideways: all of it is slip, lateral slip v_y / v_x is large
     s0, _, lat0 = slip_state(0.0, travel, np.radians(60.0))
     assert s0 == -1.0 and lat0 == pytest.approx(math.tan(math.radians(60.0)))
@@ -109,6 +113,7 @@ def test_selection_by_mask_and_index(smooth):
         smooth[np.array([0, 189])]
     with pytest.raises(ValueError, match="boolean mask or an index array"):
         smooth[np.array([0.5])]
+    assert len(smooth[[]]) == 0 and len(smooth[:3]) == 3
 
 
 def test_bad_input_is_a_clear_value_error(smooth):
@@ -128,6 +133,13 @@ def test_bad_input_is_a_clear_value_error(smooth):
         SingleWheelTests(wheel=smooth.wheel, **arrays)
     with pytest.raises(ValueError, match="sinkage_weight=nan is invalid"):
         calibrate(smooth[:3], sinkage_weight=float("nan"))
+    with pytest.raises(ValueError, match=r"bounds\['n'\]=1.0 is invalid: must be a pair"):
+        calibrate(smooth[:3], bounds={"n": 1.0})
+    with pytest.raises(ValueError, match=r"bounds\['plate_pressure_pa'\]=\(0, 100000.0\) is "
+                                         "invalid: must be finite, low < high, low > 0"):
+        calibrate(smooth[:3], bounds={"plate_pressure_pa": (0, 1e5)})
+    with pytest.raises(ValueError, match=r"unknown field\(s\) \['k_c'\]"):
+        calibrate(smooth[:3], bounds={"k_c": (0, 1)})
 
 
 def test_a_load_the_wheel_cannot_carry_is_an_outcome_not_an_exception(smooth):
@@ -183,9 +195,9 @@ def test_the_calibrated_presets_are_the_calibration_of_the_trials(smooth):
     cal = calibrate(fitted, ALL_OPTIONS)
     soil, model = SOIL_PRESETS["cmu_sand_calibrated"], CONTACT_MODELS["calibrated_cmu"]
     for name in ("cohesion_pa", "friction_angle_rad", "k_phi", "n", "a0", "a1", "k_x_m", "k_y_m",
-                 "n1"):
-        assert getattr(soil, name) == pytest.approx(getattr(cal.soil, name), rel=2e-3,
-                                                    abs=0.05), name
+                 "n1"):  # written to 4 digits: 5e-4 relative, and a margin for other CPUs
+        assert getattr(soil, name) == pytest.approx(getattr(cal.soil, name), rel=2e-3), name
+    assert soil.sinkage_ratio == pytest.approx(cal.soil.sinkage_ratio, abs=1e-3)
     for name in ("skid_bulldozing", "skid_sinkage", "slip_angle_sinkage"):
         assert getattr(model, name) == pytest.approx(getattr(cal.model, name), rel=2e-3), name
     preset = score(fitted, predict(fitted, soil, model))

@@ -88,6 +88,7 @@ def test_short_soak_from_the_command_line(tmp_path):
     assert set(r["steps_by_mode"]) == set(soak.ACTION_MODES)
     assert set(r["steps_by_randomize"]) == {"False", "True"}
     assert len(r["steps_by_soil"]) >= 5 and r["max_speed_m_s"] < 20
+    assert set(r["steps_by_contact_model"]) == {"calibrated_cmu", "paper"}
 
 
 class _CountingBar:

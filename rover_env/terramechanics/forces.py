@@ -100,6 +100,10 @@ MAX_SLIP_ANGLE_RAD = 1.5692
 #: Columns of a :func:`kernel_parameters` row: 18 of soil and wheel, then the contact model's.
 MODEL_COLUMN = 18
 N_KERNEL_PARAMETERS = MODEL_COLUMN + N_MODEL_PARAMETERS
+#: The contact model's sinkage-exponent terms in a row (rover_env.deformable_terrain records
+#: the pressure with the same exponent).
+SLIP_ANGLE_SINKAGE_COLUMN = MODEL_COLUMN + 3
+SKID_SINKAGE_COLUMN = MODEL_COLUMN + 5
 #: First of the four optional columns of a wheel in a rut (rover_env.deformable_terrain): the
 #: rut floor's depth below the undisturbed surface [m], the reloading slope k_u [Pa/m] (0: the
 #: soil ahead never carried a wheel), and the depth of the rut floor below the soil surface

@@ -42,8 +42,12 @@ __all__ = [
     "slip_state",
     "predict",
     "score",
+    "errors",
+    "Score",
     "calibrate",
     "CMU_SAND",
+    "SOIL_FIT_BOUNDS",
+    "MODEL_FIT_BOUNDS",
 ]
 
 _CSV = "cmu_k10_single_wheel.csv"
@@ -139,6 +143,8 @@ class SingleWheelTests:
         """The trials selected by a boolean mask of length ``len(self)``, an index array or a
         slice."""
         index = np.arange(len(self))[mask] if isinstance(mask, slice) else np.asarray(mask)
+        if index.size == 0 and index.dtype != bool:
+            index = index.astype(int)  # an empty list selects no trial
         if index.dtype == bool:
             if index.shape != (len(self),):
                 raise ValueError(f"a boolean mask must have shape ({len(self)},), got "
@@ -254,7 +260,8 @@ def predict(tests: SingleWheelTests, soil: SoilParameters,
 
 @dataclass(frozen=True)
 class Score:
-    """Mean |predicted - measured| per trial, forces over the trial's load, sinkage over r."""
+    """Mean |predicted - measured| per trial as fractions (not newtons): the forces over the
+    trial's load, the sinkage over r; :meth:`as_percent` in percent."""
 
     drawbar_pull: float
     side_force: float
@@ -387,10 +394,17 @@ def calibrate(tests: SingleWheelTests, model: ContactModel | None = None, *,
         raise ValueError(f"bounds={bounds!r} is invalid: unknown field(s) {sorted(unknown)}, "
                          f"must be among {list(SOIL_FIT_BOUNDS)}")
     soil_bounds = {**SOIL_FIT_BOUNDS, **(bounds or {})}
-    for name, (low, high) in soil_bounds.items():
-        if not (math.isfinite(low) and math.isfinite(high) and low < high):
-            raise ValueError(f"bounds[{name!r}]={(low, high)!r} is invalid: must be finite, "
-                             "low < high")
+    for name, pair in soil_bounds.items():
+        try:
+            low, high = (float(v) for v in pair)
+        except (TypeError, ValueError):
+            raise ValueError(f"bounds[{name!r}]={pair!r} is invalid: must be a pair (low, "
+                             "high)") from None
+        if not (math.isfinite(low) and math.isfinite(high) and low < high) or (
+                name == "plate_pressure_pa" and low <= 0.0):
+            raise ValueError(f"bounds[{name!r}]={pair!r} is invalid: must be finite, low < high"
+                             + (", low > 0" if name == "plate_pressure_pa" else ""))
+        soil_bounds[name] = (low, high)
     bounds = {**soil_bounds, **MODEL_FIT_BOUNDS}
     phi_low, phi_high = soil_bounds["friction_angle_rad"]
     window = math.radians(friction_angle_window_deg)
