@@ -43,10 +43,11 @@ from pathlib import Path
 import numpy as np
 
 from rover_env.cli import command_prog
-from rover_env.terramechanics import ContactModel
+from rover_env.terramechanics import ContactModel, SoilParameters, contact_forces, static_sinkage
 from rover_env.terramechanics.single_wheel import (
     CMU_SAND,
     DATASETS,
+    Prediction,
     calibrate,
     errors,
     load_tests,
@@ -100,7 +101,6 @@ def _collect(tests, results) -> dict:
         idx = np.asarray(r["test"])
         dp[idx], fy[idx], z[idx] = r["dp"], r["fy"], r["z"]
     covered = np.isfinite(dp)
-    from rover_env.terramechanics.single_wheel import Prediction
     sub = tests[covered]
     pred = Prediction(drawbar_pull_n=dp[covered], side_force_n=fy[covered], sinkage_m=z[covered],
                       vertical_force_n=sub.load_n, carried=np.ones(len(sub), bool))
@@ -120,7 +120,6 @@ def run(workers: int) -> dict:
     v_x = smooth.travel_speed_m_s * np.cos(smooth.slip_angle_rad)
     naive_s = np.clip((smooth.rim_speed_m_s - v_x) / np.maximum(
         np.maximum(smooth.rim_speed_m_s, v_x), 1e-12), -1, 1)
-    from rover_env.terramechanics import contact_forces, static_sinkage
     z = static_sinkage(CMU_SAND, smooth.wheel, smooth.load_n, naive_s, smooth.slip_angle_rad)
     f = contact_forces(CMU_SAND, smooth.wheel, z, naive_s, smooth.slip_angle_rad)
     m90 = deg == 90
@@ -162,6 +161,12 @@ def run(workers: int) -> dict:
         out.setdefault("grouser", {})[label] = _table(g, predict(g, cal.soil, cal.model))
         n = smooth[deg == 90]
         out.setdefault("ninety", {})[label] = _table(n, predict(n, cal.soil, cal.model))
+        # trials whose load the calibrated wheel cannot carry above its axle (scored at z = r)
+        out.setdefault("not_carried", {})[label] = {
+            name: {str(d): int(np.sum(~p.carried[t.slip_angle_deg == d]))
+                   for d in sorted(set(t.slip_angle_deg.tolist()))}
+            for name, t in (("cmu_k10_smooth", smooth), ("cmu_k10_grouser", grouser))
+            for p in [predict(t, cal.soil, cal.model)]}
     # where the bounds hold the fit: the friction angle's window opened to 25-45 deg, n to 2
     wide = calibrate(smooth[deg <= 75], ALL_OPTIONS, friction_angle_window_deg=20.0,
                      bounds={"n": (0.5, 2.0)})
@@ -183,7 +188,6 @@ def figures(out: dict, folder: Path) -> list[Path]:
     smooth = load_tests("cmu_k10_smooth")
     deg = smooth.slip_angle_deg
     cals = {k: v for k, v in out["calibration"].items()}
-    from rover_env.terramechanics import SoilParameters
     variants = [("paper model, authors' soil", CMU_SAND, ContactModel(), "tab:red"),
                 ("paper model, calibrated", SoilParameters(**cals["paper"]["soil"]),
                  ContactModel(**cals["paper"]["model"]), "tab:orange"),
@@ -277,6 +281,11 @@ def markdown(out: dict) -> str:
             f"{soil['n']:.2f} | {soil['k_phi'] * 0.01 ** soil['n'] / 1e3:.1f} | "
             f"{1e3 * soil['k_x_m']:.1f}, {1e3 * soil['k_y_m']:.1f} | "
             f"{t['drawbar_pull_pct']:.1f} / {t['side_force_pct']:.1f} / {t['sinkage_pct']:.1f} |")
+    lines += ["", "Trials whose load the calibrated wheel cannot carry (scored at sinkage r), "
+              "by slip angle", ""]
+    for label, wheels in out["not_carried"].items():
+        for name, counts in wheels.items():
+            lines.append(f"- {label}, {name}: {counts}")
     lines += ["", "Friction angles of the leave-one-angle-out fits [deg]", ""]
     for label, r in out["loao"].items():
         lines.append(f"- {label}: {r['friction_angle_deg']}")
