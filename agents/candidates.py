@@ -133,7 +133,7 @@ class CloneRollouts:
             return False
         from rover_env.vector import RoverSlopeTraverseVectorEnv
 
-        kwargs = {k: v for k, v in env._ezpickle_kwargs.items() if k != "render_mode"}
+        kwargs = {k: v for k, v in env.constructor_kwargs.items() if k != "render_mode"}
         self.clones = RoverSlopeTraverseVectorEnv(self.size, max_episode_steps=None, **kwargs)
         self.clones.reset(seed=[int(seed)] * self.size)
         self._state_dir = tempfile.mkdtemp(prefix="planner_clones_")
@@ -147,7 +147,7 @@ class CloneRollouts:
         goal, start, the rough slope's phase) and the same soil rows of the wheel contact."""
         env = self.env
         return (clone.task.episode == env.task.episode
-                and np.array_equal(clone.sim.contact._soil_rows, env.sim.contact._soil_rows))
+                and np.array_equal(clone.sim.contact.soil_rows, env.sim.contact.soil_rows))
 
     def rollout(self, candidates: Sequence, horizon_steps: int, commands: Commands,
                 ended: Ended) -> list[Rollout]:
@@ -167,25 +167,18 @@ class CloneRollouts:
                  commands: Commands, ended: Ended) -> list[Rollout]:
         env, main = self.env, self.env.sim
         sims = [e.sim for e in self.clones.envs]
-        batch = self.clones._sim_batch()
+        batch = self.clones.sim_batch()
         start = main.slope_frame()
-        contact = main.contact.get_state()
-        steer, wheels = main.rover._steer_target_rad.copy(), main.rover._wheel_target_rad_s.copy()
-        # a deformable terrain's ruts (rover_env.deformable_terrain; None: fresh soil)
-        deformable = main.deformation is not None
-        ruts = main.deformation.get_state() if deformable else None
+        # slip states, clock, motor targets and a deformable terrain's ruts: what the PyBullet
+        # state file does not carry
+        step_state = main.step_state()
         n = env.physics_steps_per_control
         out: list[Rollout] = []
         for first in range(0, len(candidates), len(sims)):
             part = candidates[first:first + len(sims)]
             for sim in sims[:len(part)]:
                 p.restoreState(fileName=bullet_file, physicsClientId=sim.client_id)
-                sim.contact.set_state(contact)
-                sim.time_s, sim.energy_j, sim._last_joints = main.time_s, main.energy_j, \
-                    main._last_joints
-                sim.set_commands(steer, wheels)
-                if deformable:  # the env's ruts, or fresh soil (None), over the clone's own
-                    sim.deformation.set_state(ruts)
+                sim.set_step_state(step_state)
             active = [True] * len(part) + [False] * (len(sims) - len(part))
             ends = [start] * len(part)
             slips: list[list[float]] = [[] for _ in part]

@@ -185,8 +185,10 @@ class CEMPlanner:
         self.replans = 0
 
     # ------------------------------------------------------------------ behaviour
-    def _commands(self, sim, crab_rad: float, psi_ref_rad: float, wheel_rad_s: float):
-        """Steering and wheel commands of one plan step at ``sim``'s current state."""
+    def step_commands(self, sim, crab_rad: float, psi_ref_rad: float, wheel_rad_s: float):
+        """Steering and wheel commands of one plan step (crab angle, reference heading, wheel
+        speed) at ``sim``'s current state: what the planner commands and its rollouts
+        simulate, public so that a study can hold one plan step on a simulation."""
         psi = sim.slope_frame()["yaw_rad"]
         lim = self.scaling.max_steering_rad
         corr = -self.k_psi * (psi - psi_ref_rad)
@@ -211,7 +213,7 @@ class CEMPlanner:
 
     def _plan_commands(self, sim, plan: np.ndarray, k: int):
         """Commands of step ``k`` of a per-step plan at ``sim``'s current state."""
-        return self._commands(sim, *plan[k])
+        return self.step_commands(sim, *plan[k])
 
     def _warm_starts(self) -> list[np.ndarray]:
         """Iteration 0: the previous plan shifted by replan_steps, and the grid candidates."""
@@ -282,5 +284,5 @@ class CEMPlanner:
             self._age = 0
         step = self._plan[self._age]
         self._age += 1
-        steer, wheels = self._commands(self.env.sim, *step)
+        steer, wheels = self.step_commands(self.env.sim, *step)
         return self.scaling.action(steer, wheels), state

@@ -140,8 +140,9 @@ def _batched_kernel_us(sim: RoverSim, n_rovers: int, link_states, normal, ground
     def tile(a: np.ndarray) -> np.ndarray:
         return np.tile(a, (n_rovers, 1)) if a.ndim == 2 else np.tile(a, n_rovers)
 
-    args = (tile(link_states), tile(normal), tile(ground), tile(c._slip), tile(c._tan_beta),
-            tile(c._sim_rows), tile(c._soil_rows), QUADRATURE_TABLE)
+    slip, tan_beta = c.get_state()
+    args = (tile(link_states), tile(normal), tile(ground), tile(slip), tile(tan_beta),
+            tile(c.sim_rows), tile(c.soil_rows), QUADRATURE_TABLE)
     wheel_contact(*args)
     times = np.empty(max(repeats, 5))
     for i in range(times.size):
@@ -183,8 +184,8 @@ class _SharedWorld:
                 p.resetBaseVelocity(rover.body_id, lin, ang, physicsClientId=cid)
                 for j, (q, qd) in enumerate(joints):
                     p.resetJointState(rover.body_id, j, q, qd, physicsClientId=cid)
-                rover.set_steering_rad(sim.rover._steer_target_rad)
-                rover.set_wheel_speeds_rad_s(sim.rover._wheel_target_rad_s)
+                rover.set_steering_rad(sim.rover.steering_target_rad)
+                rover.set_wheel_speeds_rad_s(sim.rover.wheel_speed_target_rad_s)
             self._snapshot = p.saveState(physicsClientId=cid)
         except BaseException:
             p.disconnect(cid)
@@ -210,7 +211,7 @@ def _pybullet_io(sim: RoverSim):
     """The PyBullet calls one coupled step makes besides ``stepSimulation``, as a function: read
     the four wheel link states, apply a (zero) force and torque to each wheel, read the wheel
     motor joints. Zero wrenches leave the state untouched."""
-    cid, body, links, joints = sim.client_id, sim._body, sim._wheel_links, sim._wheel_joints
+    cid, body, links, joints = sim.bullet_handles
     zero = [0.0, 0.0, 0.0]
 
     def io():

@@ -27,6 +27,12 @@ class _LinesBesideBars:
         self._wrapped, self._tqdm, self._bar_stream = wrapped, tqdm_class, bar_stream
         self._pending = ""
 
+    @property
+    def wrapped(self):
+        """The stream the lines go to (a logging handler already writing to it is redirected
+        too, so that its lines also wait for the bars)."""
+        return self._wrapped
+
     def write(self, text: str) -> int:
         lines, newline, self._pending = (self._pending + text).rpartition("\n")
         if newline:
@@ -68,7 +74,7 @@ class _BesideBars:
         for handler in logging.getLogger().handlers:
             if type(handler) is logging.StreamHandler and handler.stream in (sys.__stdout__,
                                                                            sys.__stderr__,
-                                                                           stdout._wrapped):
+                                                                           stdout.wrapped):
                 stream = _LinesBesideBars(handler.stream, tqdm_class, bar_stream)
                 original = handler.setStream(stream)
                 stack.callback(handler.setStream, original)

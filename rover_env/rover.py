@@ -290,6 +290,19 @@ class Rover:
             physicsClientId=self.client_id,
         )
 
+    @property
+    def steering_target_rad(self) -> np.ndarray:
+        """The steering angles the motors hold [rad], shape (4,), order WHEEL_NAMES: the last
+        :meth:`set_steering_rad` command after clipping, a copy (a snapshot's or a clone's
+        motor targets)."""
+        return self._steer_target_rad.copy()
+
+    @property
+    def wheel_speed_target_rad_s(self) -> np.ndarray:
+        """The wheel spin rates the motors hold [rad/s], shape (4,), order WHEEL_NAMES: the
+        last :meth:`set_wheel_speeds_rad_s` command after clipping, a copy."""
+        return self._wheel_target_rad_s.copy()
+
     # ------------------------------------------------------------------ readings
     def steering_angles_rad(self) -> np.ndarray:
         """Steering joint angles, shape (4,), order WHEEL_NAMES."""

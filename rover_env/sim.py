@@ -72,7 +72,7 @@ from .terramechanics.forces import (
 from .units import EARTH_GRAVITY_M_S2
 from .validation import finite, invalid, is_int, non_negative, positive
 from .wheel_contact import (
-    _N_TELEMETRY,
+    N_TELEMETRY,
     SLIP_DAMPING_SCHEMES,
     VERTICAL_SCHEMES,
     WheelSoilContact,
@@ -454,20 +454,31 @@ class RoverSim:
 
     # ------------------------------------------------------------------ snapshots
     def save_state(self) -> tuple:
-        """A snapshot of everything a step depends on: the PyBullet state (``saveState``), the
-        slip states, the clock and energy, the last joint readings and the motor targets.
-        Restore it with :meth:`restore_state`, free it with :meth:`remove_state`."""
-        rover = self.rover
-        grid = None if self.deformation is None else self.deformation.get_state()
-        return (p.saveState(physicsClientId=self.client_id), self.contact.get_state(),
-                self.time_s, self.energy_j, self._last_joints,
-                rover._steer_target_rad.copy(), rover._wheel_target_rad_s.copy(), grid)
+        """A snapshot of everything a step depends on: the PyBullet state (``saveState``) and
+        :meth:`step_state`. Restore it with :meth:`restore_state`, free it with
+        :meth:`remove_state`."""
+        return (p.saveState(physicsClientId=self.client_id), *self.step_state())
 
     def restore_state(self, snapshot: tuple) -> None:
         """Put the simulation back to a :meth:`save_state` snapshot (which stays valid)."""
-        (state_id, contact, self.time_s, self.energy_j, self._last_joints, steer, wheels,
-         grid) = snapshot
-        p.restoreState(state_id, physicsClientId=self.client_id)
+        p.restoreState(snapshot[0], physicsClientId=self.client_id)
+        self.set_step_state(snapshot[1:])
+
+    def step_state(self) -> tuple:
+        """Everything a step depends on besides PyBullet's own state, as copies: the slip
+        states, the clock and energy, the last joint readings, the motor targets and a
+        deformable terrain's ruts (None without a deformation grid). Another simulation of the
+        same configuration takes it with :meth:`set_step_state` once its PyBullet state is this
+        one's (a planner's clones, restored from this client's ``saveBullet`` file): a
+        ``saveState`` snapshot does not cross clients, this does."""
+        grid = None if self.deformation is None else self.deformation.get_state()
+        return (self.contact.get_state(), self.time_s, self.energy_j, self._last_joints,
+                self.rover.steering_target_rad, self.rover.wheel_speed_target_rad_s, grid)
+
+    def set_step_state(self, state: tuple) -> None:
+        """Take a :meth:`step_state` (this simulation's or another's; it stays valid): the
+        PyBullet state is the caller's to restore first."""
+        contact, self.time_s, self.energy_j, self._last_joints, steer, wheels, grid = state
         if self.deformation is not None:
             self.deformation.set_state(grid)
         self.contact.set_state(contact)
@@ -488,6 +499,23 @@ class RoverSim:
         state, normal, ground = self.wheel_contact_inputs()
         force, torque = self.contact.step(state, normal, ground)
         return force, torque, state[:, 0:3]
+
+    @property
+    def bullet_handles(self) -> tuple[int, int, list[int], list[int]]:
+        """``(client_id, body_id, wheel_link_ids, wheel_joint_ids)``, order WHEEL_NAMES: what
+        the PyBullet calls of a physics step take (:class:`SimBatch`, the benchmark's timing of
+        them), the ids as lists of Python ints (PyBullet wants those). Do not modify them."""
+        return self.client_id, self._body, self._wheel_links, self._wheel_joints
+
+    def record_physics_step(self, joint_states) -> None:
+        """Account for one physics step the loop (:class:`SimBatch`) took of this simulation:
+        the clock, the drive energy (``|omega tau| dt`` of each wheel motor) and the wheel
+        joint readings (``getJointStates`` of ``wheel_joint_ids``) that :attr:`telemetry`
+        reports."""
+        dt = self.config.physics_dt_s
+        self.energy_j += sum(abs(s[1] * s[3]) for s in joint_states) * dt
+        self.time_s += dt
+        self._last_joints = joint_states
 
     def wheel_contact_inputs(self):
         """The wheel-soil step's inputs in the current state: ``(link_states (4, 13): position,
@@ -623,7 +651,7 @@ class SimBatch:
         rows = WHEELS * n
         # 5 columns unless a simulation uses an opt-in vertical scheme (its rows are wider;
         # the others' extra columns are 0, the explicit code)
-        width = max(sim.contact._sim_rows.shape[1] for sim in self.sims)
+        width = max(sim.contact.sim_rows.shape[1] for sim in self.sims)
         self._sim_rows = np.zeros((rows, width))
         self._soil_rows = np.zeros((rows, N_KERNEL_PARAMETERS))
         self._tan_rows = np.zeros(rows)
@@ -655,15 +683,15 @@ class SimBatch:
         for i, sim in enumerate(self.sims):
             contact = sim.contact
             # the objects themselves (not their ids, which a freed object's successor may reuse)
-            key = (contact._soil_rows, contact._sim_rows, sim.terrain, sim.deformation)
+            key = (contact.soil_rows, contact.sim_rows, sim.terrain, sim.deformation)
             seen = self._keys[i]
             if seen is not None and all(a is b for a, b in zip(key, seen)):
                 continue
             changed = True
             self._keys[i] = key
             rows = slice(WHEELS * i, WHEELS * (i + 1))
-            self._sim_rows[rows, :contact._sim_rows.shape[1]] = contact._sim_rows
-            self._soil_rows[rows, :N_KERNEL_PARAMETERS] = contact._soil_rows
+            self._sim_rows[rows, :contact.sim_rows.shape[1]] = contact.sim_rows
+            self._soil_rows[rows, :N_KERNEL_PARAMETERS] = contact.soil_rows
             self._soil_rows[rows, N_KERNEL_PARAMETERS:] = 0.0
             if _is_uniform_slope(sim.terrain):
                 # y * tan and the constant normal, as SlopeTerrain.height_and_normal gives them
@@ -705,14 +733,14 @@ class SimBatch:
                              f"{len(n_steps)}")
         self._refresh()
         counts = [int(k) for k in n_steps]
-        slip = np.concatenate([sim.contact._slip for sim in sims])
-        tan_beta = np.concatenate([sim.contact._tan_beta for sim in sims])
-        tel_rows = np.concatenate([sim.contact._telemetry_rows for sim in sims], axis=1)
+        states = [sim.contact.get_state() for sim in sims]
+        slip = np.concatenate([s for s, _ in states])
+        tan_beta = np.concatenate([tb for _, tb in states])
+        tel_rows = np.concatenate([sim.contact.telemetry_rows() for sim in sims], axis=1)
         get_links, apply_force, apply_torque = p.getLinkStates, p.applyExternalForce, \
             p.applyExternalTorque
         step_sim, get_joints, world = p.stepSimulation, p.getJointStates, p.WORLD_FRAME
-        handles = [(sim.client_id, sim._body, sim._wheel_links, sim._wheel_joints,
-                    sim.config.physics_dt_s) for sim in sims]
+        handles = [sim.bullet_handles for sim in sims]
         all_active = tuple(range(len(sims)))
         for k in range(max(counts, default=0)):
             active = all_active if all(c > k for c in counts) else tuple(
@@ -746,30 +774,24 @@ class SimBatch:
             for pos, i in deform:  # and the wheels' pass, back into the grid
                 sims[i].deformation.write(state, normal, ground, soil_rows, tel, WHEELS * pos)
             if idx is None:
-                slip, tan_beta = tel[_N_TELEMETRY], tel[_N_TELEMETRY + 1]
-                tel_rows = tel[:_N_TELEMETRY]
+                slip, tan_beta = tel[N_TELEMETRY], tel[N_TELEMETRY + 1]
+                tel_rows = tel[:N_TELEMETRY]
             else:
                 slip = slip.copy()
                 tan_beta = tan_beta.copy()
-                slip[idx], tan_beta[idx] = tel[_N_TELEMETRY], tel[_N_TELEMETRY + 1]
+                slip[idx], tan_beta[idx] = tel[N_TELEMETRY], tel[N_TELEMETRY + 1]
                 tel_rows = tel_rows.copy()
-                tel_rows[:, idx] = tel[:_N_TELEMETRY]
+                tel_rows[:, idx] = tel[:N_TELEMETRY]
             fl, tl, pl = force.tolist(), torque.tolist(), state[:, 0:3].tolist()
             for pos, i in enumerate(active):
-                cid, body, links, joints, dt = handles[i]
+                cid, body, links, joints = handles[i]
                 base = WHEELS * pos
                 for w in range(WHEELS):
                     apply_force(body, links[w], fl[base + w], pl[base + w], world,
                                 physicsClientId=cid)
                     apply_torque(body, links[w], tl[base + w], world, physicsClientId=cid)
                 step_sim(physicsClientId=cid)
-                js = get_joints(body, joints, physicsClientId=cid)
-                sim = sims[i]
-                sim.energy_j += sum(abs(s[1] * s[3]) for s in js) * dt
-                sim.time_s += dt
-                sim._last_joints = js
+                sims[i].record_physics_step(get_joints(body, joints, physicsClientId=cid))
         for i, sim in enumerate(sims):
             rows = slice(WHEELS * i, WHEELS * (i + 1))
-            contact = sim.contact
-            contact._slip, contact._tan_beta = slip[rows], tan_beta[rows]
-            contact._telemetry_rows = tel_rows[:, rows]
+            sim.contact.set_step_result(slip[rows], tan_beta[rows], tel_rows[:, rows])

@@ -211,7 +211,7 @@ class RoverSlopeTraverseVectorEnv(VectorEnv):
         envs = self.envs
         for env, action in zip(envs, actions, strict=True):
             env.begin_step(action)
-        self._sim_batch().step([env.physics_steps_per_control for env in envs])
+        self.sim_batch().step([env.physics_steps_per_control for env in envs])
         rewards = np.zeros(self.num_envs, dtype=np.float64)
         terminations = np.zeros(self.num_envs, dtype=np.bool_)
         truncations = np.zeros(self.num_envs, dtype=np.bool_)
@@ -311,7 +311,9 @@ class RoverSlopeTraverseVectorEnv(VectorEnv):
                              f"{a[bad[0]].tolist()!r}")
         return np.clip(a, -1.0, 1.0)
 
-    def _sim_batch(self) -> SimBatch:
-        """The batch of the sub-envs' simulations (rebuilt if a sub-env rebuilt its sim)."""
+    def sim_batch(self) -> SimBatch:
+        """The batch of the sub-envs' simulations (rebuilt if a sub-env rebuilt its sim): the
+        physics loop :meth:`step` runs, for a caller that steps the sub-envs' simulations
+        itself (a planner's clones, :mod:`agents.candidates`)."""
         self._batch = SimBatch.of([env.sim for env in self.envs], self._batch)
         return self._batch

@@ -48,7 +48,7 @@ from .terramechanics.kinematics import relax_slip_kernel
 from .terramechanics.soil import SoilParameters, WheelGeometry
 
 __all__ = ["WheelSoilContact", "ContactTelemetry", "wheel_contact", "wheel_contact_numpy",
-           "HAVE_NUMBA", "VERTICAL_SCHEMES", "SLIP_DAMPING_SCHEMES"]
+           "HAVE_NUMBA", "VERTICAL_SCHEMES", "SLIP_DAMPING_SCHEMES", "N_TELEMETRY"]
 
 try:
     import numba as _numba
@@ -87,7 +87,7 @@ class ContactTelemetry(NamedTuple):
 REST_WEIGHT_FLOOR = 1e-6
 
 #: Rows of the step's telemetry array: the ContactTelemetry fields, then the two slip states.
-_N_TELEMETRY = len(ContactTelemetry._fields)
+N_TELEMETRY = len(ContactTelemetry._fields)
 
 
 @_jit
@@ -420,12 +420,47 @@ class WheelSoilContact:
         """Zero the slip states (wheels at rest, soil undeformed sideways) and the telemetry."""
         self._slip = np.zeros(self.n_wheels)
         self._tan_beta = np.zeros(self.n_wheels)
-        self._telemetry_rows = np.zeros((_N_TELEMETRY, self.n_wheels))
+        self._telemetry_rows = np.zeros((N_TELEMETRY, self.n_wheels))
 
     @property
     def telemetry(self) -> ContactTelemetry:
         """Contact state of the last :meth:`step` (zeros before the first), as copies."""
         return ContactTelemetry(*self._telemetry_rows.copy())
+
+    @property
+    def sim_rows(self) -> np.ndarray:
+        """Each wheel's numerical parameters, the contact step's ``sim_rows`` (n_wheels, 5 or
+        wider; see :func:`wheel_contact`), for a caller that runs the step itself on the
+        wheels of several rovers (:class:`rover_env.sim.SimBatch`, the benchmark).
+
+        The contact's own array, not a copy: do not modify it. It is fixed for the contact's
+        life, so its identity tells such a caller that its copy is current."""
+        return self._sim_rows
+
+    @property
+    def soil_rows(self) -> np.ndarray:
+        """Each wheel's soil parameters, the contact step's ``soil_rows`` (n_wheels,
+        ``N_KERNEL_PARAMETERS``), for the same callers as :attr:`sim_rows`.
+
+        The contact's own array, not a copy: do not modify it. Setting :attr:`soil` replaces
+        it (never changes it in place), so its identity tells a caller whether the soil
+        changed since it copied the rows."""
+        return self._soil_rows
+
+    def telemetry_rows(self) -> np.ndarray:
+        """The last step's telemetry as the contact step returns it, (N_TELEMETRY, n_wheels)
+        rows in the order of :class:`ContactTelemetry`, a copy: the form a caller that steps
+        several rovers' wheels at once keeps them in (:meth:`set_step_result`)."""
+        return self._telemetry_rows.copy()
+
+    def set_step_result(self, slip: np.ndarray, tan_beta: np.ndarray,
+                        telemetry_rows: np.ndarray) -> None:
+        """Take the result of contact steps run outside this object (one kernel call for the
+        wheels of several rovers, :class:`rover_env.sim.SimBatch`): the new slip states
+        ``(slip_ratio, tan_slip_angle)``, each (n_wheels,), and the telemetry rows
+        (N_TELEMETRY, n_wheels), stored as :meth:`step` stores its own (not copied)."""
+        self._slip, self._tan_beta = slip, tan_beta
+        self._telemetry_rows = telemetry_rows
 
     def get_state(self) -> tuple[np.ndarray, np.ndarray]:
         """Copies of the slip states ``(slip_ratio, tan_slip_angle)`` (for snapshots)."""
@@ -450,6 +485,5 @@ class WheelSoilContact:
         force, torque, tel = wheel_contact(link_states, normal, ground_m, self._slip,
                                            self._tan_beta, self._sim_rows, self._soil_rows,
                                            QUADRATURE_TABLE)
-        self._slip, self._tan_beta = tel[_N_TELEMETRY], tel[_N_TELEMETRY + 1]
-        self._telemetry_rows = tel[:_N_TELEMETRY]
+        self.set_step_result(tel[N_TELEMETRY], tel[N_TELEMETRY + 1], tel[:N_TELEMETRY])
         return force, torque

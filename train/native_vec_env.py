@@ -99,6 +99,13 @@ class NativeVecEnv(VecEnv):
         self._reset_options()
         return obs
 
+    def reset_with(self, seeds: Sequence[int | None], options: Sequence[dict]) -> np.ndarray:
+        """:meth:`reset` with one seed and one options dict per sub-env, as :meth:`seed` and
+        ``set_options`` leave them for the next reset: how a :class:`SubprocNativeVecEnv`
+        worker passes on the seeds and options of its share of the sub-envs."""
+        self._seeds, self._options = list(seeds), list(options)
+        return self.reset()
+
     def step_async(self, actions: np.ndarray) -> None:
         self._actions = actions
 
@@ -203,8 +210,7 @@ def _worker(remote, parent_remote, spec: dict) -> None:
                     venv.step_async(data)
                     remote.send(venv.step_wait())
                 elif cmd == "reset":
-                    venv._seeds, venv._options = data
-                    obs = venv.reset()
+                    obs = venv.reset_with(*data)
                     remote.send((obs, venv.reset_infos))
                 elif cmd == "spaces":
                     remote.send((venv.observation_space, venv.action_space))

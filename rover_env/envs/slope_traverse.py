@@ -449,6 +449,13 @@ class RoverSlopeTraverseEnv(gym.Env, EzPickle):
         EzPickle.__setstate__(self, state)
         self.spec = state["spec"]
 
+    @property
+    def constructor_kwargs(self) -> dict[str, Any]:
+        """The keyword arguments a copy of this env is built from (``config.to_kwargs()``, or
+        ``condition=`` and its overriding arguments), a new dict: what a planner passes to
+        build clones that play the env's episodes."""
+        return dict(self._ezpickle_kwargs)
+
     # ------------------------------------------------------------------ settings (read-only)
     @property
     def config(self) -> EnvConfig:

@@ -66,7 +66,7 @@ def main(argv=None) -> dict:
                     for wheel in args.wheel_rad_s:
                         step = (math.radians(crab), math.radians(psi), wheel)
                         for _ in range(args.hold):
-                            sim.set_commands(*cem._commands(sim, *step))
+                            sim.set_commands(*cem.step_commands(sim, *step))
                             sim.step(u.physics_steps_per_control)
                         f = sim.slope_frame()
                         rows.append({"crab_deg": crab, "heading_offset_deg": psi,
