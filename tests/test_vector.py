@@ -315,17 +315,17 @@ def test_contact_rows_of_several_rovers_equal_each_rovers_own_step_bit_for_bit()
         inputs.append(sim.wheel_contact_inputs())
     try:
         stacked = [np.concatenate([x[j] for x in inputs]) for j in range(3)]
-        slip = np.concatenate([s.contact._slip for s in sims])
-        tan_beta = np.concatenate([s.contact._tan_beta for s in sims])
-        sim_rows = np.concatenate([s.contact._sim_rows for s in sims])
-        soil_rows = np.concatenate([s.contact._soil_rows for s in sims])
+        slip = np.concatenate([s.contact.get_state()[0] for s in sims])
+        tan_beta = np.concatenate([s.contact.get_state()[1] for s in sims])
+        sim_rows = np.concatenate([s.contact.sim_rows for s in sims])
+        soil_rows = np.concatenate([s.contact.soil_rows for s in sims])
         assert len(np.unique(soil_rows, axis=0)) == 3
         force, torque, tel = wheel_contact(*stacked, slip, tan_beta, sim_rows, soil_rows,
                                            QUADRATURE_TABLE)
         for k, sim in enumerate(sims):
             c = sim.contact
-            f1, t1, tel1 = wheel_contact(*inputs[k], c._slip, c._tan_beta, c._sim_rows,
-                                         c._soil_rows, QUADRATURE_TABLE)
+            f1, t1, tel1 = wheel_contact(*inputs[k], *c.get_state(), c.sim_rows, c.soil_rows,
+                                         QUADRATURE_TABLE)
             rows = slice(4 * k, 4 * k + 4)
             np.testing.assert_array_equal(force[rows], f1)
             np.testing.assert_array_equal(torque[rows], t1)

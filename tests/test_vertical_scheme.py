@@ -47,14 +47,14 @@ def test_default_is_explicit_with_the_five_column_rows():
     assert SimConfig().slip_damping_scheme == "implicit"
     sim = RoverSim(FlatTerrain(), TABLE1, SimConfig(slip_damping_scheme="explicit"))
     try:
-        assert sim.contact._sim_rows.shape == (4, 5)
+        assert sim.contact.sim_rows.shape == (4, 5)
     finally:
         sim.close()
     wide = RoverSim(FlatTerrain(), TABLE1, SimConfig(vertical_scheme="substep",
                                                     vertical_substeps=3,
                                                     slip_damping_scheme="explicit"))
     try:
-        np.testing.assert_array_equal(wide.contact._sim_rows[0, 5:], [2.0, 9.0, 3.0])
+        np.testing.assert_array_equal(wide.contact.sim_rows[0, 5:], [2.0, 9.0, 3.0])
     finally:
         wide.close()
 
