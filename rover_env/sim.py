@@ -86,7 +86,7 @@ __all__ = ["SimConfig", "RoverSim", "WheelTelemetry", "RoverPose", "quat_to_matr
            "physics_steps_per_period", "WHEEL_LINK_MASS_KG", "max_stable_physics_dt_s"]
 
 #: Default physics step: 120 Hz, the largest step that passes the convergence checks against
-#: 1/240 s (PyBullet's default, the default until the speed round): with the implicit slip
+#: 1/240 s (PyBullet's default, and the env's earlier one): with the implicit slip
 #: damping (``SimConfig``'s default with it) the paper's five cases within 0.78 mm / 0.035 deg
 #: of the explicit 1/240 s runs (docs/experiments/vertical_scheme.md); with the explicit
 #: damper 1/100 s already drifts 1.4 mm / 0.18 deg, 1/80 s 51 mm (docs/experiments/physics_dt.md).

@@ -1,4 +1,4 @@
-"""Distil the privileged teacher into a deployable student by DAgger (issue 21, section 2).
+"""Distil the privileged teacher into a deployable student by DAgger (docs/experiments/student.md).
 
     python -m train.distill --out runs/student_s1 --seed 1                       # train
     python -m train.distill --out runs/student_s1 --seed 1 --iterations 6 --resume  # 2 more

@@ -1,4 +1,4 @@
-"""Fine-tune a distilled student with PPO on the benchmark's reward (issue 21, section 2).
+"""Fine-tune a distilled student with PPO on the benchmark's reward (docs/experiments/student.md).
 
     python -m train.finetune_student --student runs/student/s1/student.zip \
         --out runs/student/s1_ppo --seed 1 --steps 200000 --select-episodes 100

@@ -372,15 +372,16 @@ class RoverSlopeTraverseEnv(gym.Env, EzPickle):
     ## Version History
 
     - v1: the dynamics changed since v0: the zero action drives straight at the nominal wheel
-      speed (``nominal_wheel_speed_rad_s``, the paper's 12 rpm; in v0 action 0 was 0 rad/s:
-      commit 3fb53eb), and each wheel gets the full wrench of the soil stresses (the lateral
-      stresses' aligning and overturning moments and the resisting torque about the
-      ground-plane lateral axis, 66b8f2d; the aligning moment faded at rest, 8cd38b3). Added
+      speed (``nominal_wheel_speed_rad_s``, the paper's 12 rpm; in v0 action 0 was 0 rad/s),
+      and each wheel gets the full wrench of the soil stresses (the lateral stresses' aligning
+      and overturning moments and the resisting torque about the ground-plane lateral axis;
+      the aligning moment faded at rest). Added
       ``condition=`` (the benchmark conditions of :mod:`rover_env.conditions` through the
-      registry). The default physics step is 1/120 s (1/240 s before the speed round; the
+      registry). The default physics step is 1/120 s (earlier 1/240 s; the
       paper's cases move by at most 0.18 mm / 0.004 deg, ``physics_dt_s=1/240`` gives the
       earlier step). The "rgb_array" frame draws the course (slope grid, corridor, goal line,
-      ruts) with the camera's up the world's vertical; the dynamics are the same.
+      ruts) with the camera's up the world's vertical; the dynamics are the same. Added
+      ``contact_model=`` (the paper's wheel-soil model by default, its episodes unchanged).
     - v0: initial version.
     """
 
