@@ -270,17 +270,17 @@ class SlopeTraverseTask:
         cfg = self.config
         w = cfg.reward_weights
         failed = reason is not None and reason != "goal_reached"
-        values = (
-            w["progress"] * progress_m,
-            -w["cross_track"] * cross_track_error_m * cfg.control_period_s,
-            -w["energy"] * energy_j,
-            w["success"] if reason == "goal_reached" else 0.0,
-            -w["failure"] if failed else 0.0,
-        )
+        terms = {
+            "reward_progress": w["progress"] * progress_m,
+            "reward_cross_track": -w["cross_track"] * cross_track_error_m * cfg.control_period_s,
+            "reward_energy": -w["energy"] * energy_j,
+            "reward_success": w["success"] if reason == "goal_reached" else 0.0,
+            "reward_failure": -w["failure"] if failed else 0.0,
+        }
         reward = 0.0
-        for value in values:
+        for value in terms.values():  # summed in REWARD_NAMES' order, term by term
             reward += value
-        return float(reward), dict(zip(REWARD_NAMES, values, strict=True))
+        return float(reward), terms
 
     @staticmethod
     def zero_reward_info() -> dict[str, float]:
