@@ -92,47 +92,32 @@ def run_episode(agent, env, seed: int | None = None, record_trajectory: bool = F
     return log.outcome(info, truncated)
 
 
-#: What ``gym.make`` wraps an env in without changing its observations, actions or rewards.
-_BOOKKEEPING_WRAPPERS = ("TimeLimit", "OrderEnforcing", "PassiveEnvChecker")
-
-
-def _only_bookkeeping_wrappers(env) -> bool:
-    while env is not env.unwrapped:
-        if type(env).__name__ not in _BOOKKEEPING_WRAPPERS:
-            return False
-        env = env.env
-    return True
-
-
 def run_episodes(agents: Sequence, envs: Sequence, seeds: Sequence[int],
                  record_trajectory: Callable[[int], bool] = lambda k: False) -> list[dict]:
     """The episodes of ``seeds`` (episode ``k`` is ``reset(seed=seeds[k])``), played on the
     envs (``gym.make`` envs of :class:`~rover_env.envs.slope_traverse.RoverSlopeTraverseEnv`,
-    each with its own agent, ``agents[i]`` for ``envs[i]``) in lock-step: every env that has an
-    episode running takes its agent's action, their physics steps run together
-    (:class:`rover_env.sim.SimBatch`: one call of the compiled wheel-soil step for all wheels),
-    and an env whose episode ends starts the next seed. Each episode's outcome is
-    :func:`run_episode`'s for its seed (the agent reset by ``episode_start`` at each episode's
-    first step); ``record_trajectory(k)`` says whether episode ``k`` keeps its trajectory. The
-    time limit is each env's ``spec.max_episode_steps`` (``gym.make``'s ``TimeLimit``). The
-    envs' physics is stepped here, past their wrappers: an env wrapped in anything but
-    ``gym.make``'s ``TimeLimit``, ``OrderEnforcing`` and ``PassiveEnvChecker`` is a
-    ValueError. Envs beyond ``len(seeds)`` are not used. Returns the outcomes in the order of
-    ``seeds``."""
-    from rover_env.sim import SimBatch
+    each with its own agent, ``agents[i]`` for ``envs[i]``) in lock-step
+    (:class:`rover_env.vector.LockStep`, the vector env's loop): every env that has an episode
+    running takes its agent's action, their physics steps run together (one call of the
+    compiled wheel-soil step for all wheels), and an env whose episode ends starts the next
+    seed. Each episode's outcome is :func:`run_episode`'s for its seed (the agent reset by
+    ``episode_start`` at each episode's first step); ``record_trajectory(k)`` says whether
+    episode ``k`` keeps its trajectory. The time limit is each env's ``spec.max_episode_steps``
+    (``gym.make``'s ``TimeLimit``). The envs' physics is stepped past their wrappers: an env
+    wrapped in anything but ``gym.make``'s ``TimeLimit``, ``OrderEnforcing`` and
+    ``PassiveEnvChecker`` is a ValueError (:func:`rover_env.vector.check_lockstep_envs`).
+    Envs beyond ``len(seeds)`` are not used. Returns the outcomes in the order of ``seeds``."""
+    from rover_env.vector import LockStep, check_lockstep_envs
 
     if len(agents) != len(envs) or not envs:
         raise ValueError(f"run_episodes needs one agent per env, got {len(agents)} agents and "
                          f"{len(envs)} envs")
-    for env in envs:
-        if env.unwrapped is not env and not _only_bookkeeping_wrappers(env):
-            raise ValueError(f"run_episodes steps the envs' physics itself and so takes envs "
-                             f"with no wrappers but gym.make's bookkeeping ones ({env})")
+    check_lockstep_envs(envs, "run_episodes")
     envs, agents = list(envs)[:len(seeds)], list(agents)[:len(seeds)]  # one per episode at most
     if not envs:
         return []
-    bases = [env.unwrapped for env in envs]
-    limits = [env.spec.max_episode_steps if env.spec is not None else None for env in envs]
+    lockstep = LockStep(envs, [env.spec.max_episode_steps if env.spec is not None else None
+                               for env in envs])
     queue = list(enumerate(seeds))[::-1]
     outcomes: dict[int, dict] = {}
     running: list[dict | None] = [None] * len(envs)
@@ -142,31 +127,22 @@ def run_episodes(agents: Sequence, envs: Sequence, seeds: Sequence[int],
             running[i] = None
             return
         k, seed = queue.pop()
-        obs, info = envs[i].reset(seed=seed)
-        running[i] = {"k": k, "obs": obs, "steps": 0,
-                      "log": _EpisodeLog(envs[i], info, record_trajectory(k))}
+        obs, info = lockstep.reset(i, seed=seed)
+        running[i] = {"k": k, "obs": obs, "log": _EpisodeLog(envs[i], info, record_trajectory(k))}
 
     for i in range(len(envs)):
         start(i)
-    batch = None
     while any(r is not None for r in running):
-        for i, run in enumerate(running):
-            if run is not None:
-                action, _ = agents[i].predict(run["obs"], state=None,
-                                              episode_start=np.array([run["steps"] == 0]),
-                                              deterministic=True)
-                bases[i].begin_step(action)
-        batch = SimBatch.of([b.sim for b in bases], batch)
-        batch.step([b.physics_steps_per_control if r is not None else 0
-                    for b, r in zip(bases, running, strict=True)])
-        for i, run in enumerate(running):
-            if run is None:
+        actions = [None if run is None else agents[i].predict(
+            run["obs"], state=None, episode_start=np.array([lockstep.elapsed_steps[i] == 0]),
+            deterministic=True)[0] for i, run in enumerate(running)]
+        for i, result in enumerate(lockstep.step(actions)):
+            if result is None:
                 continue
-            obs, reward, terminated, truncated, info = bases[i].finish_step()
-            run["steps"] += 1
+            obs, reward, terminated, truncated, info = result
+            run = running[i]
             run["obs"] = obs
             run["log"].add(reward, info)
-            truncated = truncated or (limits[i] is not None and run["steps"] >= limits[i])
             if terminated or truncated:
                 outcomes[run["k"]] = run["log"].outcome(info, truncated)
                 start(i)

@@ -57,7 +57,8 @@ from .envs.slope_traverse import RoverSlopeTraverseEnv
 from .sim import SimBatch
 from .validation import is_int
 
-__all__ = ["RoverSlopeTraverseVectorEnv", "per_env_entries", "sub_env_kwargs", "unbatch_info"]
+__all__ = ["BOOKKEEPING_WRAPPERS", "LockStep", "RoverSlopeTraverseVectorEnv", "check_lockstep_envs",
+           "per_env_entries", "sub_env_kwargs", "unbatch_info"]
 
 
 def sub_env_kwargs(num_envs: int, env_kwargs: Mapping[str, Any],
@@ -113,6 +114,104 @@ def unbatch_info(infos: dict[str, Any], num_envs: int) -> list[dict[str, Any]]:
     return out
 
 
+#: What ``gym.make`` wraps an env in without changing its observations, actions or rewards.
+BOOKKEEPING_WRAPPERS = ("TimeLimit", "OrderEnforcing", "PassiveEnvChecker")
+
+
+def check_lockstep_envs(envs: Sequence, caller: str) -> None:
+    """ValueError naming ``caller`` unless every env is a :class:`RoverSlopeTraverseEnv` or
+    wrapped only in ``gym.make``'s bookkeeping wrappers (:data:`BOOKKEEPING_WRAPPERS`): a
+    lock-step loop steps the envs' physics past their wrappers, so any other wrapper would be
+    skipped."""
+    for env in envs:
+        inner = env
+        while inner is not inner.unwrapped:
+            if type(inner).__name__ not in BOOKKEEPING_WRAPPERS:
+                raise ValueError(f"{caller} steps the envs' physics itself and so takes envs "
+                                 f"with no wrappers but gym.make's bookkeeping ones ({env})")
+            inner = inner.env
+
+
+class LockStep:
+    """Envs whose control steps run together, the loop of :class:`RoverSlopeTraverseVectorEnv`
+    and of :func:`agents.rollout.run_episodes`: per :meth:`step`, every env given an action sets
+    it (``begin_step``), the physics steps of all of them run as one :class:`~rover_env.sim.
+    SimBatch` step (one call of the compiled wheel-soil kernel for all wheels per physics step),
+    then each finishes its control step (``finish_step``: reward, end, observation) and its time
+    limit truncates the episode as ``gym.make``'s ``TimeLimit`` does. Choosing the actions and
+    resetting an env whose episode ended (:meth:`reset`) are the caller's.
+
+    Args:
+        envs: :class:`RoverSlopeTraverseEnv` s, or ``gym.make`` envs of it (their ``reset`` is
+            called, their ``step`` bypassed; :func:`check_lockstep_envs`).
+        max_episode_steps: the time limit in control steps since the env's last :meth:`reset`,
+            one for all envs or a sequence of one per env; None: no limit.
+    """
+
+    def __init__(self, envs: Sequence,
+                 max_episode_steps: int | None | Sequence[int | None] = None) -> None:
+        check_lockstep_envs(envs, "LockStep")
+        #: The envs as given (wrappers included).
+        self.envs: tuple = tuple(envs)
+        self._bases: tuple[RoverSlopeTraverseEnv, ...] = tuple(env.unwrapped for env in envs)
+        n = len(self.envs)
+        limits = (list(max_episode_steps) if isinstance(max_episode_steps, Sequence)
+                  else [max_episode_steps] * n)
+        if len(limits) != n:
+            raise ValueError(f"max_episode_steps must have one entry per env ({n}), got "
+                             f"{len(limits)}")
+        #: Each env's time limit in control steps (None: none).
+        self.max_episode_steps: list[int | None] = [None if m is None else int(m)
+                                                    for m in limits]
+        #: Control steps of each env since its last :meth:`reset`.
+        self.elapsed_steps = np.zeros(n, dtype=np.int64)
+        self._batch: SimBatch | None = None
+
+    def reset(self, i: int, *, seed: int | None = None,
+              options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict[str, Any]]:
+        """Start a new episode of env ``i`` (through its wrappers) and its time limit's count:
+        the env's ``reset(seed=seed, options=options)``."""
+        obs, info = self.envs[i].reset(seed=seed, options=options)
+        self.elapsed_steps[i] = 0
+        return obs, info
+
+    def step(self, actions: Sequence[np.ndarray | None]) -> list[tuple | None]:
+        """One control step of each env whose action is not None (the others sit it out).
+        Returns, per env, its ``(obs, reward, terminated, truncated, info)`` (``truncated`` by
+        the time limit), or None for an env that sat out."""
+        bases = self._bases
+        if len(actions) != len(bases):
+            raise ValueError(f"actions must have one entry per env ({len(bases)}), got "
+                             f"{len(actions)}")
+        for base, action in zip(bases, actions, strict=True):
+            if action is not None:
+                base.begin_step(action)
+        self.sim_batch().step([0 if action is None else base.physics_steps_per_control
+                               for base, action in zip(bases, actions, strict=True)])
+        results: list[tuple | None] = []
+        for i, (base, action) in enumerate(zip(bases, actions, strict=True)):
+            if action is None:
+                results.append(None)
+                continue
+            obs, reward, terminated, truncated, info = base.finish_step()
+            self.elapsed_steps[i] += 1
+            limit = self.max_episode_steps[i]
+            truncated = bool(truncated or (limit is not None
+                                           and self.elapsed_steps[i] >= limit))
+            results.append((obs, reward, terminated, truncated, info))
+        return results
+
+    def sim_batch(self) -> SimBatch:
+        """The batch of the envs' simulations that :meth:`step` runs (rebuilt if an env rebuilt
+        its sim)."""
+        self._batch = SimBatch.of([base.sim for base in self._bases], self._batch)
+        return self._batch
+
+    def drop_batch(self) -> None:
+        """Forget the batch (its simulations were closed); :meth:`sim_batch` builds a new one."""
+        self._batch = None
+
+
 class RoverSlopeTraverseVectorEnv(VectorEnv):
     """``num_envs`` :class:`RoverSlopeTraverseEnv` sub-envs stepped together (module docstring).
 
@@ -156,10 +255,11 @@ class RoverSlopeTraverseVectorEnv(VectorEnv):
                 env.close()
             raise
         self.envs: tuple[RoverSlopeTraverseEnv, ...] = tuple(envs)
+        #: The loop :meth:`step` runs: the sub-envs' batched physics, their time limits.
+        self._lockstep = LockStep(self.envs, max_episode_steps)
         #: Each sub-env's keyword arguments.
         self.env_kwargs: tuple[dict[str, Any], ...] = tuple(kwargs_list)
         self.num_envs = int(num_envs)
-        self.max_episode_steps = None if max_episode_steps is None else int(max_episode_steps)
         first = self.envs[0]
         for k, env in enumerate(self.envs):
             if env.action_space != first.action_space or (
@@ -172,11 +272,18 @@ class RoverSlopeTraverseVectorEnv(VectorEnv):
         self.render_mode = first.render_mode
         self.metadata = dict(self.metadata, render_fps=first.metadata["render_fps"])
         self._action_shape = (self.num_envs, *self.single_action_space.shape)
-        self._elapsed_steps = np.zeros(self.num_envs, dtype=np.int64)
         self._observations = np.zeros(self.observation_space.shape,
                                       dtype=self.observation_space.dtype)
         self._needs_reset = True
-        self._batch: SimBatch | None = None
+
+    @property
+    def max_episode_steps(self) -> int | None:
+        """The time limit of each sub-env's episodes in control steps (None: no limit)."""
+        return self._lockstep.max_episode_steps[0]
+
+    @max_episode_steps.setter
+    def max_episode_steps(self, value: int | None) -> None:
+        self._lockstep.max_episode_steps = [None if value is None else int(value)] * self.num_envs
 
     # ------------------------------------------------------------------ gymnasium API
     def reset(self, *, seed: int | Sequence[int | None] | None = None,
@@ -195,9 +302,8 @@ class RoverSlopeTraverseVectorEnv(VectorEnv):
             raise ValueError("options['reset_mask'] needs a full reset() first")
         infos: dict[str, Any] = {}
         for i in np.flatnonzero(mask):
-            obs, info = self.envs[i].reset(seed=seeds[i], options=options)
+            obs, info = self._lockstep.reset(int(i), seed=seeds[i], options=options)
             self._observations[i] = obs
-            self._elapsed_steps[i] = 0
             infos = self._add_info(infos, info, int(i))
         self._needs_reset = False
         return self._observations.copy(), infos
@@ -208,23 +314,15 @@ class RoverSlopeTraverseVectorEnv(VectorEnv):
         if self._needs_reset:
             raise gym.error.ResetNeeded("call reset() before step()")
         actions = self._checked_actions(actions)
-        envs = self.envs
-        for env, action in zip(envs, actions, strict=True):
-            env.begin_step(action)
-        self.sim_batch().step([env.physics_steps_per_control for env in envs])
         rewards = np.zeros(self.num_envs, dtype=np.float64)
         terminations = np.zeros(self.num_envs, dtype=np.bool_)
         truncations = np.zeros(self.num_envs, dtype=np.bool_)
         infos: dict[str, Any] = {}
-        self._elapsed_steps += 1
-        for i, env in enumerate(envs):
-            obs, rewards[i], terminations[i], _, info = env.finish_step()
-            truncations[i] = (self.max_episode_steps is not None
-                              and self._elapsed_steps[i] >= self.max_episode_steps)
+        for i, result in enumerate(self._lockstep.step(actions)):
+            obs, rewards[i], terminations[i], truncations[i], info = result
             if terminations[i] or truncations[i]:
                 infos = self._add_info(infos, {"final_obs": obs, "final_info": info}, i)
-                obs, info = env.reset()
-                self._elapsed_steps[i] = 0
+                obs, info = self._lockstep.reset(i)
             self._observations[i] = obs
             infos = self._add_info(infos, info, i)
         return self._observations.copy(), rewards, terminations, truncations, infos
@@ -237,7 +335,8 @@ class RoverSlopeTraverseVectorEnv(VectorEnv):
         """Close every sub-env (disconnect its PyBullet client)."""
         for env in getattr(self, "envs", ()):  # (also from __del__ of a failed constructor)
             env.close()
-        self._batch = None
+        if hasattr(self, "_lockstep"):
+            self._lockstep.drop_batch()
         self._needs_reset = True
 
     # ------------------------------------------------------------------ sub-env access
@@ -315,5 +414,4 @@ class RoverSlopeTraverseVectorEnv(VectorEnv):
         """The batch of the sub-envs' simulations (rebuilt if a sub-env rebuilt its sim): the
         physics loop :meth:`step` runs, for a caller that steps the sub-envs' simulations
         itself (a planner's clones, :mod:`agents.candidates`)."""
-        self._batch = SimBatch.of([env.sim for env in self.envs], self._batch)
-        return self._batch
+        return self._lockstep.sim_batch()

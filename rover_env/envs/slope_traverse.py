@@ -589,19 +589,19 @@ class RoverSlopeTraverseEnv(gym.Env, EzPickle):
 
     def begin_step(self, action: np.ndarray) -> None:
         """The first half of :meth:`step`: check the action (clipped to [-1, 1]; ValueError
-        unless 8 finite real numbers) and set it as the motor commands. Whoever steps several
-        envs' physics together (``SimBatch``: :mod:`rover_env.vector`,
-        :func:`agents.rollout.run_episodes`) then runs ``physics_steps_per_control`` physics
-        steps of this env's sim and calls :meth:`finish_step`."""
+        unless 8 finite real numbers) and set it as the motor commands. The loop that steps
+        several envs' physics together (:class:`rover_env.vector.LockStep`) then runs
+        ``physics_steps_per_control`` physics steps of this env's sim and calls
+        :meth:`finish_step`."""
         if self.sim is None:
             raise RuntimeError("call reset() before step()")
         self.sim.set_commands(*self.action_scaling.commands(_checked_action(action)))
 
     def finish_step(self) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         """The second half of :meth:`step`, once the control period's physics has run: read the
-        state, reward, check the end, observe. :class:`rover_env.vector.
-        RoverSlopeTraverseVectorEnv` calls it for each sub-env after stepping all their physics
-        together, so a sub-env's step is this env's step."""
+        state, reward, check the end, observe. :class:`rover_env.vector.LockStep` calls it for
+        each env after stepping all their physics together, so a sub-env's step is this env's
+        step."""
         state = self._read_state()
         reward, reward_info, reason = self.task.after_step(state.frame, self.sim.energy_j,
                                                            state.telemetry.slip_ratio)
