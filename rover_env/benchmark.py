@@ -177,7 +177,8 @@ class _SharedWorld:
             joints = [p.getJointState(src, j, physicsClientId=scid)[:2]
                       for j in range(p.getNumJoints(src, physicsClientId=scid))]
             for i in range(n):
-                rover = Rover(cid, wheel_torque_limit_nm=sim.config.wheel_torque_limit_nm)
+                rover = Rover(cid, wheel_torque_limit_nm=sim.config.wheel_torque_limit_nm,
+                              physics_dt_s=sim.config.physics_dt_s)
                 dx = SHARED_WORLD_SPACING_M * (i - (n - 1) / 2)
                 p.resetBasePositionAndOrientation(rover.body_id, (pos[0] + dx, pos[1], pos[2]),
                                                   orn, physicsClientId=cid)

@@ -297,6 +297,7 @@ class EnvConfig:
     bog_arm_time_s: float = 10.0
     bog_max_slip: float = 0.9
     control_period_s: float = 0.1
+    # the gym.make keyword; validated equal to sim.physics_dt_s, the value everything reads
     physics_dt_s: float = DEFAULT_PHYSICS_DT_S
     sim: SimConfig | Mapping[str, float] | None = None
     max_steering_deg: float = DEFAULT_MAX_STEERING_DEG
@@ -469,15 +470,15 @@ class EnvConfig:
         gravity_m_s2 = self.sim.gravity_m_s2
         model = self.contact_model
         _check_bearing("soil", given_soil, soil, wheel, gravity_m_s2, model)
-        _check_stable_step("soil", given_soil, soil, wheel, gravity_m_s2, self.physics_dt_s,
-                           model)
+        physics_dt_s = self.sim.physics_dt_s
+        _check_stable_step("soil", given_soil, soil, wheel, gravity_m_s2, physics_dt_s, model)
         if self.randomize:
             for scaled in range_soils:
                 _check_bearing("soil_ranges", ranges, scaled, wheel, gravity_m_s2, model)
                 _check_stable_step("soil_ranges", ranges, scaled, wheel, gravity_m_s2,
-                                   self.physics_dt_s, model)
+                                   physics_dt_s, model)
         # the physics steps of a control step (an integer number, else a ValueError)
-        physics_steps_per_period(self.control_period_s, self.physics_dt_s, "control_period_s")
+        physics_steps_per_period(self.control_period_s, physics_dt_s, "control_period_s")
         # the action scaling validates its three fields (steering and motor limits included)
         # and is built once: the action_scaling property
         scaling = self.action_scaling
@@ -572,7 +573,7 @@ class EnvConfig:
     @functools.cached_property
     def physics_steps_per_control(self) -> int:
         """Physics steps per control step."""
-        return physics_steps_per_period(self.control_period_s, self.physics_dt_s)
+        return physics_steps_per_period(self.control_period_s, self.sim.physics_dt_s)
 
     @functools.cached_property
     def bog_window_steps(self) -> int:

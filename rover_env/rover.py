@@ -108,6 +108,10 @@ class Rover:
         urdf_path: URDF to load; DEFAULT_URDF_PATH if None. It must use the link and joint
             names of the default URDF.
         wheel_torque_limit_nm: drive torque limit of each wheel motor (> 0).
+        physics_dt_s: the client's physics step [s], from which the steering loop's gain is
+            derived (:class:`rover_env.sim.RoverSim` passes its ``SimConfig``'s, the value it
+            sets the client's step to); None: read from the client at every steering command
+            (a rover in a client whose step its caller sets and may change).
 
     Attributes:
         body_id: PyBullet body unique id.
@@ -126,8 +130,11 @@ class Rover:
         base_orientation_xyzw: Sequence[float] = (0.0, 0.0, 0.0, 1.0),
         urdf_path: str | pathlib.Path | None = None,
         wheel_torque_limit_nm: float = WHEEL_TORQUE_LIMIT_NM,
+        physics_dt_s: float | None = None,
     ) -> None:
         self.wheel_torque_limit_nm = positive("wheel_torque_limit_nm", wheel_torque_limit_nm)
+        self._physics_dt_s = None if physics_dt_s is None else positive("physics_dt_s",
+                                                                        physics_dt_s)
         self.client_id = int(client_id)
         self.urdf_path = pathlib.Path(urdf_path) if urdf_path is not None else DEFAULT_URDF_PATH
         if not self.urdf_path.is_file():
@@ -250,11 +257,14 @@ class Rover:
         Position control with torque limit STEER_TORQUE_LIMIT_NM, slew-rate limit
         STEER_MAX_SPEED_RAD_S and time constant STEER_TIME_CONSTANT_S; angles are clipped to
         +-STEER_LIMIT_RAD. Holds until the next call. The PyBullet position gain is derived
-        from the physics time step at the time of the call: call again after setTimeStep.
+        from the physics step (the constructor's ``physics_dt_s``; without it the client's at
+        the time of the call: then call again after setTimeStep).
         """
         target = np.clip(_vector(angles_rad, 4, "angles_rad"), -STEER_LIMIT_RAD, STEER_LIMIT_RAD)
         self._steer_target_rad = target
-        dt_s = p.getPhysicsEngineParameters(physicsClientId=self.client_id)["fixedTimeStep"]
+        dt_s = self._physics_dt_s
+        if dt_s is None:
+            dt_s = p.getPhysicsEngineParameters(physicsClientId=self.client_id)["fixedTimeStep"]
         gain = min(1.0, dt_s / STEER_TIME_CONSTANT_S)
         for j, q in zip(self._steer_joints, target.tolist(), strict=True):
             # setJointMotorControlArray takes no maxVelocity, hence one call per joint.

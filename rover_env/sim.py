@@ -161,7 +161,8 @@ class SimConfig:
 
     Attributes:
         physics_dt_s: physics time step (PyBullet fixedTimeStep), in [MIN_PHYSICS_DT_S,
-            MAX_PHYSICS_DT_S].
+            MAX_PHYSICS_DT_S]. The simulation's one value of it: the client's time step, the
+            contact rows' step, the rover's steering gain and the clock are set from it.
         gravity_m_s2: gravity magnitude (Earth, ``rover_env.units.EARTH_GRAVITY_M_S2``: the
             paper's test bed), in (0, ``MAX_GRAVITY_M_S2``] m/s^2.
         relaxation_length_m: slip relaxation length sigma. 0.01 m, about a third of the contact
@@ -352,7 +353,8 @@ class RoverSim:
         p.setGravity(0.0, 0.0, -self.config.gravity_m_s2, physicsClientId=cid)
         self.terrain = terrain
         self.terrain_id = terrain.add_to_pybullet(cid)
-        self.rover = Rover(cid, wheel_torque_limit_nm=self.config.wheel_torque_limit_nm)
+        self.rover = Rover(cid, wheel_torque_limit_nm=self.config.wheel_torque_limit_nm,
+                           physics_dt_s=self.config.physics_dt_s)
         self._body = self.rover.body_id
         self._wheel_links = [int(i) for i in self.rover.wheel_link_ids]
         self._wheel_joints = [int(i) for i in self.rover.wheel_joint_ids]
@@ -652,6 +654,8 @@ class SimBatch:
         # 5 columns unless a simulation uses an opt-in vertical scheme (its rows are wider;
         # the others' extra columns are 0, the explicit code)
         width = max(sim.contact.sim_rows.shape[1] for sim in self.sims)
+        # copies of the contacts' rows (dt_s column included: each sim's SimConfig's), stacked
+        # for one kernel call; re-copied when a contact's rows change (_refresh)
         self._sim_rows = np.zeros((rows, width))
         self._soil_rows = np.zeros((rows, N_KERNEL_PARAMETERS))
         self._tan_rows = np.zeros(rows)

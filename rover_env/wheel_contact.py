@@ -376,6 +376,7 @@ class WheelSoilContact:
         self.gravity_m_s2 = float(gravity_m_s2)
         self.n_wheels = int(n_wheels)
         #: Each wheel's numerical parameters, a row of the contact step's ``sim_rows``.
+        # dt_s in every row: the compiled step takes numbers only (RoverSim passes its SimConfig's)
         row = [dt_s, relaxation_length_m, slip_damping_time_s, soil_damping_n_s_m,
                rest_speed_m_s]
         if vertical_scheme not in VERTICAL_SCHEMES:

@@ -483,7 +483,8 @@ class RoverSlopeTraverseEnv(gym.Env, EzPickle):
     bog_arm_time_s = _from_config("bog_arm_time_s")
     bog_max_slip = _from_config("bog_max_slip")
     control_period_s = _from_config("control_period_s")
-    physics_dt_s = _from_config("physics_dt_s")
+    physics_dt_s = property(lambda self: self._config.sim.physics_dt_s,
+                            doc="The physics step [s]: ``config.sim.physics_dt_s`` (read-only).")
     max_steering_deg = _from_config("max_steering_deg")
     max_wheel_speed_rad_s = _from_config("max_wheel_speed_rad_s")
     traction_margin_range = _from_config("traction_margin_range")
