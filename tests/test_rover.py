@@ -156,6 +156,27 @@ def test_steering_reaches_target(client):
     assert np.allclose(rover.steering_angles_rad()[:2], [np.pi / 2, -np.pi / 2], atol=0.02)
 
 
+def test_steering_from_the_given_physics_step_is_that_of_the_clients(client):
+    """A rover given the physics step (RoverSim gives its SimConfig's) steers exactly as one
+    that reads the client's step back."""
+    angles = []
+    for dt_s in (None, DT_S):
+        cid = p.connect(p.DIRECT)
+        try:
+            p.setGravity(0, 0, -9.81, physicsClientId=cid)
+            p.setTimeStep(DT_S, physicsClientId=cid)
+            rover = Rover(cid, physics_dt_s=dt_s)
+            _fix_base(rover, cid)
+            rover.set_steering_rad([0.3, 0.3, -0.3, 0.3])
+            _step(cid, 30)
+            angles.append(rover.steering_angles_rad())
+        finally:
+            p.disconnect(cid)
+    assert np.array_equal(angles[0], angles[1]) and np.all(angles[0] != 0.0)
+    with pytest.raises(ValueError, match="physics_dt_s"):
+        Rover(client, physics_dt_s=0.0)
+
+
 def test_wheel_speed_no_load(client):
     rover = Rover(client)
     _fix_base(rover, client)

@@ -21,7 +21,7 @@ from rover_env.terrain import SlopeTerrain
 from rover_env.terramechanics import SOIL_PRESETS
 from rover_env.terramechanics.forces import QUADRATURE_TABLE
 from rover_env.undulating_terrain import UndulatingSlopeTerrain
-from rover_env.vector import RoverSlopeTraverseVectorEnv, sub_env_kwargs
+from rover_env.vector import LockStep, RoverSlopeTraverseVectorEnv, sub_env_kwargs
 from rover_env.wheel_contact import wheel_contact
 
 SHORT = {"goal_distance_m": 0.3}
@@ -298,6 +298,39 @@ def test_step_before_reset_and_bad_constructor_arguments():
 
 
 # ------------------------------------------------------------------ the batched physics
+
+
+def test_lockstep_steps_the_envs_given_actions_and_counts_each_ones_time_limit():
+    """LockStep, the loop of the vector env and of run_episodes: an env given no action sits
+    the step out, an env's step is the single env's, each time limit counts from the env's
+    reset, and wrappers other than gym.make's are refused."""
+    from rover_env.envs.slope_traverse import RoverSlopeTraverseEnv
+
+    envs = [RoverSlopeTraverseEnv(**SHORT) for _ in range(2)]
+    single = gym.make(ENV_ID, **SHORT)
+    try:
+        lockstep = LockStep(envs, [2, None])
+        for i in range(2):
+            lockstep.reset(i, seed=5)
+        single.reset(seed=5)
+        a = actions(1, 2, 1)[:, 0]
+        first = lockstep.step([a[0], None])
+        assert first[1] is None and envs[1].sim.time_s == 0.0
+        expected = single.step(a[0])
+        assert np.array_equal(first[0][0], expected[0]) and first[0][1:4] == expected[1:4]
+        second = lockstep.step([a[1], a[1]])
+        assert second[0][3] and not second[1][3]  # env 0 at its limit of 2; env 1 has none
+        assert lockstep.elapsed_steps.tolist() == [2, 1]
+        lockstep.reset(0)
+        assert lockstep.elapsed_steps.tolist() == [0, 1]
+        with pytest.raises(ValueError, match="one entry per env"):
+            lockstep.step([a[0]])
+        with pytest.raises(ValueError, match="no wrappers but gym.make's"):
+            LockStep([gym.wrappers.ClipReward(single, -1.0, 1.0)])
+    finally:
+        for env in envs:
+            env.close()
+        single.close()
 
 
 def test_contact_rows_of_several_rovers_equal_each_rovers_own_step_bit_for_bit():
