@@ -142,8 +142,8 @@ class LockStep:
     resetting an env whose episode ended (:meth:`reset`) are the caller's.
 
     Args:
-        envs: :class:`RoverSlopeTraverseEnv` s, or ``gym.make`` envs of it (their ``reset`` is
-            called, their ``step`` bypassed; :func:`check_lockstep_envs`).
+        envs: envs of :class:`RoverSlopeTraverseEnv`, bare or made by ``gym.make`` (their
+            ``reset`` is called, their ``step`` bypassed; :func:`check_lockstep_envs`).
         max_episode_steps: the time limit in control steps since the env's last :meth:`reset`,
             one for all envs or a sequence of one per env; None: no limit.
     """
