@@ -119,11 +119,14 @@ BOOKKEEPING_WRAPPERS = ("TimeLimit", "OrderEnforcing", "PassiveEnvChecker")
 
 
 def check_lockstep_envs(envs: Sequence, caller: str) -> None:
-    """ValueError naming ``caller`` unless every env is a :class:`RoverSlopeTraverseEnv` or
-    wrapped only in ``gym.make``'s bookkeeping wrappers (:data:`BOOKKEEPING_WRAPPERS`): a
+    """ValueError naming ``caller`` unless every env is a :class:`RoverSlopeTraverseEnv`, bare
+    or wrapped only in ``gym.make``'s bookkeeping wrappers (:data:`BOOKKEEPING_WRAPPERS`): a
     lock-step loop steps the envs' physics past their wrappers, so any other wrapper would be
     skipped."""
     for env in envs:
+        if not isinstance(env.unwrapped, RoverSlopeTraverseEnv):
+            raise ValueError(f"{caller} takes RoverSlopeTraverseEnv envs, got "
+                             f"{type(env.unwrapped).__name__} ({env})")
         inner = env
         while inner is not inner.unwrapped:
             if type(inner).__name__ not in BOOKKEEPING_WRAPPERS:
@@ -145,7 +148,8 @@ class LockStep:
         envs: envs of :class:`RoverSlopeTraverseEnv`, bare or made by ``gym.make`` (their
             ``reset`` is called, their ``step`` bypassed; :func:`check_lockstep_envs`).
         max_episode_steps: the time limit in control steps since the env's last :meth:`reset`,
-            one for all envs or a sequence of one per env; None: no limit.
+            one for all envs or a sequence of one per env; None: no limit (the loop bypasses
+            ``gym.make``'s ``TimeLimit``: pass ``env.spec.max_episode_steps`` to keep it).
     """
 
     def __init__(self, envs: Sequence,

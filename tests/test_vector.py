@@ -327,6 +327,11 @@ def test_lockstep_steps_the_envs_given_actions_and_counts_each_ones_time_limit()
             lockstep.step([a[0]])
         with pytest.raises(ValueError, match="no wrappers but gym.make's"):
             LockStep([gym.wrappers.ClipReward(single, -1.0, 1.0)])
+        other = gym.make("CartPole-v1")
+        with pytest.raises(ValueError, match="LockStep takes RoverSlopeTraverseEnv envs, got "
+                                             "CartPoleEnv"):
+            LockStep([other])
+        other.close()
     finally:
         for env in envs:
             env.close()

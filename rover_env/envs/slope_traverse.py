@@ -402,10 +402,10 @@ class RoverSlopeTraverseEnv(gym.Env, EzPickle):
         super().__init__()
         # the arguments, so that a pickled or copied env is rebuilt with its own PyBullet client
         # (after super().__init__(), which reaches EzPickle.__init__ without them)
-        if cond is None:
-            EzPickle.__init__(self, **configs[0].to_kwargs())
-        else:
-            EzPickle.__init__(self, condition=cond.name, **kwargs)
+        constructor = (configs[0].to_kwargs() if cond is None
+                       else {"condition": cond.name, **kwargs})
+        EzPickle.__init__(self, **constructor)
+        self._constructor_kwargs = constructor
         if self.render_mode == "human" and not display_available():
             raise RuntimeError(
                 "render_mode='human' needs a display, but DISPLAY is not set (PyBullet's GUI "
@@ -455,7 +455,7 @@ class RoverSlopeTraverseEnv(gym.Env, EzPickle):
         """The keyword arguments a copy of this env is built from (``config.to_kwargs()``, or
         ``condition=`` and its overriding arguments), a new dict: what a planner passes to
         build clones that play the env's episodes."""
-        return dict(self._ezpickle_kwargs)
+        return dict(self._constructor_kwargs)
 
     # ------------------------------------------------------------------ settings (read-only)
     @property

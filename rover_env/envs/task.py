@@ -278,8 +278,8 @@ class SlopeTraverseTask:
             "reward_failure": -w["failure"] if failed else 0.0,
         }
         reward = 0.0
-        for value in terms.values():  # summed in REWARD_NAMES' order, term by term
-            reward += value
+        for name in REWARD_NAMES:  # summed in this order, term by term
+            reward += terms[name]
         return float(reward), terms
 
     @staticmethod
