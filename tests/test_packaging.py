@@ -23,18 +23,25 @@ _IGNORE = shutil.ignore_patterns(".git", ".venv", "results", "runs", "build", "d
                                  "__pycache__", "*.egg-info", ".pytest_cache", ".ruff_cache")
 
 
+#: Packages of the checkout the wheel does not install: the one-off analyses behind
+#: docs/experiments (their commands run from a checkout).
+NOT_INSTALLED = {"train.studies"}
+
+
 def _pyproject() -> dict:
     return tomllib.loads((REPO / "pyproject.toml").read_text())
 
 
 def test_package_list_matches_the_source_tree():
     """pyproject.toml lists the packages (assets/ is mapped to rover_env.assets): the list is
-    every folder with an __init__.py under rover_env/, agents/ and train/, plus the assets."""
+    every folder with an __init__.py under rover_env/, agents/ and train/, plus the assets, but
+    the one-off studies (NOT_INSTALLED)."""
     listed = set(_pyproject()["tool"]["setuptools"]["packages"])
     found = {p for p in find_namespace_packages(str(REPO), include=["rover_env*", "agents*",
                                                                      "train*"])
              if (REPO / p.replace(".", "/") / "__init__.py").is_file()}
-    assert listed == found | {"rover_env.assets"}
+    assert NOT_INSTALLED <= found
+    assert listed == (found - NOT_INSTALLED) | {"rover_env.assets"}
 
 
 def test_console_scripts_name_existing_functions():
@@ -124,6 +131,12 @@ def _console_script(target: Path, name: str) -> str:
     return ("import runpy\n"
             f"sys.argv = [{str(script)!r}, *ARGS]\n"
             f"runpy.run_path({str(script)!r}, run_name='__main__')\n")
+
+
+def test_the_wheel_leaves_the_studies_out(installed):
+    for package in NOT_INSTALLED:
+        assert not (installed / package.replace(".", "/")).exists(), package
+    assert (installed / "train" / "evaluate.py").is_file()
 
 
 def test_wheel_holds_the_package_data(installed):

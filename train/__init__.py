@@ -6,6 +6,7 @@ The commands (``python -m train.<name>``): ``train``, ``evaluate``, ``report``, 
 Their library: :mod:`train.common` (hyperparameter files, algorithm classes, VecEnvs, progress
 bars) and :mod:`train.stats` (the evaluation's statistics). Scale-out helpers:
 :mod:`train.scaleout` (Ray backend, RLlib PPO). One-off studies behind the docs' figures:
-:mod:`train.studies`. Hyperparameters: ``train/hyperparams/`` (superseded experiments in
+:mod:`train.studies` (run from a checkout; the wheel leaves them out). Hyperparameters:
+``train/hyperparams/`` (superseded experiments in
 ``train/hyperparams/archive/``).
 """
