@@ -1,5 +1,6 @@
-"""The PyBullet rover: loads ``assets/rover/rover.urdf`` (package data ``rover_env.assets``), finds joints and links by name,
-adds the rocker differential and drives the steering and wheel motors.
+"""The PyBullet rover: loads a :class:`~rover_env.rovers.RoverSpec`'s URDF (package data
+``rover_env.assets``), finds its joints and links by the spec's names, adds the rocker
+differentials and drives the steering and wheel motors.
 
 The rover is the four-wheel, all-wheel-steered rocker test bed of Ishigami et al. (paper
 section 3.1; ``assets/rover/README.md`` lists every dimension and assumed value). The wheels
@@ -14,7 +15,6 @@ positive wheel joint velocity (axis +y) rolls the rover forward (+x).
 
 from __future__ import annotations
 
-import importlib.resources
 import logging
 import pathlib
 from collections.abc import Sequence
@@ -22,35 +22,39 @@ from collections.abc import Sequence
 import numpy as np
 import pybullet as p
 
+from .rovers import DEFAULT_ROVER, RoverSpec
 from .validation import positive
 
 logger = logging.getLogger(__name__)
 
+#: The rover this module's constants describe (the default of :class:`Rover`); its geometry,
+#: link and joint names live in :mod:`rover_env.rovers`.
+DEFAULT_SPEC: RoverSpec = DEFAULT_ROVER
+
 #: Wheel order used by every per-wheel array in this package: front-left, front-right,
 #: rear-left, rear-right.
-WHEEL_NAMES: tuple[str, str, str, str] = ("front_left", "front_right", "rear_left", "rear_right")
+WHEEL_NAMES: tuple[str, ...] = DEFAULT_SPEC.wheel_names
 #: Rocker order for per-rocker arrays.
-ROCKER_NAMES: tuple[str, str] = ("left", "right")
+ROCKER_NAMES: tuple[str, ...] = DEFAULT_SPEC.rocker_names
 
-#: Wheel radius without paddles (paper: 0.18 m diameter).
 #: Total mass of the URDF [kg] (the paper's "about 35 kg"; tested against PyBullet's sum).
-ROVER_MASS_KG = 35.0
-WHEEL_RADIUS_M = 0.09
+ROVER_MASS_KG = DEFAULT_SPEC.mass_kg
+#: Wheel radius without paddles (paper: 0.18 m diameter).
+WHEEL_RADIUS_M = DEFAULT_SPEC.wheel_radius_m
 #: Wheel width (paper Table 1, b).
-WHEEL_WIDTH_M = 0.11
+WHEEL_WIDTH_M = DEFAULT_SPEC.wheel_width_m
 #: Height of the base (chassis box centre) above flat ground at which all four wheel centres
 #: are exactly WHEEL_RADIUS_M above the ground (zero sinkage), with all joints at zero.
-NOMINAL_BASE_HEIGHT_M = 0.34
+NOMINAL_BASE_HEIGHT_M = DEFAULT_SPEC.nominal_base_height_m
 #: Height of the rocker pivots above the base frame origin (a URDF value, for reference).
-ROCKER_PIVOT_Z_IN_BASE_M = -0.09
+ROCKER_PIVOT_Z_IN_BASE_M = DEFAULT_SPEC.rocker_pivot_z_in_base_m
 #: Wheel-centre spacing front to rear and left to right (see assets/rover/README.md).
-WHEELBASE_M = 0.44
-TRACK_M = 0.42
+WHEELBASE_M = DEFAULT_SPEC.wheelbase_m
+TRACK_M = DEFAULT_SPEC.track_m
 
 #: The rover URDF, package data of ``rover_env.assets`` (the repository's top-level ``assets/``,
 #: mapped into the package by pyproject.toml), so that an installed wheel finds it too.
-DEFAULT_URDF_PATH: pathlib.Path = pathlib.Path(
-    str(importlib.resources.files("rover_env.assets") / "rover" / "rover.urdf"))
+DEFAULT_URDF_PATH: pathlib.Path = DEFAULT_SPEC.urdf_path
 
 #: Default wheel drive torque limit. Assumed (the paper gives none): climbing a 30 deg slope
 #: needs m g sin(30 deg) r / 4 = 3.9 N m per wheel for 35 kg; soil compaction and bulldozing
@@ -94,8 +98,6 @@ DIFFERENTIAL_MAX_TORQUE_NM = 1000.0
 #: away from left = -right over a long run.
 DIFFERENTIAL_ERP = 0.2
 
-_LINK_COUNT = 11
-
 
 class Rover:
     """A PyBullet rover body with named joints, a rocker differential and motors.
@@ -105,21 +107,25 @@ class Rover:
         base_position_m: initial world position of the base frame (chassis box centre).
             The default puts the wheel centres at WHEEL_RADIUS_M above flat ground at z = 0.
         base_orientation_xyzw: initial base orientation quaternion (x, y, z, w).
-        urdf_path: URDF to load; DEFAULT_URDF_PATH if None. It must use the link and joint
-            names of the default URDF.
+        urdf_path: URDF to load; the spec's (``spec.urdf_path``) if None. It must use the
+            spec's link and joint names.
         wheel_torque_limit_nm: drive torque limit of each wheel motor (> 0).
         physics_dt_s: the client's physics step [s], from which the steering loop's gain is
             derived (:class:`rover_env.sim.RoverSim` passes its ``SimConfig``'s, the value it
             sets the client's step to); None: read from the client at every steering command
             (a rover in a client whose step its caller sets and may change).
+        spec: the rover's link and joint names, wheels and rocker couplings; DEFAULT_SPEC if
+            None.
 
     Attributes:
         body_id: PyBullet body unique id.
-        wheel_link_ids, wheel_joint_ids: shape (4,), order WHEEL_NAMES (a wheel link's index
-            equals its joint's index in PyBullet).
-        steer_link_ids, steer_joint_ids: shape (4,), order WHEEL_NAMES.
-        rocker_link_ids, rocker_joint_ids: shape (2,), order ROCKER_NAMES.
-        differential_id: PyBullet constraint id of the rocker differential.
+        spec: the rover's :class:`~rover_env.rovers.RoverSpec`.
+        wheel_link_ids, wheel_joint_ids: shape (n_wheels,), order ``spec.wheel_names`` (a wheel
+            link's index equals its joint's index in PyBullet).
+        steer_link_ids, steer_joint_ids: shape (n_steered,), order ``spec.steered_wheels``.
+        rocker_link_ids, rocker_joint_ids: shape (n_rockers,), order ``spec.rocker_names``.
+        differential_ids: PyBullet constraint ids of the rocker differentials, order
+            ``spec.differentials``; differential_id: the first.
         wheel_torque_limit_nm: the drive torque limit in use.
     """
 
@@ -131,12 +137,16 @@ class Rover:
         urdf_path: str | pathlib.Path | None = None,
         wheel_torque_limit_nm: float = WHEEL_TORQUE_LIMIT_NM,
         physics_dt_s: float | None = None,
+        spec: RoverSpec | None = None,
     ) -> None:
         self.wheel_torque_limit_nm = positive("wheel_torque_limit_nm", wheel_torque_limit_nm)
         self._physics_dt_s = None if physics_dt_s is None else positive("physics_dt_s",
                                                                         physics_dt_s)
         self.client_id = int(client_id)
-        self.urdf_path = pathlib.Path(urdf_path) if urdf_path is not None else DEFAULT_URDF_PATH
+        self.spec = spec = DEFAULT_SPEC if spec is None else spec
+        if not isinstance(spec, RoverSpec):
+            raise TypeError(f"spec must be a RoverSpec, got {spec!r}")
+        self.urdf_path = pathlib.Path(urdf_path) if urdf_path is not None else spec.urdf_path
         if not self.urdf_path.is_file():
             raise FileNotFoundError(f"rover URDF not found: {self.urdf_path}")
         base_position_m = _vector(base_position_m, 3, "base_position_m")
@@ -174,19 +184,20 @@ class Rover:
             except KeyError:
                 raise ValueError(f"link {name!r} not found in {self.urdf_path}") from None
 
-        if link("body") != -1:
-            raise ValueError(f"base link of {self.urdf_path} must be 'body', got {base_name!r}")
-        self.wheel_joint_ids = np.array([joint(f"{w}_wheel_joint") for w in WHEEL_NAMES], dtype=int)
-        self.wheel_link_ids = np.array([link(f"{w}_wheel") for w in WHEEL_NAMES], dtype=int)
-        self.steer_joint_ids = np.array([joint(f"{w}_steer_joint") for w in WHEEL_NAMES], dtype=int)
-        self.steer_link_ids = np.array([link(f"{w}_steer") for w in WHEEL_NAMES], dtype=int)
-        self.rocker_joint_ids = np.array(
-            [joint(f"{s}_rocker_joint") for s in ROCKER_NAMES], dtype=int
-        )
-        self.rocker_link_ids = np.array([link(f"{s}_rocker") for s in ROCKER_NAMES], dtype=int)
-        if len(links) != _LINK_COUNT:
+        if link(spec.base_link) != -1:
+            raise ValueError(f"base link of {self.urdf_path} must be {spec.base_link!r}, "
+                             f"got {base_name!r}")
+        steered = [spec.wheels[i] for i in spec.steered_wheels]
+        self.wheel_joint_ids = np.array([joint(w.joint) for w in spec.wheels], dtype=int)
+        self.wheel_link_ids = np.array([link(w.link) for w in spec.wheels], dtype=int)
+        self.steer_joint_ids = np.array([joint(w.steer_joint) for w in steered], dtype=int)
+        self.steer_link_ids = np.array([link(w.steer_link) for w in steered], dtype=int)
+        self.rocker_joint_ids = np.array([joint(r.joint) for r in spec.rockers], dtype=int)
+        self.rocker_link_ids = np.array([link(r.link) for r in spec.rockers], dtype=int)
+        if len(links) != spec.link_count:
             logger.warning(
-                "rover URDF %s has %d links, expected %d", self.urdf_path, len(links), _LINK_COUNT
+                "rover URDF %s has %d links, expected %d", self.urdf_path, len(links),
+                spec.link_count
             )
         # lists for the PyBullet calls (they want Python ints)
         self._wheel_joints = self.wheel_joint_ids.tolist()
@@ -213,34 +224,40 @@ class Rover:
             self.body_id,
             self._rocker_joints,
             p.VELOCITY_CONTROL,
-            targetVelocities=[0.0, 0.0],
-            forces=[0.0, 0.0],
+            targetVelocities=[0.0] * len(self._rocker_joints),
+            forces=[0.0] * len(self._rocker_joints),
             physicsClientId=self.client_id,
         )
-        # The differential: PyBullet's JOINT_GEAR enforces ratio * qdot_a + qdot_b = 0 (its
+        # A differential: PyBullet's JOINT_GEAR enforces ratio * qdot_a + qdot_b = 0 (its
         # example: "gearRatio > 0 reverses direction"), so gearRatio = +1 gives
-        # q_left = -q_right, which keeps the body pitch at the mean of the two rocker pitches.
+        # q_a = -q_b, which keeps the body pitch at the mean of the two rocker pitches.
         # (gearRatio = -1 would lock both rockers to turn together.)
-        self.differential_id = p.createConstraint(
-            self.body_id,
-            int(self.rocker_link_ids[0]),
-            self.body_id,
-            int(self.rocker_link_ids[1]),
-            jointType=p.JOINT_GEAR,
-            jointAxis=[0, 1, 0],
-            parentFramePosition=[0, 0, 0],
-            childFramePosition=[0, 0, 0],
-            physicsClientId=self.client_id,
-        )
-        p.changeConstraint(
-            self.differential_id,
-            gearRatio=1.0,
-            maxForce=DIFFERENTIAL_MAX_TORQUE_NM,
-            erp=DIFFERENTIAL_ERP,
-            physicsClientId=self.client_id,
-        )
-        self._steer_target_rad = np.zeros(4)
-        self._wheel_target_rad_s = np.zeros(4)
+        rocker_index = {name: i for i, name in enumerate(spec.rocker_names)}
+        differential_ids = []
+        for d in spec.differentials:
+            cid = p.createConstraint(
+                self.body_id,
+                int(self.rocker_link_ids[rocker_index[d.rocker_a]]),
+                self.body_id,
+                int(self.rocker_link_ids[rocker_index[d.rocker_b]]),
+                jointType=p.JOINT_GEAR,
+                jointAxis=[0, 1, 0],
+                parentFramePosition=[0, 0, 0],
+                childFramePosition=[0, 0, 0],
+                physicsClientId=self.client_id,
+            )
+            p.changeConstraint(
+                cid,
+                gearRatio=float(d.gear_ratio),
+                maxForce=DIFFERENTIAL_MAX_TORQUE_NM,
+                erp=DIFFERENTIAL_ERP,
+                physicsClientId=self.client_id,
+            )
+            differential_ids.append(cid)
+        self.differential_ids = tuple(differential_ids)
+        self.differential_id = differential_ids[0] if differential_ids else None
+        self._steer_target_rad = np.zeros(spec.n_steered)
+        self._wheel_target_rad_s = np.zeros(spec.n_wheels)
         self.set_steering_rad(self._steer_target_rad)
         self.set_wheel_speeds_rad_s(self._wheel_target_rad_s)
         logger.debug(
@@ -252,7 +269,8 @@ class Rover:
 
     # ------------------------------------------------------------------ commands
     def set_steering_rad(self, angles_rad: Sequence[float] | np.ndarray) -> None:
-        """Command the four steering angles (order WHEEL_NAMES), positive = wheel turns left.
+        """Command the steering angles (order ``spec.steered_wheels``), positive = wheel turns
+        left.
 
         Position control with torque limit STEER_TORQUE_LIMIT_NM, slew-rate limit
         STEER_MAX_SPEED_RAD_S and time constant STEER_TIME_CONSTANT_S; angles are clipped to
@@ -260,7 +278,8 @@ class Rover:
         from the physics step (the constructor's ``physics_dt_s``; without it the client's at
         the time of the call: then call again after setTimeStep).
         """
-        target = np.clip(_vector(angles_rad, 4, "angles_rad"), -STEER_LIMIT_RAD, STEER_LIMIT_RAD)
+        target = np.clip(_vector(angles_rad, self.spec.n_steered, "angles_rad"),
+                         -STEER_LIMIT_RAD, STEER_LIMIT_RAD)
         self._steer_target_rad = target
         dt_s = self._physics_dt_s
         if dt_s is None:
@@ -282,13 +301,14 @@ class Rover:
             )
 
     def set_wheel_speeds_rad_s(self, omega_rad_s: Sequence[float] | np.ndarray) -> None:
-        """Command the four wheel spin rates (order WHEEL_NAMES), positive = rolls forward.
+        """Command the wheel spin rates (order ``spec.wheel_names``), positive = rolls forward.
 
         Velocity control; each motor applies at most ``wheel_torque_limit_nm``. Speeds are
         clipped to +-WHEEL_MAX_SPEED_RAD_S. Holds until the next call.
         """
         target = np.clip(
-            _vector(omega_rad_s, 4, "omega_rad_s"), -WHEEL_MAX_SPEED_RAD_S, WHEEL_MAX_SPEED_RAD_S
+            _vector(omega_rad_s, self.spec.n_wheels, "omega_rad_s"),
+            -WHEEL_MAX_SPEED_RAD_S, WHEEL_MAX_SPEED_RAD_S,
         )
         self._wheel_target_rad_s = target
         p.setJointMotorControlArray(
@@ -296,36 +316,37 @@ class Rover:
             self._wheel_joints,
             p.VELOCITY_CONTROL,
             targetVelocities=target.tolist(),
-            forces=[self.wheel_torque_limit_nm] * 4,
+            forces=[self.wheel_torque_limit_nm] * len(self._wheel_joints),
             physicsClientId=self.client_id,
         )
 
     @property
     def steering_target_rad(self) -> np.ndarray:
-        """The steering angles the motors hold [rad], shape (4,), order WHEEL_NAMES: the last
-        :meth:`set_steering_rad` command after clipping, a copy (a snapshot's or a clone's
-        motor targets)."""
+        """The steering angles the motors hold [rad], shape (n_steered,), order
+        ``spec.steered_wheels``: the last :meth:`set_steering_rad` command after clipping, a
+        copy (a snapshot's or a clone's motor targets)."""
         return self._steer_target_rad.copy()
 
     @property
     def wheel_speed_target_rad_s(self) -> np.ndarray:
-        """The wheel spin rates the motors hold [rad/s], shape (4,), order WHEEL_NAMES: the
-        last :meth:`set_wheel_speeds_rad_s` command after clipping, a copy."""
+        """The wheel spin rates the motors hold [rad/s], shape (n_wheels,), order WHEEL_NAMES:
+        the last :meth:`set_wheel_speeds_rad_s` command after clipping, a copy."""
         return self._wheel_target_rad_s.copy()
 
     # ------------------------------------------------------------------ readings
     def steering_angles_rad(self) -> np.ndarray:
-        """Steering joint angles, shape (4,), order WHEEL_NAMES."""
+        """Steering joint angles, shape (n_steered,), order ``spec.steered_wheels``."""
         states = p.getJointStates(self.body_id, self._steer_joints, physicsClientId=self.client_id)
         return np.array([s[0] for s in states])
 
     def wheel_speeds_rad_s(self) -> np.ndarray:
-        """Wheel joint spin rates, shape (4,), order WHEEL_NAMES (one getJointStates call)."""
+        """Wheel joint spin rates, shape (n_wheels,), order WHEEL_NAMES (one getJointStates
+        call)."""
         states = p.getJointStates(self.body_id, self._wheel_joints, physicsClientId=self.client_id)
         return np.array([s[1] for s in states])
 
     def wheel_motor_torques_nm(self) -> np.ndarray:
-        """Torque each wheel motor applied during the last stepSimulation, shape (4,).
+        """Torque each wheel motor applied during the last stepSimulation, shape (n_wheels,).
 
         PyBullet's ``appliedJointMotorTorque``; sign: positive drives the wheel forward.
         """
@@ -333,14 +354,14 @@ class Rover:
         return np.array([s[3] for s in states])
 
     def wheel_joint_states(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Wheel angles (rad), spin rates (rad/s) and motor torques (N m), each shape (4,),
+        """Wheel angles (rad), spin rates (rad/s) and motor torques (N m), each shape (n_wheels,),
         from a single getJointStates call (for the simulation loop)."""
         states = p.getJointStates(self.body_id, self._wheel_joints, physicsClientId=self.client_id)
         arr = np.array([(s[0], s[1], s[3]) for s in states])
         return arr[:, 0], arr[:, 1], arr[:, 2]
 
     def rocker_angles_rad(self) -> np.ndarray:
-        """Rocker joint angles relative to the body, shape (2,), order (left, right).
+        """Rocker joint angles relative to the body, shape (n_rockers,), order ROCKER_NAMES.
 
         Positive = rocker pitched nose-down about +y (front wheel lower). With the
         differential, left ~= -right.
@@ -377,8 +398,8 @@ class Rover:
         p.resetBaseVelocity(self.body_id, [0, 0, 0], [0, 0, 0], physicsClientId=self.client_id)
         for j in range(p.getNumJoints(self.body_id, physicsClientId=self.client_id)):
             p.resetJointState(self.body_id, j, 0.0, 0.0, physicsClientId=self.client_id)
-        self.set_steering_rad(np.zeros(4))
-        self.set_wheel_speeds_rad_s(np.zeros(4))
+        self.set_steering_rad(np.zeros(self.spec.n_steered))
+        self.set_wheel_speeds_rad_s(np.zeros(self.spec.n_wheels))
 
 
 def _vector(values: Sequence[float] | np.ndarray, n: int, name: str) -> np.ndarray:

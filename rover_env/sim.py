@@ -53,7 +53,8 @@ import numpy as np
 import pybullet as p
 
 from . import rover as rover_mod
-from .rover import WHEEL_RADIUS_M, WHEEL_WIDTH_M, Rover
+from .rover import Rover
+from .rovers import DEFAULT_ROVER, RoverSpec
 from .terrain import SlopeTerrain, Terrain
 from .terramechanics import (
     PAPER_MODEL,
@@ -97,20 +98,21 @@ DEFAULT_PHYSICS_DT_S = 1.0 / 120.0
 MIN_PHYSICS_DT_S = 1e-4
 #: Coarsest physics step: 50 Hz; coarser steps make the soil contact unstable.
 MAX_PHYSICS_DT_S = 0.02
-#: Mass of the URDF's wheel link [kg], the lightest body the soil's vertical force moves: the
-#: mass of :func:`max_stable_physics_dt_s` (the lightest is the conservative choice).
-WHEEL_LINK_MASS_KG = 1.0
+#: Mass of the default rover's wheel link [kg], the lightest body the soil's vertical force
+#: moves: the mass of :func:`max_stable_physics_dt_s` (the lightest is the conservative choice).
+WHEEL_LINK_MASS_KG = DEFAULT_ROVER.wheel_link_mass_kg
 
 
 @functools.lru_cache(maxsize=4096)
 def max_stable_physics_dt_s(soil: SoilParameters, wheel: WheelGeometry,
                             gravity_m_s2: float = EARTH_GRAVITY_M_S2,
                             mass_kg: float = WHEEL_LINK_MASS_KG,
-                            model: ContactModel = PAPER_MODEL) -> float:
+                            model: ContactModel = PAPER_MODEL,
+                            rover: RoverSpec = DEFAULT_ROVER) -> float:
     """Largest physics step [s] at which the soil spring under a wheel is integrated stably:
     ``2 sqrt(m / K)``, the limit ``omega h < 2`` of the symplectic (semi-implicit) Euler step
-    PyBullet takes, with ``K = dF_z/dz`` at the static sinkage of a quarter of the rover's
-    weight and ``m`` the wheel link's mass.
+    PyBullet takes, with ``K = dF_z/dz`` at the static sinkage of one wheel's share of the
+    rover's weight (``rover.mass_kg / rover.n_wheels``) and ``m`` the wheel link's mass.
 
     Why: the soil's vertical force is applied explicitly (``docs/simulation.md``), so a soil
     stiffer than ``4 m / h^2`` makes the wheels chatter and, far enough past it, throws the
@@ -120,7 +122,7 @@ def max_stable_physics_dt_s(soil: SoilParameters, wheel: WheelGeometry,
     have 6e5-1e7 N/m (bounds 0.6-2.5 ms) and at 1/120 s threw the rover at 14-22 m/s.
     Cached: the env checks the same soils (a condition's, its ranges' corners) at every
     construction."""
-    load_n = rover_mod.ROVER_MASS_KG * gravity_m_s2 / 4.0
+    load_n = rover.mass_kg * gravity_m_s2 / rover.n_wheels
     z = float(static_sinkage(soil, wheel, load_n, gravity_m_s2=gravity_m_s2, model=model))
     dz = max(1e-3 * z, 1e-9)
     fz = contact_forces(soil, wheel, np.array([z + dz, max(z - dz, 0.0)]), 0.0, 0.0,
@@ -249,7 +251,7 @@ class SimConfig:
 
 
 class WheelTelemetry(NamedTuple):
-    """Per-wheel state of the last physics step, each shape (4,) in order WHEEL_NAMES
+    """Per-wheel state of the last physics step, each shape (n_wheels,) in order WHEEL_NAMES
     (forces in the wheel contact frame, as applied)."""
 
     slip_ratio: np.ndarray
@@ -315,18 +317,22 @@ class RoverSim:
                  contact_model: ContactModel | str | None = None) -> None:
         self.terrain = terrain
         self.config = config or SimConfig()
-        wheel = wheel or WheelGeometry(WHEEL_RADIUS_M, WHEEL_WIDTH_M)
+        #: The rover's spec (wheels, geometry, masses).
+        self.spec = spec = rover_mod.DEFAULT_SPEC
+        wheel = wheel or WheelGeometry(spec.wheel_radius_m, spec.wheel_width_m)
         if not isinstance(wheel, WheelGeometry) or (wheel.radius_m, wheel.width_m) != (
-                WHEEL_RADIUS_M, WHEEL_WIDTH_M):
+                spec.wheel_radius_m, spec.wheel_width_m):
             raise ValueError(f"wheel={wheel!r} is invalid: must be WheelGeometry with the "
-                             f"rover's radius_m={WHEEL_RADIUS_M} and width_m={WHEEL_WIDTH_M}")
+                             f"rover's radius_m={spec.wheel_radius_m} and "
+                             f"width_m={spec.wheel_width_m}")
         cfg = self.config
-        #: The soil contact of the four wheels (slip states, soil and wheel parameters).
+        #: The soil contact of the rover's wheels (slip states, soil and wheel parameters).
         self.contact = WheelSoilContact(
             soil, wheel, dt_s=cfg.physics_dt_s, relaxation_length_m=cfg.relaxation_length_m,
             slip_damping_time_s=cfg.slip_damping_time_s,
             soil_damping_n_s_m=cfg.soil_damping_n_s_m, rest_speed_m_s=cfg.rest_speed_m_s,
-            gravity_m_s2=cfg.gravity_m_s2, n_wheels=4, vertical_scheme=cfg.vertical_scheme,
+            gravity_m_s2=cfg.gravity_m_s2, n_wheels=spec.n_wheels,
+            vertical_scheme=cfg.vertical_scheme,
             vertical_mass_kg=cfg.vertical_mass_kg, vertical_substeps=cfg.vertical_substeps,
             slip_damping_scheme=cfg.slip_damping_scheme,
             slip_damping_mass_kg=cfg.slip_damping_mass_kg, model=contact_model)
@@ -337,7 +343,8 @@ class RoverSim:
             p.disconnect(self.client_id)
             self.client_id = None
             raise
-        self.wheel_mass_share_n = self.rover.total_mass_kg() * self.config.gravity_m_s2 / 4.0
+        self.wheel_mass_share_n = (self.rover.total_mass_kg() * self.config.gravity_m_s2
+                                   / spec.n_wheels)
         #: The physics loop of this simulation alone (:meth:`step`).
         self._batch: SimBatch | None = None
         #: The deformation grid of a deformable terrain (rover_env.deformable_terrain), or None
@@ -354,7 +361,7 @@ class RoverSim:
         self.terrain = terrain
         self.terrain_id = terrain.add_to_pybullet(cid)
         self.rover = Rover(cid, wheel_torque_limit_nm=self.config.wheel_torque_limit_nm,
-                           physics_dt_s=self.config.physics_dt_s)
+                           physics_dt_s=self.config.physics_dt_s, spec=self.spec)
         self._body = self.rover.body_id
         self._wheel_links = [int(i) for i in self.rover.wheel_link_ids]
         self._wheel_joints = [int(i) for i in self.rover.wheel_joint_ids]
@@ -384,7 +391,7 @@ class RoverSim:
         """Each wheel's rut depth at the last physics step: the depth of the surface it met
         below the undisturbed soil [m] (zeros without a deformation grid), a copy."""
         if self.deformation is None:
-            return np.zeros(4)
+            return np.zeros(self.spec.n_wheels)
         return self.deformation.last_floor_m.copy()
 
     @property
@@ -430,13 +437,14 @@ class RoverSim:
         rot = np.column_stack([bx, by, n])
         quat = _matrix_to_quat(rot)
         sink = self.static_sinkage_m()
-        centre = np.array([x_m, y_m, h]) + n * (rover_mod.NOMINAL_BASE_HEIGHT_M - sink)
+        centre = np.array([x_m, y_m, h]) + n * (self.spec.nominal_base_height_m - sink)
         self.rover.reset(centre, quat)
-        steer = np.zeros(4) if steering_rad is None else np.asarray(steering_rad, dtype=float)
+        steer = (np.zeros(self.spec.n_steered) if steering_rad is None
+                 else np.asarray(steering_rad, dtype=float))
         for j, q in zip(self.rover.steer_joint_ids, steer):
             p.resetJointState(self._body, int(j), float(q), 0.0, physicsClientId=self.client_id)
         self.rover.set_steering_rad(steer)
-        self.rover.set_wheel_speeds_rad_s(np.zeros(4))
+        self.rover.set_wheel_speeds_rad_s(np.zeros(self.spec.n_wheels))
         self._reset_state()
         if self.deformation is not None:
             self.deformation.reset()
@@ -542,7 +550,7 @@ class RoverSim:
         """Per-wheel state of the last physics step (see :class:`WheelTelemetry`)."""
         js = self._last_joints
         if js is None:
-            zero = np.zeros(4)
+            zero = np.zeros(self.spec.n_wheels)
             return WheelTelemetry(*([zero.copy() for _ in WheelTelemetry._fields]))
         return WheelTelemetry(
             **self.contact.telemetry._asdict(),
@@ -617,10 +625,6 @@ def _matrix_to_quat(rot: np.ndarray) -> list[float]:
 
 
 # ---------------------------------------------------------------------- the physics loop
-#: Wheels of one rover.
-WHEELS = 4
-
-
 def _is_uniform_slope(terrain) -> bool:
     """Whether the terrain's per-step query is SlopeTerrain's (height y tan, constant normal)."""
     return (isinstance(terrain, SlopeTerrain)
@@ -650,7 +654,12 @@ class SimBatch:
         n = len(self.sims)
         if n < 1:
             raise ValueError("SimBatch needs at least one simulation")
-        rows = WHEELS * n
+        wheels = {sim.spec.n_wheels for sim in self.sims}
+        if len(wheels) != 1:
+            raise ValueError(f"SimBatch needs rovers with one wheel count, got {sorted(wheels)}")
+        #: Wheels of each rover: simulation i has the rows wheels * i .. wheels * (i + 1).
+        self.wheels = wheels.pop()
+        rows = self.wheels * n
         # 5 columns unless a simulation uses an opt-in vertical scheme (its rows are wider;
         # the others' extra columns are 0, the explicit code)
         width = max(sim.contact.sim_rows.shape[1] for sim in self.sims)
@@ -693,7 +702,7 @@ class SimBatch:
                 continue
             changed = True
             self._keys[i] = key
-            rows = slice(WHEELS * i, WHEELS * (i + 1))
+            rows = slice(self.wheels * i, self.wheels * (i + 1))
             self._sim_rows[rows, :contact.sim_rows.shape[1]] = contact.sim_rows
             self._soil_rows[rows, :N_KERNEL_PARAMETERS] = contact.soil_rows
             self._soil_rows[rows, N_KERNEL_PARAMETERS:] = 0.0
@@ -720,7 +729,8 @@ class SimBatch:
                           self._normal_rows, [(i, i) for i in self._slow_terrain],
                           [(i, i) for i in self._deformable])
             else:
-                idx = np.concatenate([np.arange(WHEELS * i, WHEELS * (i + 1)) for i in active])
+                n = self.wheels
+                idx = np.concatenate([np.arange(n * i, n * (i + 1)) for i in active])
                 slow = [(k, i) for k, i in enumerate(active) if i in self._slow_terrain]
                 deform = [(k, i) for k, i in enumerate(active) if i in self._deformable]
                 cached = (idx, self._sim_rows[idx], self._soil_rows[idx], self._tan_rows[idx],
@@ -763,7 +773,7 @@ class SimBatch:
             if slow:
                 normal = normal_rows.copy()
                 for pos, i in slow:
-                    r = slice(WHEELS * pos, WHEELS * (pos + 1))
+                    r = slice(self.wheels * pos, self.wheels * (pos + 1))
                     g, n = sims[i].terrain.height_and_normal(state[r, 0], state[r, 1])
                     ground[r] = g
                     normal[r] = n
@@ -772,11 +782,11 @@ class SimBatch:
             else:
                 s_prev, tb_prev = slip[idx], tan_beta[idx]
             for pos, i in deform:  # the rut under each wheel: its kernel row's rut columns
-                sims[i].deformation.read(state, normal, ground, soil_rows, WHEELS * pos)
+                sims[i].deformation.read(state, normal, ground, soil_rows, self.wheels * pos)
             force, torque, tel = wheel_contact(state, normal, ground, s_prev, tb_prev, sim_rows,
                                                soil_rows, QUADRATURE_TABLE)
             for pos, i in deform:  # and the wheels' pass, back into the grid
-                sims[i].deformation.write(state, normal, ground, soil_rows, tel, WHEELS * pos)
+                sims[i].deformation.write(state, normal, ground, soil_rows, tel, self.wheels * pos)
             if idx is None:
                 slip, tan_beta = tel[N_TELEMETRY], tel[N_TELEMETRY + 1]
                 tel_rows = tel[:N_TELEMETRY]
@@ -789,13 +799,13 @@ class SimBatch:
             fl, tl, pl = force.tolist(), torque.tolist(), state[:, 0:3].tolist()
             for pos, i in enumerate(active):
                 cid, body, links, joints = handles[i]
-                base = WHEELS * pos
-                for w in range(WHEELS):
+                base = self.wheels * pos
+                for w in range(self.wheels):
                     apply_force(body, links[w], fl[base + w], pl[base + w], world,
                                 physicsClientId=cid)
                     apply_torque(body, links[w], tl[base + w], world, physicsClientId=cid)
                 step_sim(physicsClientId=cid)
                 sims[i].record_physics_step(get_joints(body, joints, physicsClientId=cid))
         for i, sim in enumerate(sims):
-            rows = slice(WHEELS * i, WHEELS * (i + 1))
+            rows = slice(self.wheels * i, self.wheels * (i + 1))
             sim.contact.set_step_result(slip[rows], tan_beta[rows], tel_rows[:, rows])
