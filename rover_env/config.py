@@ -61,6 +61,7 @@ from .action_scaling import (
     ActionScaling,
 )
 from .deformable_terrain import check_grid_size, grid_bounds_m
+from .rovers import RoverSpec
 from .sensing import SENSOR_PRESETS, SensorNoise
 from .sim import (
     DEFAULT_PHYSICS_DT_S,
@@ -152,28 +153,30 @@ def _slope_deg(name: str, value: Any) -> float:
     return number
 
 
-def _bearing_load_n(gravity_m_s2: float) -> float:
-    """Wheel load the soil must carry: 1.5 x a quarter of the rover's weight (the downhill
-    wheels on a slope carry up to about 1.4 x their share)."""
-    return 1.5 * rover_mod.ROVER_MASS_KG * gravity_m_s2 / 4
+def _bearing_load_n(gravity_m_s2: float, rover: RoverSpec) -> float:
+    """Wheel load the soil must carry: 1.5 x one wheel's share of the rover's weight (the
+    downhill wheels on a slope carry up to about 1.4 x their share)."""
+    return 1.5 * rover.mass_kg * gravity_m_s2 / rover.n_wheels
 
 
 def _check_bearing(name: str, value: Any, soil: SoilParameters, wheel: WheelGeometry,
-                   gravity_m_s2: float, model: ContactModel) -> None:
+                   gravity_m_s2: float, model: ContactModel, rover: RoverSpec) -> None:
     """ValueError naming the argument if ``soil`` cannot carry the rover's wheels at the
     configured gravity."""
     try:
-        static_sinkage(soil, wheel, _bearing_load_n(gravity_m_s2), gravity_m_s2=gravity_m_s2,
-                       model=model)
+        static_sinkage(soil, wheel, _bearing_load_n(gravity_m_s2, rover),
+                       gravity_m_s2=gravity_m_s2, model=model)
     except ValueError as e:
         raise invalid(name, value, f"the soil cannot carry the rover ({e})") from None
 
 
 def _check_stable_step(name: str, value: Any, soil: SoilParameters, wheel: WheelGeometry,
-                      gravity_m_s2: float, physics_dt_s: float, model: ContactModel) -> None:
+                      gravity_m_s2: float, physics_dt_s: float, model: ContactModel,
+                      rover: RoverSpec) -> None:
     """ValueError naming the argument if ``soil`` is too stiff for the physics step: the
     explicit soil force is unstable past :func:`rover_env.sim.max_stable_physics_dt_s`."""
-    limit_s = max_stable_physics_dt_s(soil, wheel, gravity_m_s2, model=model)
+    limit_s = max_stable_physics_dt_s(soil, wheel, gravity_m_s2, mass_kg=rover.wheel_link_mass_kg,
+                                      model=model, rover=rover)
     if physics_dt_s > limit_s:
         raise invalid(name, value, f"the soil is too stiff for physics_dt_s={physics_dt_s:.6g} "
                       f"s: its vertical stiffness under a wheel needs physics_dt_s <= "
@@ -319,6 +322,7 @@ class EnvConfig:
         def put(name: str, value: Any) -> None:
             object.__setattr__(self, name, value)
 
+        rover = self.rover_spec
         put("slope_deg", _slope_deg("slope_deg", self.slope_deg))
         soil, soil_name = self.soil, self.soil_name
         given_soil = soil
@@ -358,7 +362,7 @@ class EnvConfig:
                                        else given_soil_ranges)
         put("soil_ranges", None if given_soil_ranges is None else ranges)
         try:
-            wheel = WheelGeometry(rover_mod.WHEEL_RADIUS_M, rover_mod.WHEEL_WIDTH_M,
+            wheel = WheelGeometry(rover.wheel_radius_m, rover.wheel_width_m,
                                   self.grouser_height_m, self.grouser_count)
         except ValueError as e:
             raise ValueError(str(e)) from None
@@ -469,14 +473,15 @@ class EnvConfig:
             raise ValueError(f"sim_config={dict(sim_config)!r} is invalid: {e}") from None
         gravity_m_s2 = self.sim.gravity_m_s2
         model = self.contact_model
-        _check_bearing("soil", given_soil, soil, wheel, gravity_m_s2, model)
+        _check_bearing("soil", given_soil, soil, wheel, gravity_m_s2, model, rover)
         physics_dt_s = self.sim.physics_dt_s
-        _check_stable_step("soil", given_soil, soil, wheel, gravity_m_s2, physics_dt_s, model)
+        _check_stable_step("soil", given_soil, soil, wheel, gravity_m_s2, physics_dt_s, model,
+                           rover)
         if self.randomize:
             for scaled in range_soils:
-                _check_bearing("soil_ranges", ranges, scaled, wheel, gravity_m_s2, model)
+                _check_bearing("soil_ranges", ranges, scaled, wheel, gravity_m_s2, model, rover)
                 _check_stable_step("soil_ranges", ranges, scaled, wheel, gravity_m_s2,
-                                   physics_dt_s, model)
+                                   physics_dt_s, model, rover)
         # the physics steps of a control step (an integer number, else a ValueError)
         physics_steps_per_period(self.control_period_s, physics_dt_s, "control_period_s")
         # the action scaling validates its three fields (steering and motor limits included)
@@ -556,10 +561,16 @@ class EnvConfig:
         return ActionScaling(self.max_steering_deg, self.max_wheel_speed_rad_s,
                              self.nominal_wheel_speed_rad_s)
 
+    @property
+    def rover_spec(self) -> RoverSpec:
+        """The rover's spec (its wheels, geometry and masses)."""
+        return rover_mod.DEFAULT_SPEC
+
     @functools.cached_property
     def wheel(self) -> WheelGeometry:
         """The wheel geometry of the soil model (the rover's rim and ``grouser_*``)."""
-        return WheelGeometry(rover_mod.WHEEL_RADIUS_M, rover_mod.WHEEL_WIDTH_M,
+        rover = self.rover_spec
+        return WheelGeometry(rover.wheel_radius_m, rover.wheel_width_m,
                              self.grouser_height_m, self.grouser_count)
 
     @functools.cached_property

@@ -1,13 +1,14 @@
 """The traction margin of a slope-traverse condition: can the soil hold the rover sideways?
 
 A rover crossing a slope along the contour must be held against the downhill pull of gravity by
-the wheels' side forces. The *traction margin* compares, for one wheel carrying a quarter of the
-rover, the largest side force the soil gives at the wheel's free-rolling operating point with
+the wheels' side forces. The *traction margin* compares, for one wheel carrying its share (one
+in ``n_wheels``) of the rover, the largest side force the soil gives at the wheel's free-rolling operating point with
 the downhill pull that wheel has to hold:
 
-    margin = max_beta |F_y(z_0, s_0, beta)| / (m g sin(alpha) / 4)
+    margin = max_beta |F_y(z_0, s_0, beta)| / (m g sin(alpha) / n)
 
-with alpha the slope, z_0 and s_0 the sinkage and slip of a wheel carrying ``m g cos(alpha) / 4``
+with alpha the slope, n the number of wheels, z_0 and s_0 the sinkage and slip of a wheel
+carrying ``m g cos(alpha) / n``
 that neither pulls nor brakes (F_x = 0, vertical equilibrium), and beta over 0-45 deg. Below 1
 no steering can hold the line for long (every wheel would have to produce more than its
 free-rolling maximum); well above 1 most steering does. The margin depends on the soil, the
@@ -30,7 +31,7 @@ from .terramechanics import (
     contact_forces,
     static_sinkage,
 )
-from .validation import finite, invalid
+from .validation import finite, invalid, is_int
 
 __all__ = ["traction_margin", "SLIP_GRID", "SLIP_ANGLE_GRID_RAD"]
 
@@ -41,16 +42,19 @@ SLIP_ANGLE_GRID_RAD = np.radians(np.linspace(0.0, 45.0, 46))
 
 def traction_margin(soil: SoilParameters, wheel: WheelGeometry, slope_rad: float,
                     mass_kg: float, gravity_m_s2: float,
-                    model: ContactModel | None = None) -> float:
+                    model: ContactModel | None = None, *, n_wheels: int) -> float:
     """The traction margin (see the module docstring); ``inf`` on flat ground, 0 for a soil on
     which the wheel cannot roll free (F_x < 0 at every slip) or cannot be carried. ``model``:
-    the contact model's options (None: the paper's)."""
+    the contact model's options (None: the paper's); ``n_wheels``: the wheels sharing the
+    rover's weight equally (a spec's ``n_wheels``)."""
     if not 0.0 <= finite("slope_rad", slope_rad) < math.pi / 2:
         raise invalid("slope_rad", slope_rad, "must be in [0, pi/2)")
-    pull_n = mass_kg * gravity_m_s2 * math.sin(slope_rad) / 4.0
+    if not is_int(n_wheels) or n_wheels < 1:
+        raise invalid("n_wheels", n_wheels, "must be an int >= 1")
+    pull_n = mass_kg * gravity_m_s2 * math.sin(slope_rad) / n_wheels
     if pull_n == 0.0:
         return math.inf
-    load_n = mass_kg * gravity_m_s2 * math.cos(slope_rad) / 4.0
+    load_n = mass_kg * gravity_m_s2 * math.cos(slope_rad) / n_wheels
     r = wheel.radius_m
     capacity = contact_forces(soil, wheel, np.full(SLIP_GRID.shape, r), SLIP_GRID, 0.0,
                               gravity_m_s2, model).vertical_force_n

@@ -160,3 +160,20 @@ def test_duplicate_link_names_are_refused():
               *DEFAULT_ROVER.wheels[2:])
     with pytest.raises(ValueError, match="link names must be unique"):
         _replace(wheels=wheels)
+
+
+def test_traction_margin_takes_the_wheel_count():
+    import math
+
+    from rover_env.config import EnvConfig
+    from rover_env.traction import traction_margin
+
+    cfg = EnvConfig()
+    args = (cfg.soil, cfg.wheel, math.radians(10.0), DEFAULT_ROVER.mass_kg, 9.81)
+    with pytest.raises(ValueError, match="n_wheels=0"):
+        traction_margin(*args, n_wheels=0)
+    # the same load per wheel, the same margin: 4 wheels of 35 kg are 8 of 70 kg
+    four = traction_margin(*args, n_wheels=4)
+    eight = traction_margin(*args[:3], 2 * DEFAULT_ROVER.mass_kg, 9.81, n_wheels=8)
+    assert four == pytest.approx(eight, rel=1e-12) and 0.0 < four < math.inf
+    assert cfg.rover_spec is DEFAULT_ROVER

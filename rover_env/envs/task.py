@@ -22,7 +22,6 @@ import math
 
 import numpy as np
 
-from .. import rover as rover_mod
 from ..config import EnvConfig, scaled_soil
 from ..terrain import SlopeTerrain
 from ..terramechanics import SoilParameters
@@ -153,8 +152,9 @@ class SlopeTraverseTask:
         gravity), on the paper's contact model whatever ``contact_model`` is: the margin defines
         a condition's draw, so a seed draws the same slope, soil and goal under every contact
         model and models compare on the same episodes."""
-        return traction_margin(soil, self.config.wheel, math.radians(slope_deg),
-                               rover_mod.ROVER_MASS_KG, self.config.sim.gravity_m_s2)
+        rover = self.config.rover_spec
+        return traction_margin(soil, self.config.wheel, math.radians(slope_deg), rover.mass_kg,
+                               self.config.sim.gravity_m_s2, n_wheels=rover.n_wheels)
 
     def nominal_episode(self) -> Episode:
         """The episode of ``randomize=False``: nominal slope and soil, goal straight ahead,
