@@ -3,7 +3,9 @@
 One :class:`ActionScaling` is shared by the env and every agent (``ActionScaling.from_env(env)``),
 so an agent never assumes the env's defaults.
 
-Actions are ``Box(-1, 1, (8,))``: four steering angles, then four wheel speeds.
+Actions are ``Box(-1, 1, (n_steered + n_wheels,))``: one steering angle per steering wheel, then
+one speed per wheel, in the order of the rover's spec (:mod:`rover_env.rovers`); the paper's
+rover has ``(8,)``: four steering angles, then four wheel speeds.
 
 * steering: ``angle = a * max_steering_rad`` (linear, 0 = straight);
 * wheel speed, piecewise linear through the nominal speed so that the zero action drives:
@@ -24,8 +26,9 @@ import math
 import numpy as np
 
 from .rover import STEER_LIMIT_RAD, WHEEL_MAX_SPEED_RAD_S
+from .rovers import DEFAULT_ROVER
 from .units import PAPER_WHEEL_SPEED_RAD_S
-from .validation import finite, invalid
+from .validation import finite, invalid, is_int
 
 __all__ = ["ActionScaling", "DEFAULT_MAX_STEERING_DEG", "DEFAULT_MAX_WHEEL_SPEED_RAD_S",
            "DEFAULT_NOMINAL_WHEEL_SPEED_RAD_S", "PAPER_WHEEL_SPEED_RAD_S",
@@ -49,11 +52,15 @@ class ActionScaling:
         max_wheel_speed_rad_s: wheel speed at action +-1 [rad/s], in (0, 3] (the motor limit,
             ``rover_env.rover.WHEEL_MAX_SPEED_RAD_S``).
         nominal_wheel_speed_rad_s: wheel speed at action 0 [rad/s], in [0, max).
+        n_steered, n_wheels: steering actions and wheel actions (the rover spec's
+            ``n_steered`` and ``n_wheels``; the default rover's by default).
     """
 
     max_steering_deg: float = DEFAULT_MAX_STEERING_DEG
     max_wheel_speed_rad_s: float = DEFAULT_MAX_WHEEL_SPEED_RAD_S
     nominal_wheel_speed_rad_s: float = DEFAULT_NOMINAL_WHEEL_SPEED_RAD_S
+    n_steered: int = DEFAULT_ROVER.n_steered
+    n_wheels: int = DEFAULT_ROVER.n_wheels
 
     def __post_init__(self) -> None:
         # each field in turn; the messages quote the value given
@@ -68,8 +75,18 @@ class ActionScaling:
         if not 0.0 <= finite("nominal_wheel_speed_rad_s", nominal) < top:
             raise invalid("nominal_wheel_speed_rad_s", nominal,
                           f"must be in [0, max_wheel_speed_rad_s={float(top)!r})")
-        for f in dataclasses.fields(self):
-            object.__setattr__(self, f.name, float(getattr(self, f.name)))
+        for name in ("max_steering_deg", "max_wheel_speed_rad_s", "nominal_wheel_speed_rad_s"):
+            object.__setattr__(self, name, float(getattr(self, name)))
+        for name, low in (("n_steered", 0), ("n_wheels", 1)):
+            count = getattr(self, name)
+            if not is_int(count) or count < low:
+                raise invalid(name, count, f"must be an int >= {low}")
+            object.__setattr__(self, name, int(count))
+
+    @property
+    def action_dim(self) -> int:
+        """Length of an action: the steering actions, then the wheel actions."""
+        return self.n_steered + self.n_wheels
 
     @property
     def max_steering_rad(self) -> float:
@@ -95,9 +112,11 @@ class ActionScaling:
         return np.where(a >= 0.0, nom + a * (top - nom), nom + a * (top + nom))
 
     def commands(self, action) -> tuple[np.ndarray, np.ndarray]:
-        """(steering_rad (4,), wheel_speed_rad_s (4,)) of an (8,) action."""
+        """(steering_rad (n_steered,), wheel_speed_rad_s (n_wheels,)) of an (action_dim,)
+        action."""
         a = np.asarray(action, dtype=float)
-        return self.steering_rad(a[..., :4]), self.wheel_speed_rad_s(a[..., 4:])
+        k = self.n_steered
+        return self.steering_rad(a[..., :k]), self.wheel_speed_rad_s(a[..., k:])
 
     # ------------------------------------------------------------------ commands -> actions
     def steering_action(self, steering_rad) -> np.ndarray:
@@ -112,7 +131,8 @@ class ActionScaling:
         return np.clip(a, -1.0, 1.0)
 
     def action(self, steering_rad, wheel_speed_rad_s) -> np.ndarray:
-        """The (8,) float32 action of four steering angles and four wheel speeds."""
-        steer = np.broadcast_to(self.steering_action(steering_rad), (4,))
-        wheels = np.broadcast_to(self.wheel_action(wheel_speed_rad_s), (4,))
+        """The (action_dim,) float32 action of the steering angles and the wheel speeds (each
+        broadcast to n_steered and n_wheels)."""
+        steer = np.broadcast_to(self.steering_action(steering_rad), (self.n_steered,))
+        wheels = np.broadcast_to(self.wheel_action(wheel_speed_rad_s), (self.n_wheels,))
         return np.concatenate([steer, wheels]).astype(np.float32)

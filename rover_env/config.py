@@ -558,8 +558,9 @@ class EnvConfig:
     def action_scaling(self) -> ActionScaling:
         """The action <-> command mapping of ``max_steering_deg``, ``max_wheel_speed_rad_s`` and
         ``nominal_wheel_speed_rad_s`` (built, and the three validated, in ``__post_init__``)."""
+        rover = self.rover_spec
         return ActionScaling(self.max_steering_deg, self.max_wheel_speed_rad_s,
-                             self.nominal_wheel_speed_rad_s)
+                             self.nominal_wheel_speed_rad_s, rover.n_steered, rover.n_wheels)
 
     @property
     def rover_spec(self) -> RoverSpec:

@@ -61,3 +61,23 @@ def test_from_env_and_env_arguments():
         RoverSlopeTraverseEnv(nominal_wheel_speed_rad_s=3.0)
     with pytest.raises(ValueError, match="action_scaling"):
         ActionScaling.from_env(object())
+
+
+def test_counts_come_from_the_rover_spec():
+    from rover_env.rovers import DEFAULT_ROVER
+
+    scaling = ActionScaling()
+    assert (scaling.n_steered, scaling.n_wheels) == (DEFAULT_ROVER.n_steered,
+                                                     DEFAULT_ROVER.n_wheels)
+    assert scaling.action_dim == 8
+    # a rover steering two of six wheels: 2 steering actions, then 6 wheel actions
+    six = ActionScaling(n_steered=2, n_wheels=6)
+    action = six.action(np.radians(10.0), six.nominal_wheel_speed_rad_s)
+    assert action.shape == (8,)
+    steer, wheels = six.commands(action)
+    assert steer.shape == (2,) and wheels.shape == (6,)
+    np.testing.assert_allclose(steer, np.radians(10.0), rtol=1e-6)
+    for kwargs, message in (({"n_wheels": 0}, "n_wheels=0"), ({"n_steered": 1.0}, "n_steered=1.0"),
+                            ({"n_steered": -1}, "n_steered=-1")):
+        with pytest.raises(ValueError, match=message):
+            ActionScaling(**kwargs)

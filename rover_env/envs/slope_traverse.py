@@ -169,7 +169,8 @@ class RoverSlopeTraverseEnv(gym.Env, EzPickle):
 
     ## Action Space
 
-    ``Box(-1, 1, (8,), float32)``, mapped by the env's :class:`~rover_env.action_scaling.
+    ``Box(-1, 1, (8,), float32)`` for the paper's rover (one steering angle per steering wheel,
+    then one speed per wheel: ``ActionScaling.action_dim``), mapped by the env's :class:`~rover_env.action_scaling.
     ActionScaling` (``env.unwrapped.action_scaling``; agents use ``ActionScaling.from_env``).
     Out-of-range actions are clipped to [-1, 1]; non-finite or complex actions raise
     ``ValueError``. Wheel order everywhere: front-left (FL), front-right (FR), rear-left (RL),
@@ -418,7 +419,8 @@ class RoverSlopeTraverseEnv(gym.Env, EzPickle):
             self.metadata, render_fps=round(1.0 / self.control_period_s),
             render_modes=[m for m in self.metadata["render_modes"]
                           if m != "human" or display_available()])
-        self.action_space = spaces.Box(-1.0, 1.0, shape=(8,), dtype=np.float32)
+        self.action_space = spaces.Box(-1.0, 1.0, shape=(self.action_scaling.action_dim,),
+                                       dtype=np.float32)
         self.observation_space = observation_space()
         self.sim: RoverSim | None = None
         #: Each family's deformation grid (built at its first deformable episode).
@@ -590,13 +592,14 @@ class RoverSlopeTraverseEnv(gym.Env, EzPickle):
 
     def begin_step(self, action: np.ndarray) -> None:
         """The first half of :meth:`step`: check the action (clipped to [-1, 1]; ValueError
-        unless 8 finite real numbers) and set it as the motor commands. The loop that steps
+        unless ``action_scaling.action_dim`` finite real numbers) and set it as the motor commands. The loop that steps
         several envs' physics together (:class:`rover_env.vector.LockStep`) then runs
         ``physics_steps_per_control`` physics steps of this env's sim and calls
         :meth:`finish_step`."""
         if self.sim is None:
             raise RuntimeError("call reset() before step()")
-        self.sim.set_commands(*self.action_scaling.commands(_checked_action(action)))
+        self.sim.set_commands(*self.action_scaling.commands(
+            _checked_action(action, self.action_scaling.action_dim)))
 
     def finish_step(self) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         """The second half of :meth:`step`, once the control period's physics has run: read the
@@ -727,14 +730,15 @@ class RoverSlopeTraverseEnv(gym.Env, EzPickle):
         return chase_camera(pose.position_m, heading, self.sim.terrain.surface_normal)
 
 
-def _checked_action(action: np.ndarray) -> np.ndarray:
-    """The action as float64, clipped to [-1, 1]; ValueError unless 8 finite real numbers."""
+def _checked_action(action: np.ndarray, size: int) -> np.ndarray:
+    """The action as float64, clipped to [-1, 1]; ValueError unless ``size`` finite real
+    numbers."""
     a = np.asarray(action)
     if not (np.issubdtype(a.dtype, np.floating) or np.issubdtype(a.dtype, np.integer)):
         raise ValueError(f"action must be real numbers, got dtype {a.dtype} ({action!r})")
     a = a.astype(np.float64)
-    if a.shape != (8,):
-        raise ValueError(f"action must have shape (8,), got {a.shape}")
+    if a.shape != (size,):
+        raise ValueError(f"action must have shape ({size},), got {a.shape}")
     if not np.all(np.isfinite(a)):
         raise ValueError(f"action must be finite, got {action!r}")
     return np.clip(a, -1.0, 1.0)
