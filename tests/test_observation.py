@@ -105,3 +105,25 @@ def test_blocks_hold_what_their_names_say():
                                    env.sim.telemetry.wheel_speed_rad_s, rtol=1e-6)
     finally:
         env.close()
+
+
+def test_the_per_wheel_blocks_follow_the_rover_spec():
+    import dataclasses
+
+    from rover_env.envs.observation import observation_layout, observation_table
+    from rover_env.rovers import DEFAULT_ROVER
+
+    assert observation_table(DEFAULT_ROVER) == OBSERVATION_TABLE
+    # the same rover with its rear wheels not steering: two steering angles, four of the rest
+    wheels = DEFAULT_ROVER.wheels[:2] + tuple(
+        dataclasses.replace(w, steer_link=None, steer_joint=None) for w in DEFAULT_ROVER.wheels[2:])
+    masses = tuple(m for m in DEFAULT_ROVER.link_masses_kg if m[0] not in
+                   {"rear_left_steer", "rear_right_steer"})
+    rover = dataclasses.replace(DEFAULT_ROVER, wheels=wheels, link_masses_kg=masses,
+                                mass_kg=DEFAULT_ROVER.mass_kg - 3.0)
+    sizes = {b.name: b.size for b in observation_table(rover)}
+    assert sizes["steering_angle_rad"] == 2
+    assert sizes["wheel_speed_rad_s"] == sizes["slip_ratio"] == sizes["slip_angle_rad"] == 4
+    layout = observation_layout(observation_table(rover))
+    assert observation_space(rover).shape == (OBSERVATION_SIZE - 2,) == (
+        max(stop for _, stop in layout.values()),)

@@ -2,7 +2,9 @@
 layout and the index map derive, and the function that fills it.
 
 Each block is ``(name, size, low, high)``; the blocks follow each other in the vector in table
-order. :data:`OBSERVATION_LAYOUT` (name -> ``(start, stop)``), :data:`OBSERVATION_INDEX`
+order. The per-wheel blocks have one value per wheel (per steering wheel for the steering
+angles) of the rover's spec (:func:`observation_table`); :data:`OBSERVATION_TABLE` is the
+default rover's. :data:`OBSERVATION_LAYOUT` (name -> ``(start, stop)``), :data:`OBSERVATION_INDEX`
 (name -> ``slice``), :data:`OBSERVATION_SIZE` and :func:`observation_space` are computed from
 the table, and the env docstring's Observation Space table is checked against it by the tests.
 
@@ -21,12 +23,15 @@ from typing import NamedTuple
 import numpy as np
 from gymnasium import spaces
 
+from ..rovers import DEFAULT_ROVER, RoverSpec
 from ..sensing import Sensors
 from ..sim import RoverPose, WheelTelemetry, quat_to_matrix
 
 __all__ = [
     "ObservationBlock",
     "OBSERVATION_TABLE",
+    "observation_table",
+    "observation_layout",
     "OBSERVATION_LAYOUT",
     "OBSERVATION_INDEX",
     "OBSERVATION_SIZE",
@@ -47,21 +52,30 @@ class ObservationBlock(NamedTuple):
 
 _INF = math.inf
 
-#: The observation, block by block, in vector order (the env docstring describes each).
-OBSERVATION_TABLE: tuple[ObservationBlock, ...] = (
-    ObservationBlock("gravity_body", 3, -1.0, 1.0),
-    ObservationBlock("linear_velocity_body_m_s", 3, -_INF, _INF),
-    ObservationBlock("angular_velocity_body_rad_s", 3, -_INF, _INF),
-    ObservationBlock("steering_angle_rad", 4, -math.pi, math.pi),
-    ObservationBlock("wheel_speed_rad_s", 4, -_INF, _INF),
-    ObservationBlock("goal_body_m", 2, -_INF, _INF),
-    ObservationBlock("goal_distance_m", 1, 0.0, _INF),
-    ObservationBlock("slip_ratio", 4, -1.0, 1.0),
-    ObservationBlock("slip_angle_rad", 4, -math.pi / 2, math.pi / 2),
-)
+def observation_table(rover: RoverSpec = DEFAULT_ROVER) -> tuple[ObservationBlock, ...]:
+    """The observation of a rover, block by block, in vector order (the env docstring
+    describes each): the steering angles of its steering wheels, then per wheel its spin rate,
+    slip ratio and slip angle."""
+    steered, wheels = rover.n_steered, rover.n_wheels
+    return (
+        ObservationBlock("gravity_body", 3, -1.0, 1.0),
+        ObservationBlock("linear_velocity_body_m_s", 3, -_INF, _INF),
+        ObservationBlock("angular_velocity_body_rad_s", 3, -_INF, _INF),
+        ObservationBlock("steering_angle_rad", steered, -math.pi, math.pi),
+        ObservationBlock("wheel_speed_rad_s", wheels, -_INF, _INF),
+        ObservationBlock("goal_body_m", 2, -_INF, _INF),
+        ObservationBlock("goal_distance_m", 1, 0.0, _INF),
+        ObservationBlock("slip_ratio", wheels, -1.0, 1.0),
+        ObservationBlock("slip_angle_rad", wheels, -math.pi / 2, math.pi / 2),
+    )
 
 
-def _layout(table: tuple[ObservationBlock, ...]) -> dict[str, tuple[int, int]]:
+#: The default rover's observation, block by block, in vector order.
+OBSERVATION_TABLE: tuple[ObservationBlock, ...] = observation_table()
+
+
+def observation_layout(table: tuple[ObservationBlock, ...]) -> dict[str, tuple[int, int]]:
+    """Name and index range [start, stop) of each block of ``table``."""
     layout, start = {}, 0
     for block in table:
         layout[block.name] = (start, start + block.size)
@@ -70,7 +84,7 @@ def _layout(table: tuple[ObservationBlock, ...]) -> dict[str, tuple[int, int]]:
 
 
 #: Name and index range [start, stop) of each observation block.
-OBSERVATION_LAYOUT: dict[str, tuple[int, int]] = _layout(OBSERVATION_TABLE)
+OBSERVATION_LAYOUT: dict[str, tuple[int, int]] = observation_layout(OBSERVATION_TABLE)
 #: Name -> slice of each block: ``obs[OBSERVATION_INDEX["slip_ratio"]]``.
 OBSERVATION_INDEX: Mapping[str, slice] = MappingProxyType(
     {name: slice(a, b) for name, (a, b) in OBSERVATION_LAYOUT.items()})
@@ -78,10 +92,11 @@ OBSERVATION_INDEX: Mapping[str, slice] = MappingProxyType(
 OBSERVATION_SIZE: int = sum(block.size for block in OBSERVATION_TABLE)
 
 
-def observation_space() -> spaces.Box:
-    """The float32 Box of the table's bounds."""
-    low = np.concatenate([np.full(b.size, b.low) for b in OBSERVATION_TABLE])
-    high = np.concatenate([np.full(b.size, b.high) for b in OBSERVATION_TABLE])
+def observation_space(rover: RoverSpec = DEFAULT_ROVER) -> spaces.Box:
+    """The float32 Box of the bounds of the rover's table."""
+    table = observation_table(rover)
+    low = np.concatenate([np.full(b.size, b.low) for b in table])
+    high = np.concatenate([np.full(b.size, b.high) for b in table])
     return spaces.Box(low.astype(np.float32), high.astype(np.float32), dtype=np.float32)
 
 

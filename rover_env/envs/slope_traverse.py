@@ -421,7 +421,7 @@ class RoverSlopeTraverseEnv(gym.Env, EzPickle):
                           if m != "human" or display_available()])
         self.action_space = spaces.Box(-1.0, 1.0, shape=(self.action_scaling.action_dim,),
                                        dtype=np.float32)
-        self.observation_space = observation_space()
+        self.observation_space = observation_space(self.config.rover_spec)
         self.sim: RoverSim | None = None
         #: Each family's deformation grid (built at its first deformable episode).
         self._grids: dict[int, DeformationGrid] = {}
