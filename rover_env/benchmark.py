@@ -73,7 +73,8 @@ def run(steps: int = 4000, physics_dt_s: float = DEFAULT_PHYSICS_DT_S) -> dict:
                    SimConfig(physics_dt_s=physics_dt_s))
     try:
         sim.reset()
-        sim.set_commands(np.zeros(4), np.full(4, PAPER_WHEEL_SPEED_RAD_S))
+        sim.set_commands(np.zeros(sim.spec.n_steered),
+                         np.full(sim.spec.n_wheels, PAPER_WHEEL_SPEED_RAD_S))
         sim.step(round(1.0 / physics_dt_s))
         cid = sim.client_id
         snapshot = sim.save_state()

@@ -398,8 +398,8 @@ class RoverSlopeTraverseVectorEnv(VectorEnv):
         return [None if s is None else int(s) for s in seeds]
 
     def _checked_actions(self, actions) -> np.ndarray:
-        """The actions as float64 (num_envs, 8), clipped to [-1, 1]; ValueError (before any
-        sub-env is touched) unless real, of that shape and finite."""
+        """The actions as float64 (num_envs, action size), clipped to [-1, 1]; ValueError
+        (before any sub-env is touched) unless real, of that shape and finite."""
         a = np.asarray(actions)
         if not (np.issubdtype(a.dtype, np.floating) or np.issubdtype(a.dtype, np.integer)):
             raise ValueError(f"actions must be real numbers, got dtype {a.dtype}")
