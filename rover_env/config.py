@@ -53,7 +53,6 @@ from typing import Any
 
 import numpy as np
 
-from . import rover as rover_mod
 from .action_scaling import (
     DEFAULT_MAX_STEERING_DEG,
     DEFAULT_MAX_WHEEL_SPEED_RAD_S,
@@ -61,7 +60,7 @@ from .action_scaling import (
     ActionScaling,
 )
 from .deformable_terrain import check_grid_size, grid_bounds_m
-from .rovers import RoverSpec
+from .rovers import DEFAULT_ROVER, ROVERS, RoverSpec
 from .sensing import SENSOR_PRESETS, SensorNoise
 from .sim import (
     DEFAULT_PHYSICS_DT_S,
@@ -312,6 +311,7 @@ class EnvConfig:
     render_mode: str | None = None
     render_width: int = 320
     render_height: int = 240
+    rover: RoverSpec | str = DEFAULT_ROVER.name
     soil_name: str | None = dataclasses.field(default=None, compare=False)
     sensing_name: str | None = dataclasses.field(default=None, compare=False)
     contact_model_name: str | None = dataclasses.field(default=None, compare=False)
@@ -322,6 +322,17 @@ class EnvConfig:
         def put(name: str, value: Any) -> None:
             object.__setattr__(self, name, value)
 
+        # the rover first: the wheel geometry and the soil checks read its spec; a spec equal
+        # to a built-in one is stored as its name (equal configs, a name in to_kwargs)
+        rover = self.rover
+        if isinstance(rover, str):
+            if rover not in ROVERS:
+                raise invalid("rover", rover, f"must be a RoverSpec or one of {sorted(ROVERS)}")
+        elif isinstance(rover, RoverSpec):
+            if ROVERS.get(rover.name) == rover:
+                put("rover", rover.name)
+        else:
+            raise invalid("rover", rover, f"must be a RoverSpec or one of {sorted(ROVERS)}")
         rover = self.rover_spec
         put("slope_deg", _slope_deg("slope_deg", self.slope_deg))
         soil, soil_name = self.soil, self.soil_name
@@ -564,8 +575,9 @@ class EnvConfig:
 
     @property
     def rover_spec(self) -> RoverSpec:
-        """The rover's spec (its wheels, geometry and masses)."""
-        return rover_mod.DEFAULT_SPEC
+        """The rover's spec (its wheels, geometry and masses): ``rover`` itself or the built-in
+        spec it names."""
+        return self.rover if isinstance(self.rover, RoverSpec) else ROVERS[self.rover]
 
     @functools.cached_property
     def wheel(self) -> WheelGeometry:

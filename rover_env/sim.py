@@ -310,15 +310,19 @@ class RoverSim:
         contact_model: the wheel-soil model's options
             (:class:`~rover_env.terramechanics.ContactModel` or a name of ``CONTACT_MODELS``;
             None: the paper's model).
+        rover: the rover's spec (:mod:`rover_env.rovers`); None: the default rover.
     """
 
     def __init__(self, terrain: Terrain, soil: SoilParameters, config: SimConfig | None = None,
                  gui: bool = False, wheel: WheelGeometry | None = None,
-                 contact_model: ContactModel | str | None = None) -> None:
+                 contact_model: ContactModel | str | None = None,
+                 rover: RoverSpec | None = None) -> None:
         self.terrain = terrain
         self.config = config or SimConfig()
         #: The rover's spec (wheels, geometry, masses).
-        self.spec = spec = rover_mod.DEFAULT_SPEC
+        self.spec = spec = rover_mod.DEFAULT_SPEC if rover is None else rover
+        if not isinstance(spec, RoverSpec):
+            raise ValueError(f"rover={rover!r} is invalid: must be a RoverSpec")
         wheel = wheel or WheelGeometry(spec.wheel_radius_m, spec.wheel_width_m)
         if not isinstance(wheel, WheelGeometry) or (wheel.radius_m, wheel.width_m) != (
                 spec.wheel_radius_m, spec.wheel_width_m):

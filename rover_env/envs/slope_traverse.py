@@ -81,11 +81,11 @@ __all__ = [
 ]
 
 #: EnvConfig attributes the families of one condition env must agree on: the simulation
-#: (time step, numerical settings, wheel geometry), the control loop, the action mapping and
-#: the renderer are built once per env, not per episode.
+#: (time step, numerical settings, wheel geometry), the control loop, the action mapping, the
+#: renderer and the rover are built once per env, not per episode.
 FAMILY_SHARED_SETTINGS: tuple[str, ...] = (
     "physics_dt_s", "control_period_s", "sim", "wheel", "action_scaling", "render_mode",
-    "render_width", "render_height")
+    "render_width", "render_height", "rover")
 
 
 def display_available() -> bool:
@@ -362,6 +362,7 @@ class RoverSlopeTraverseEnv(gym.Env, EzPickle):
     | `render_mode`           | str or None               | None                        | None, "human" (PyBullet GUI; needs a display: without DISPLAY on Linux, RuntimeError, and the instance's `metadata["render_modes"]` leaves it out) or "rgb_array" (chase camera, headless: the slope, its grid, the corridor, the goal line and disc, the ruts; `rover_env.camera`) |
     | `render_width`          | int                       | 320                         | Width of "rgb_array" frames, [1, 4096] px |
     | `render_height`         | int                       | 240                         | Height of "rgb_array" frames, [1, 4096] px |
+    | `rover`                 | str or RoverSpec          | "ishigami_4wheel"           | The rover: a name of `rover_env.rovers.ROVERS` or a `RoverSpec`; the action and the per-wheel observation blocks follow its wheels |
 
     ## Copies
 
@@ -651,7 +652,8 @@ class RoverSlopeTraverseEnv(gym.Env, EzPickle):
         if self.sim is None:
             self.sim = RoverSim(episode.terrain, episode.soil, self._config.sim,
                                 gui=self.render_mode == "human", wheel=self.wheel,
-                                contact_model=self._config.contact_model)
+                                contact_model=self._config.contact_model,
+                                rover=self._config.rover_spec)
         else:
             # same PyBullet client (and GUI window), its world rebuilt: every episode is played
             # in the state of a fresh simulation (same seed, same trajectory, whatever the env
