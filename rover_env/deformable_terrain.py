@@ -63,8 +63,9 @@ import math
 
 import numpy as np
 
+from .rovers import DEFAULT_ROVER
 from .terramechanics.forces import RUT_FLOOR_COLUMN, SKID_SINKAGE_COLUMN, SLIP_ANGLE_SINKAGE_COLUMN
-from .validation import finite, invalid, non_negative, positive
+from .validation import finite, invalid, is_int, non_negative, positive
 
 __all__ = ["DeformationGrid", "ReloadParameters", "WONG_SANDY_TERRAIN", "CELL_SIZE_M",
            "SIDE_STRIP_M", "MAX_GRID_CELLS", "GRID_MARGIN_X_M", "GRID_MARGIN_Y_M",
@@ -279,11 +280,13 @@ class DeformationGrid:
         x_min_m, x_max_m, y_min_m, y_max_m: extent (finite, min < max).
         cell_size_m: cell side, in (0, 0.01] m.
         reload: Wong's unloading/reloading parameters.
+        n_wheels: wheels of the rover the grid records (its spec's ``n_wheels``).
     """
 
     def __init__(self, x_min_m: float, x_max_m: float, y_min_m: float, y_max_m: float,
                  cell_size_m: float = CELL_SIZE_M,
-                 reload: ReloadParameters = WONG_SANDY_TERRAIN) -> None:
+                 reload: ReloadParameters = WONG_SANDY_TERRAIN,
+                 n_wheels: int = DEFAULT_ROVER.n_wheels) -> None:
         for name, value in (("x_min_m", x_min_m), ("x_max_m", x_max_m), ("y_min_m", y_min_m),
                             ("y_max_m", y_max_m)):
             finite(name, value)
@@ -296,6 +299,8 @@ class DeformationGrid:
             raise invalid("cell_size_m", cell_size_m, f"must be <= {CELL_SIZE_M} m")
         if not isinstance(reload, ReloadParameters):
             raise invalid("reload", reload, "must be ReloadParameters")
+        if not is_int(n_wheels) or n_wheels < 1:
+            raise invalid("n_wheels", n_wheels, "must be an int >= 1")
         ny, nx = check_grid_size(x_min_m, x_max_m, y_min_m, y_max_m, cell, "cell_size_m", cell)
         self.x_min_m, self.y_min_m = float(x_min_m), float(y_min_m)
         self.x_max_m, self.y_max_m = self.x_min_m + nx * cell, self.y_min_m + ny * cell
@@ -307,7 +312,7 @@ class DeformationGrid:
         self._geometry = np.array([self.x_min_m, self.y_min_m, cell, reload.k0_pa_m,
                                    reload.a_u_pa_m2])
         #: Each wheel's rut floor at the last :meth:`read` [m].
-        self.last_floor_m = np.zeros(4)
+        self.last_floor_m = np.zeros(int(n_wheels))
         self._dirty = False
 
     @property
@@ -367,5 +372,6 @@ def grid_for_config(config) -> DeformationGrid:
     """The grid of an :class:`rover_env.config.EnvConfig`'s episodes (:func:`grid_bounds_m`)."""
     return DeformationGrid(*grid_bounds_m(config.goal_distance_m, config.corridor_half_width_m,
                                           config.goal_offset_range_m,
-                                          config.start_pose_noise[0]))
+                                          config.start_pose_noise[0]),
+                           n_wheels=config.rover_spec.n_wheels)
 

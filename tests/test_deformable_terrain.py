@@ -269,3 +269,13 @@ def test_held_out_deformable_is_a_separate_condition():
         assert env.unwrapped.config.deformable_terrain and info["condition_family"] == "deformable"
     finally:
         env.close()
+
+
+def test_the_grid_records_the_rovers_wheels():
+    from rover_env.config import EnvConfig
+    from rover_env.deformable_terrain import grid_for_config
+
+    assert DeformationGrid(0.0, 1.0, -0.5, 0.5, n_wheels=6).last_floor_m.shape == (6,)
+    assert grid_for_config(EnvConfig()).last_floor_m.shape == (4,)
+    with pytest.raises(ValueError, match="n_wheels=0"):
+        DeformationGrid(0.0, 1.0, -0.5, 0.5, n_wheels=0)
