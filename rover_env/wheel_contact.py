@@ -36,6 +36,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from .rovers import DEFAULT_ROVER
 from .terramechanics.contact_model import PAPER_MODEL, ContactModel, resolve_contact_model
 from .terramechanics.forces import (
     N_KERNEL_PARAMETERS,
@@ -353,7 +354,7 @@ class WheelSoilContact:
         soil_damping_n_s_m: vertical soil damping per wheel [N s/m].
         rest_speed_m_s: speed scale of the rest correction of F_x and T [m/s].
         gravity_m_s2: gravity for the soil weight in the bulldozing term.
-        n_wheels: number of wheels (4 for the rover).
+        n_wheels: number of wheels (the rover spec's ``n_wheels``; the default rover's).
         vertical_scheme, vertical_mass_kg, vertical_substeps: the time integration of the
             vertical soil force (see :class:`rover_env.sim.SimConfig`); "explicit" (the
             default) ignores the other two.
@@ -364,7 +365,7 @@ class WheelSoilContact:
     def __init__(self, soil: SoilParameters, wheel: WheelGeometry, *, dt_s: float,
                  relaxation_length_m: float, slip_damping_time_s: float,
                  soil_damping_n_s_m: float, rest_speed_m_s: float, gravity_m_s2: float,
-                 n_wheels: int = 4, vertical_scheme: str = "explicit",
+                 n_wheels: int = DEFAULT_ROVER.n_wheels, vertical_scheme: str = "explicit",
                  vertical_mass_kg: float = 9.0, vertical_substeps: int = 4,
                  slip_damping_scheme: str = "explicit",
                  slip_damping_mass_kg: float = 1.0,
