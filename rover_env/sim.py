@@ -2,7 +2,7 @@
 
 Each physics step (default 1/120 s, :data:`DEFAULT_PHYSICS_DT_S`):
 
-1. read the four wheel links' poses and velocities in one ``getLinkStates`` call;
+1. read the wheel links' poses and velocities in one ``getLinkStates`` call;
 2. build each wheel's contact frame from the terrain normal ``n`` under the wheel centre and
    the wheel's axle ``a``: heading ``e_x = normalize(a x n)`` (the wheel heading projected on the
    tangent plane), lateral ``e_y = n x e_x``, ``e_z = n``;
@@ -17,7 +17,7 @@ Each physics step (default 1/120 s, :data:`DEFAULT_PHYSICS_DT_S`):
    wrench of the stresses, so applying it at the centre is exact), then step.
 
 Steps 2-5 run in :class:`rover_env.wheel_contact.WheelSoilContact`, which owns the slip states
-and one numba-compiled contact step for the four wheels.
+and one numba-compiled contact step for the wheels.
 
 How the wheels are supported: the wheels have no rigid contact with the ground (no collision
 shapes). Their sinkage comes from their position, the vertical force from the soil model, plus a
@@ -508,7 +508,7 @@ class RoverSim:
         advance the slip states by one physics step (the contact state is then in
         ``self.contact.telemetry``).
 
-        Returns ``(force_world_n (4, 3), torque_world_nm (4, 3), positions_m (4, 3))``.
+        Returns ``(force_world_n, torque_world_nm, positions_m)``, each (n_wheels, 3).
         """
         state, normal, ground = self.wheel_contact_inputs()
         force, torque = self.contact.step(state, normal, ground)
@@ -532,9 +532,9 @@ class RoverSim:
         self._last_joints = joint_states
 
     def wheel_contact_inputs(self):
-        """The wheel-soil step's inputs in the current state: ``(link_states (4, 13): position,
-        quaternion (x, y, z, w), linear and angular velocity of each wheel in the world frame,
-        normal (4, 3), ground_m (4,))``, the terrain under each wheel centre."""
+        """The wheel-soil step's inputs in the current state: ``(link_states (n_wheels, 13):
+        position, quaternion (x, y, z, w), linear and angular velocity of each wheel in the world frame,
+        normal (n_wheels, 3), ground_m (n_wheels,))``, the terrain under each wheel centre."""
         states = p.getLinkStates(self._body, self._wheel_links, computeLinkVelocity=1,
                                  computeForwardKinematics=1, physicsClientId=self.client_id)
         state = np.array([s[0] + s[1] + s[6] + s[7] for s in states])
