@@ -533,8 +533,9 @@ class RoverSim:
 
     def wheel_contact_inputs(self):
         """The wheel-soil step's inputs in the current state: ``(link_states (n_wheels, 13):
-        position, quaternion (x, y, z, w), linear and angular velocity of each wheel in the world frame,
-        normal (n_wheels, 3), ground_m (n_wheels,))``, the terrain under each wheel centre."""
+        position, quaternion (x, y, z, w), linear and angular velocity of each wheel in the
+        world frame, normal (n_wheels, 3), ground_m (n_wheels,))``, the terrain under each
+        wheel centre."""
         states = p.getLinkStates(self._body, self._wheel_links, computeLinkVelocity=1,
                                  computeForwardKinematics=1, physicsClientId=self.client_id)
         state = np.array([s[0] + s[1] + s[6] + s[7] for s in states])
