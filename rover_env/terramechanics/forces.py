@@ -91,6 +91,7 @@ __all__ = [
     "check_gravity",
     "hegedus_coefficients",
     "MAX_SLIP_ANGLE_RAD",
+    "bisect_sinkage",
 ]
 
 QUADRATURE_NODES = 8
@@ -591,24 +592,40 @@ def static_sinkage(
     s = np.broadcast_to(np.asarray(slip_ratio, dtype=float), shape)
     beta = np.broadcast_to(np.asarray(slip_angle_rad, dtype=float), shape)
     r = wheel.radius_m
-    capacity = contact_forces(soil, wheel, np.full(shape, r), s, beta, gravity_m_s2, model)
-    too_heavy = load > capacity.vertical_force_n
+    result, capacity_n = bisect_sinkage(soil, wheel, load, s, beta,
+                                        int(np.ceil(np.log2(r / tolerance_m))) + 1,
+                                        gravity_m_s2, model)
+    too_heavy = load > capacity_n
     if np.any(too_heavy):
         i = np.flatnonzero(too_heavy.ravel())[0]
         raise ValueError(
             f"load_n={float(load.ravel()[i])!r} cannot be carried with sinkage < radius_m={r}: "
-            f"the soil supports at most {capacity.vertical_force_n.ravel()[i]:.1f} N"
+            f"the soil supports at most {capacity_n.ravel()[i]:.1f} N"
         )
-    lo = np.zeros(shape)
-    hi = np.full(shape, float(r))
-    for _ in range(int(np.ceil(np.log2(r / tolerance_m))) + 1):
+    return result if result.shape else float(result)
+
+
+def bisect_sinkage(soil, wheel, load_n: np.ndarray, slip_ratio: np.ndarray,
+                   slip_angle_rad: np.ndarray, iterations: int,
+                   gravity_m_s2: float = STANDARD_GRAVITY_M_S2,
+                   model: ContactModel | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """``(sinkage_m, capacity_n)``: ``iterations`` bisections on [0, r] for the sinkage where
+    F_z equals ``load_n`` (arrays of one shape), and F_z at sinkage r, the most the soil carries
+    (a load above it ends the bisection at r). No checks: :func:`static_sinkage` checks its
+    arguments and refuses a load above the capacity; a fit scores such a load instead."""
+    r = wheel.radius_m
+    capacity_n = contact_forces(soil, wheel, np.full(load_n.shape, r), slip_ratio,
+                                slip_angle_rad, gravity_m_s2, model).vertical_force_n
+    lo = np.zeros(load_n.shape)
+    hi = np.full(load_n.shape, float(r))
+    for _ in range(iterations):
         mid = 0.5 * (lo + hi)
-        f_z = contact_forces(soil, wheel, mid, s, beta, gravity_m_s2, model).vertical_force_n
-        below = f_z < load
+        f_z = contact_forces(soil, wheel, mid, slip_ratio, slip_angle_rad, gravity_m_s2,
+                             model).vertical_force_n
+        below = f_z < load_n
         lo = np.where(below, mid, lo)
         hi = np.where(below, hi, mid)
-    result = 0.5 * (lo + hi)
-    return result if result.shape else float(result)
+    return 0.5 * (lo + hi), capacity_n
 
 
 def free_rolling_slip(

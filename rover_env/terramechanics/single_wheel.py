@@ -30,7 +30,7 @@ from importlib import resources
 import numpy as np
 
 from .contact_model import PAPER_MODEL, ContactModel
-from .forces import MAX_SLIP_ANGLE_RAD, contact_forces
+from .forces import MAX_SLIP_ANGLE_RAD, bisect_sinkage, contact_forces
 from .soil import SOIL_BOUNDS, SoilParameters, WheelGeometry
 
 __all__ = [
@@ -224,18 +224,11 @@ class Prediction:
 
 
 def _sinkage_for_load(soil, wheel, model, load, s, beta, iterations: int = 40):
-    """Sinkage at which F_z = load (bisection on [0, r], vectorized), and whether it was found."""
-    r = wheel.radius_m
-    full = np.full(load.shape, r)
-    cap = contact_forces(soil, wheel, full, s, beta, model=model).vertical_force_n
-    carried = cap >= load
-    lo, hi = np.zeros(load.shape), full.copy()
-    for _ in range(iterations):
-        mid = 0.5 * (lo + hi)
-        below = contact_forces(soil, wheel, mid, s, beta, model=model).vertical_force_n < load
-        lo = np.where(below, mid, lo)
-        hi = np.where(below, hi, mid)
-    return np.where(carried, 0.5 * (lo + hi), r), carried
+    """Sinkage at which F_z = load (bisection on [0, r]; r where the load cannot be carried),
+    and whether it was found."""
+    z, capacity_n = bisect_sinkage(soil, wheel, load, s, beta, iterations, model=model)
+    carried = capacity_n >= load
+    return np.where(carried, z, wheel.radius_m), carried
 
 
 def _check_tests(tests) -> None:
