@@ -42,13 +42,16 @@ from dataclasses import dataclass, fields
 from ..validation import bounded
 
 __all__ = ["ContactModel", "PAPER_MODEL", "CALIBRATED_CMU_MODEL", "CONTACT_MODELS",
-           "N_MODEL_PARAMETERS",
+           "N_MODEL_PARAMETERS", "OPTION_LIMITS",
            "model_parameters", "resolve_contact_model"]
 
 _LATERAL = ("paper", "slip_velocity")
 _SHEAR = ("per_axis", "resultant")
 _SIDE_FACE = ("paper", "full")
 _SIDE_SCALING = ("fade", "sin_beta")
+#: Largest value of each numeric option (each is >= 0, 0 is off); a calibration fits them
+#: within [0, limit] (rover_env.terramechanics.single_wheel.MODEL_FIT_BOUNDS).
+OPTION_LIMITS = {"skid_bulldozing": 5.0, "skid_sinkage": 2.0, "slip_angle_sinkage": 2.0}
 #: Columns the options add to the kernel's parameter row (:func:`model_parameters`).
 N_MODEL_PARAMETERS = 7
 
@@ -81,8 +84,7 @@ class ContactModel:
             if getattr(self, name) not in allowed:
                 raise ValueError(f"{name}={getattr(self, name)!r} is invalid: must be one of "
                                  f"{list(allowed)}")
-        for name, high in (("skid_bulldozing", 5.0), ("skid_sinkage", 2.0),
-                           ("slip_angle_sinkage", 2.0)):
+        for name, high in OPTION_LIMITS.items():
             object.__setattr__(self, name, bounded(name, getattr(self, name), 0.0, high))
 
     def with_changes(self, **changes) -> ContactModel:

@@ -29,7 +29,7 @@ from importlib import resources
 
 import numpy as np
 
-from .contact_model import PAPER_MODEL, ContactModel
+from .contact_model import OPTION_LIMITS, PAPER_MODEL, ContactModel
 from .forces import MAX_SLIP_ANGLE_RAD, bisect_sinkage, contact_forces
 from .soil import SOIL_BOUNDS, SoilParameters, WheelGeometry
 
@@ -306,10 +306,7 @@ SOIL_FIT_BOUNDS: dict[str, tuple[float, float]] = {
 }
 #: The contact model's numeric options :func:`calibrate` fits when they are switched on.
 MODEL_FIT_BOUNDS: dict[str, tuple[float, float]] = {
-    "skid_bulldozing": (0.0, 5.0),
-    "skid_sinkage": (0.0, 2.0),
-    "slip_angle_sinkage": (0.0, 2.0),
-}
+    name: (0.0, high) for name, high in OPTION_LIMITS.items()}
 _PLATE_SINKAGE_M = 0.01
 
 
