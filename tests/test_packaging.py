@@ -146,11 +146,15 @@ def test_wheel_holds_the_package_data(installed):
                  "policies/best_fixed_ishigami_lunar_simulant_10deg.json"):
         assert (assets / name).is_file(), name
     assert (installed / "train" / "hyperparams" / "ppo_residual_v5.yml").is_file()
+    data = installed / "rover_env" / "terramechanics" / "data"
+    for name in ("cmu_k10_single_wheel.csv", "LICENSE-3d-terramechanics.txt", "README.md"):
+        assert (data / name).is_file(), name  # the measured trials, their source and licence
 
 
 def test_installed_wheel_runs_outside_the_checkout(installed, base_site, tmp_path):
     """From another folder, with only the wheel and its base dependencies importable:
-    gym.make with a condition and one step, then a one-episode ``--policy shipped``
+    gym.make with a condition and one step, one step on the calibrated contact model, the
+    measured single-wheel trials loaded and predicted, then a one-episode ``--policy shipped``
     evaluation."""
     code = (
         "import gymnasium as gym, numpy as np, rover_env, agents, train\n"
@@ -161,6 +165,15 @@ def test_installed_wheel_runs_outside_the_checkout(installed, base_site, tmp_pat
         "obs, _ = env.reset(seed=0)\n"
         "obs, r, term, trunc, info = env.step(np.zeros(8, np.float32))\n"
         "assert np.all(np.isfinite(obs)) and np.isfinite(r)\n"
+        "env.close()\n"
+        "env = gym.make(rover_env.ENV_ID, contact_model='calibrated_cmu')\n"
+        "env.reset(seed=0)\n"
+        "assert np.isfinite(env.step(np.zeros(8, np.float32))[1])\n"
+        "from rover_env.terramechanics.single_wheel import load_tests, predict\n"
+        "from rover_env.terramechanics import SOIL_PRESETS, CONTACT_MODELS\n"
+        "tests = load_tests('cmu_k10_smooth')\n"
+        "assert len(tests) == 189 and np.all(predict(tests[:3], SOIL_PRESETS["
+        "'cmu_sand_calibrated'], CONTACT_MODELS['calibrated_cmu']).carried)\n"
         "from train import evaluate\n"
         "evaluate.main(['--policy', 'shipped', '--conditions', 'nominal', '--episodes', '1',\n"
         "               '--workers', '1', '--out', 'eval'])\n"
