@@ -31,7 +31,9 @@ Normalized values (what the fields hold after ``__post_init__``):
   ``soil_ranges`` stays None when not given (it means ``DEFAULT_SOIL_RANGES``, which are only
   checked against the soil's physical bounds when randomizing: ``effective_soil_ranges``);
 * ``sim`` is a :class:`~rover_env.sim.SimConfig` whose ``physics_dt_s`` is ``physics_dt_s``
-  (given as None, a mapping of its fields or a SimConfig, as the ``sim_config`` argument).
+  (given as None, a mapping of its fields or a SimConfig, as the ``sim_config`` argument; the
+  fields a mapping or None leaves out are the rover's, :meth:`~rover_env.sim.SimConfig.for_rover`);
+  ``physics_dt_s`` given as None is the rover's (``RoverSpec.physics_dt_s``).
 
 The config is immutable (assigning a field raises ``dataclasses.FrozenInstanceError``) and
 hashable, so it can key a cache or a set of runs. Changing ``physics_dt_s`` through
@@ -63,7 +65,6 @@ from .deformable_terrain import check_grid_size, grid_bounds_m
 from .rovers import DEFAULT_ROVER, ROVERS, RoverSpec
 from .sensing import SENSOR_PRESETS, SensorNoise
 from .sim import (
-    DEFAULT_PHYSICS_DT_S,
     MIN_PHYSICS_DT_S,
     SimConfig,
     check_physics_dt_s,
@@ -299,8 +300,9 @@ class EnvConfig:
     bog_arm_time_s: float = 10.0
     bog_max_slip: float = 0.9
     control_period_s: float = 0.1
-    # the gym.make keyword; validated equal to sim.physics_dt_s, the value everything reads
-    physics_dt_s: float = DEFAULT_PHYSICS_DT_S
+    # the gym.make keyword (None: the rover's); validated equal to sim.physics_dt_s, the value
+    # everything reads
+    physics_dt_s: float | None = None
     sim: SimConfig | Mapping[str, float] | None = None
     max_steering_deg: float = DEFAULT_MAX_STEERING_DEG
     max_wheel_speed_rad_s: float = DEFAULT_MAX_WHEEL_SPEED_RAD_S
@@ -456,7 +458,8 @@ class EnvConfig:
         put("bog_arm_time_s", positive("bog_arm_time_s", self.bog_arm_time_s))
         put("bog_max_slip", positive("bog_max_slip", self.bog_max_slip))
         physics_dt_s, control_period_s = self.physics_dt_s, self.control_period_s
-        put("physics_dt_s", check_physics_dt_s(physics_dt_s))
+        put("physics_dt_s", check_physics_dt_s(rover.physics_dt_s if physics_dt_s is None
+                                               else physics_dt_s))
         put("control_period_s", bounded("control_period_s", control_period_s, 0.0,
                                          MAX_CONTROL_PERIOD_S, " s", low_open=True))
         sim_config = self.sim
@@ -479,7 +482,8 @@ class EnvConfig:
             raise ValueError(f"sim_config={dict(sim_config)!r} is invalid: its physics_dt_s "
                              f"differs from physics_dt_s={physics_dt_s!r}{hint}")
         try:
-            put("sim", SimConfig(**{**sim_config, "physics_dt_s": self.physics_dt_s}))
+            put("sim", SimConfig.for_rover(rover, **{**sim_config,
+                                                     "physics_dt_s": self.physics_dt_s}))
         except (TypeError, ValueError) as e:
             raise ValueError(f"sim_config={dict(sim_config)!r} is invalid: {e}") from None
         gravity_m_s2 = self.sim.gravity_m_s2

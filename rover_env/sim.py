@@ -249,6 +249,16 @@ class SimConfig:
                 value = positive(name, value)
             object.__setattr__(self, name, value)
 
+    @classmethod
+    def for_rover(cls, rover: RoverSpec, **fields) -> SimConfig:
+        """The settings a rover is simulated with: its spec's ``physics_dt_s`` and
+        ``soil_damping_n_s_m`` (the step its suspension needs, the damping of its wheel load),
+        the other fields' defaults, then ``fields`` (any SimConfig field) over them."""
+        if not isinstance(rover, RoverSpec):
+            raise invalid("rover", rover, "must be a RoverSpec")
+        return cls(**{"physics_dt_s": rover.physics_dt_s,
+                      "soil_damping_n_s_m": rover.soil_damping_n_s_m, **fields})
+
 
 class WheelTelemetry(NamedTuple):
     """Per-wheel state of the last physics step, each shape (n_wheels,) in order WHEEL_NAMES
@@ -303,7 +313,7 @@ class RoverSim:
     Args:
         terrain: ground geometry (height and normal under each wheel).
         soil: soil parameters.
-        config: numerical settings.
+        config: numerical settings; None: the rover's (:meth:`SimConfig.for_rover`).
         gui: open the PyBullet GUI instead of a headless (DIRECT) client.
         wheel: wheel geometry for the soil model (default: the rover's rim, no grousers); its
             radius and width must be the rover's (the URDF's).
@@ -318,11 +328,11 @@ class RoverSim:
                  contact_model: ContactModel | str | None = None,
                  rover: RoverSpec | None = None) -> None:
         self.terrain = terrain
-        self.config = config or SimConfig()
         #: The rover's spec (wheels, geometry, masses).
         self.spec = spec = rover_mod.DEFAULT_SPEC if rover is None else rover
         if not isinstance(spec, RoverSpec):
             raise ValueError(f"rover={rover!r} is invalid: must be a RoverSpec")
+        self.config = config or SimConfig.for_rover(spec)
         wheel = wheel or WheelGeometry(spec.wheel_radius_m, spec.wheel_width_m)
         if not isinstance(wheel, WheelGeometry) or (wheel.radius_m, wheel.width_m) != (
                 spec.wheel_radius_m, spec.wheel_width_m):

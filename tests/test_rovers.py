@@ -3,6 +3,7 @@
 import dataclasses
 import xml.etree.ElementTree as ET
 
+import numpy as np
 import pybullet as p
 import pytest
 
@@ -25,8 +26,11 @@ def client():
     p.disconnect(cid)
 
 
-def _urdf():
-    return ET.parse(DEFAULT_ROVER.urdf_path).getroot()
+def _urdf(spec=DEFAULT_ROVER):
+    return ET.parse(spec.urdf_path).getroot()
+
+
+BUILT_IN = pytest.mark.parametrize("spec", list(ROVERS.values()), ids=list(ROVERS))
 
 
 def test_builtin_rovers():
@@ -71,37 +75,58 @@ def test_specs_are_frozen():
     hash(DEFAULT_ROVER)  # usable as a cache key (max_stable_physics_dt_s is cached)
 
 
-def test_spec_names_match_the_urdf():
-    root = _urdf()
+@BUILT_IN
+def test_spec_names_match_the_urdf(spec):
+    root = _urdf(spec)
     links = {e.get("name") for e in root.iter("link")}
     joints = {e.get("name"): e for e in root.iter("joint")}
-    spec = DEFAULT_ROVER
     assert {name for name, _ in spec.link_masses_kg} == links
     assert spec.base_link in links
     for w in spec.wheels:
         assert w.link in links and joints[w.joint].get("type") == "continuous"
         assert joints[w.joint].find("child").get("link") == w.link
-        assert joints[w.steer_joint].get("type") == "revolute"
-        assert joints[w.steer_joint].find("child").get("link") == w.steer_link
-        assert joints[w.joint].find("parent").get("link") == w.steer_link
+        if w.steers:
+            assert joints[w.steer_joint].get("type") == "revolute"
+            assert joints[w.steer_joint].find("child").get("link") == w.steer_link
+            assert joints[w.joint].find("parent").get("link") == w.steer_link
+        else:  # a fixed wheel hangs from a rocker or bogie
+            assert joints[w.joint].find("parent").get("link") in {r.link for r in spec.rockers}
+    rocker_links = {r.link for r in spec.rockers}
     for r in spec.rockers:
         assert joints[r.joint].find("child").get("link") == r.link
-        assert joints[r.joint].find("parent").get("link") == spec.base_link
-    steer_joints = {w.steer_joint for w in spec.wheels}
+        assert joints[r.joint].find("parent").get("link") in {spec.base_link} | rocker_links
+    for d in spec.differentials:  # differentials join rockers on the body
+        for end in (d.rocker_a, d.rocker_b):
+            rocker = next(r for r in spec.rockers if r.name == end)
+            assert joints[rocker.joint].find("parent").get("link") == spec.base_link
+    steer_joints = {w.steer_joint for w in spec.wheels if w.steers}
     assert set(joints) == ({w.joint for w in spec.wheels} | steer_joints
                            | {r.joint for r in spec.rockers})
 
 
-def test_spec_masses_and_wheels_match_the_urdf():
-    root = _urdf()
+@BUILT_IN
+def test_spec_masses_and_wheels_match_the_urdf(spec):
+    root = _urdf(spec)
     for link in root.iter("link"):
         mass = float(link.find("inertial").find("mass").get("value"))
-        assert DEFAULT_ROVER.link_mass_kg(link.get("name")) == mass
-    for w in DEFAULT_ROVER.wheels:
+        assert spec.link_mass_kg(link.get("name")) == mass
+    for w in spec.wheels:
         link = next(e for e in root.iter("link") if e.get("name") == w.link)
         cylinder = link.find("visual").find("geometry").find("cylinder")
-        assert float(cylinder.get("radius")) == DEFAULT_ROVER.wheel_radius_m
-        assert float(cylinder.get("length")) == DEFAULT_ROVER.wheel_width_m
+        assert float(cylinder.get("radius")) == spec.wheel_radius_m
+        assert float(cylinder.get("length")) == spec.wheel_width_m
+
+
+@BUILT_IN
+def test_spec_wheel_centres_are_the_loaded_rovers(client, spec):
+    rover = rv.Rover(client, base_position_m=(0.0, 0.0, spec.nominal_base_height_m), spec=spec)
+    for w, link in zip(spec.wheels, rover.wheel_link_ids, strict=True):
+        world = p.getLinkState(rover.body_id, int(link), physicsClientId=client)[4]
+        expected = np.array(w.centre_in_base_m) + [0.0, 0.0, spec.nominal_base_height_m]
+        np.testing.assert_allclose(world, expected, atol=1e-6)  # PyBullet: float32
+        assert world[2] == pytest.approx(spec.wheel_radius_m, abs=1e-6)
+    assert rover.total_mass_kg() == pytest.approx(spec.mass_kg, abs=1e-9)
+    assert len(rover.differential_ids) == len(spec.differentials)
 
 
 def test_spec_mass_is_the_loaded_rovers(client):
@@ -123,7 +148,9 @@ def _replace(**changes):
     ({"wheel_width_m": -0.1}, "wheel_width_m=-0.1"),
     ({"mass_kg": float("nan")}, "mass_kg=nan"),
     ({"mass_kg": 36.0}, "mass_kg=36.0 is invalid: must equal the sum of link_masses_kg"),
-    ({"track_m": 0}, "track_m=0"),
+    ({"physics_dt_s": 0}, "physics_dt_s=0"),
+    ({"soil_damping_n_s_m": -1.0}, "soil_damping_n_s_m=-1.0"),
+    ({"nominal_base_height_m": 0.3}, "centre_in_base_m=.*must be wheel_radius_m=0.09"),
     ({"rocker_pivot_z_in_base_m": float("inf")}, "rocker_pivot_z_in_base_m=inf"),
     ({"name": ""}, "name=''"),
     ({"urdf": None}, "urdf=None"),
