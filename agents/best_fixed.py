@@ -29,6 +29,7 @@ from rover_env.action_scaling import DEFAULT_MAX_WHEEL_SPEED_RAD_S, ActionScalin
 from rover_env.cli import command_prog
 from rover_env.progress import add_progress_bar_flag, progress_bar, progress_enabled
 from rover_env.units import PAPER_WHEEL_RPM, rad_s_to_rpm
+from rover_env.rovers import DEFAULT_ROVER, ROVERS
 
 from .fixed import FixedSteeringAgent
 from .rollout import run_episode
@@ -65,6 +66,13 @@ class SearchResult:
                                   name=f"best_fixed_{self.wheel_rpm:.3g}rpm")
 
 
+def best_fixed_stem(soil: str, slope_deg: float, rover: str = DEFAULT_ROVER.name) -> str:
+    """The file stem of a search's results: ``best_fixed_<soil>_<slope>deg``, with
+    ``_<rover>`` before the soil for a rover other than the default."""
+    prefix = "best_fixed" if rover == DEFAULT_ROVER.name else f"best_fixed_{rover}"
+    return f"{prefix}_{soil}_{slope_deg:g}deg"
+
+
 def search_best_fixed(slope_deg: float = 10.0, soil: str = "ishigami_lunar_simulant",
                       angles_deg: Sequence[float] = DEFAULT_ANGLES_DEG,
                       wheel_rpms: Sequence[float] = DEFAULT_WHEEL_RPMS,
@@ -94,6 +102,8 @@ def main(argv=None) -> SearchResult:
                                      description=__doc__.split("\n\n")[0])
     parser.add_argument("--slope-deg", type=float, default=10.0)
     parser.add_argument("--soil", default="ishigami_lunar_simulant")
+    parser.add_argument("--rover", choices=sorted(ROVERS), default=DEFAULT_ROVER.name,
+                        help="the rover (rover_env.rovers.ROVERS); default %(default)s")
     parser.add_argument("--angles-deg", type=float, nargs="+", default=list(DEFAULT_ANGLES_DEG))
     parser.add_argument("--wheel-rpms", type=float, nargs="+", default=list(DEFAULT_WHEEL_RPMS))
     parser.add_argument("--out", type=Path, default=Path("results"))
@@ -101,10 +111,11 @@ def main(argv=None) -> SearchResult:
     args = parser.parse_args(argv)
     t0 = time.perf_counter()
     results = search_best_fixed(args.slope_deg, args.soil, args.angles_deg, args.wheel_rpms,
+                                env_kwargs={"rover": args.rover},
                                 progress=progress_enabled(args.progress_bar))
     wall_s = time.perf_counter() - t0
     args.out.mkdir(parents=True, exist_ok=True)
-    stem = f"best_fixed_{args.soil}_{args.slope_deg:g}deg"
+    stem = best_fixed_stem(args.soil, args.slope_deg, args.rover)
     with (args.out / f"{stem}.csv").open("w", newline="") as fh:
         writer = csv.DictWriter(fh, fieldnames=[f.name for f in dataclasses.fields(SearchResult)])
         writer.writeheader()
@@ -114,7 +125,8 @@ def main(argv=None) -> SearchResult:
     by_rpm = {f"{rpm:g}": dataclasses.asdict(next(r for r in results if r.wheel_rpm == rpm))
               for rpm in args.wheel_rpms}
     (args.out / f"{stem}.json").write_text(json.dumps(
-        {"slope_deg": args.slope_deg, "soil": args.soil, **dataclasses.asdict(best),
+        {"slope_deg": args.slope_deg, "soil": args.soil, "rover": args.rover,
+         **dataclasses.asdict(best),
          "best_by_wheel_rpm": by_rpm}, indent=2))
     print(f"best fixed angles on {args.soil}, {args.slope_deg:g} deg: front {best.front_deg:g} deg, "
           f"rear {best.rear_deg:g} deg, {best.wheel_rpm:.3g} rpm -> "

@@ -194,7 +194,8 @@ class CEMPlanner:
         corr = -self.k_psi * (psi - psi_ref_rad)
         front = float(np.clip(crab_rad + corr, -lim, lim))
         rear = float(np.clip(crab_rad - corr, -lim, lim))
-        return np.array([front, front, rear, rear]), np.full(4, wheel_rad_s)
+        return (self.scaling.front_rear_steering_rad(front, rear),
+                np.full(self.scaling.n_wheels, wheel_rad_s))
 
     def _expand(self, knots: np.ndarray) -> np.ndarray:
         """(horizon_steps, 3) per-step plan of (n_knots, 3) knots."""

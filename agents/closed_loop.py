@@ -37,14 +37,10 @@ import math
 import numpy as np
 
 from rover_env.action_scaling import ActionScaling
-from rover_env.envs.slope_traverse import OBSERVATION_LAYOUT
+from rover_env.envs.observation import observation_layout, observation_table
+from rover_env.rovers import DEFAULT_ROVER, RoverSpec
 
 __all__ = ["SlipCompensatingController"]
-
-
-def _block(obs: np.ndarray, name: str) -> np.ndarray:
-    lo, hi = OBSERVATION_LAYOUT[name]
-    return obs[lo:hi]
 
 
 class SlipCompensatingController:
@@ -52,14 +48,20 @@ class SlipCompensatingController:
 
     Stateful (the integrator): ``predict`` keeps one integrator per environment of a batch and
     resets it where ``episode_start`` is True (SB3's convention), or on the first call.
+    ``scaling`` and ``rover`` are the env's (``ActionScaling.from_env(env)``,
+    ``env.unwrapped.config.rover_spec``; default: the default rover's): the action's layout and
+    where each block sits in the observation; front and rear steering wheels get the front and
+    rear angles.
     """
 
     def __init__(self, wheel_speed_rad_s: float | None = None, k_p: float = 1.0,
                  k_i_per_s: float = 0.5, k_psi: float = 3.0, k_psi_i_per_s: float = 1.0,
                  control_period_s: float = 0.1, integrator_limit_deg: float = 30.0,
                  steering_limit_deg: float = 40.0, scaling: ActionScaling | None = None,
-                 name: str = "closed_loop") -> None:
+                 name: str = "closed_loop", rover: RoverSpec | None = None) -> None:
         self.scaling = scaling or ActionScaling()
+        # where each block sits in the observation of the env's rover (default: the default's)
+        self._layout = observation_layout(observation_table(rover or DEFAULT_ROVER))
         if wheel_speed_rad_s is None:  # default: the top of the range
             wheel_speed_rad_s = self.scaling.max_wheel_speed_rad_s
         values = dict(wheel_speed_rad_s=wheel_speed_rad_s, k_p=k_p, k_i_per_s=k_i_per_s,
@@ -89,11 +91,15 @@ class SlipCompensatingController:
             raise RuntimeError("integrator_state_rad() before the first predict() or reset()")
         return np.stack([self._integral_rad, self._yaw_integral_rad], axis=1)
 
+    def _block(self, obs: np.ndarray, name: str) -> np.ndarray:
+        lo, hi = self._layout[name]
+        return obs[lo:hi]
+
     def _act(self, obs: np.ndarray, i: int) -> np.ndarray:
-        g = _block(obs, "gravity_body")
-        v = _block(obs, "linear_velocity_body_m_s")
-        goal = _block(obs, "goal_body_m")
-        slip_angle = _block(obs, "slip_angle_rad")
+        g = self._block(obs, "gravity_body")
+        v = self._block(obs, "linear_velocity_body_m_s")
+        goal = self._block(obs, "goal_body_m")
+        slip_angle = self._block(obs, "slip_angle_rad")
         bearing = math.atan2(goal[1], goal[0])
         speed = math.hypot(v[0], v[1])
         course = math.atan2(v[1], v[0]) if speed > 0.02 else -float(np.mean(slip_angle))
@@ -111,7 +117,8 @@ class SlipCompensatingController:
         lim = math.radians(self.steering_limit_deg)
         front = float(np.clip(crab + yaw_corr, -lim, lim))
         rear = float(np.clip(crab - yaw_corr, -lim, lim))
-        return self.scaling.action(np.array([front, front, rear, rear]), self.wheel_speed_rad_s)
+        return self.scaling.action(self.scaling.front_rear_steering_rad(front, rear),
+                                   self.wheel_speed_rad_s)
 
     def predict(self, observation, state=None, episode_start=None, deterministic=True):
         """SB3-style predict for one observation (shape (28,)) or a batch (n, 28)."""

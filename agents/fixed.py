@@ -40,8 +40,8 @@ class FixedSteeringAgent:
         self.rear_deg = float(rear_deg)
         self.wheel_rpm = float(wheel_rpm)
         self.name = name or f"fixed_f{front_deg:g}_r{rear_deg:g}_{wheel_rpm:g}rpm"
-        self.action = scaling.action(np.radians([front_deg, front_deg, rear_deg, rear_deg]),
-                                     speed)
+        self.action = scaling.action(scaling.front_rear_steering_rad(math.radians(front_deg),
+                                                                   math.radians(rear_deg)), speed)
 
     def predict(self, observation, state=None, episode_start=None, deterministic=True):
         """The constant action (batched when ``observation`` is a batch)."""

@@ -86,7 +86,8 @@ class PrivilegedPlanner:
         corr = -self.k_psi * psi
         front = float(np.clip(crab_rad + corr, -lim, lim))
         rear = float(np.clip(crab_rad - corr, -lim, lim))
-        return np.array([front, front, rear, rear]), np.full(4, wheel_rad_s)
+        return (self.scaling.front_rear_steering_rad(front, rear),
+                np.full(self.scaling.n_wheels, wheel_rad_s))
 
     def _miss_cost(self, miss_m: float) -> float:
         """What a miss of ``miss_m`` at the goal line costs in the score."""

@@ -34,8 +34,9 @@ from pathlib import Path
 from typing import Any
 
 from rover_env.action_scaling import ActionScaling
+from rover_env.rovers import DEFAULT_ROVER
 
-from .best_fixed import ENV_MAX_WHEEL_RPM
+from .best_fixed import ENV_MAX_WHEEL_RPM, best_fixed_stem
 from .fixed import PAPER_WHEEL_RPM, FixedSteeringAgent, paper_cases
 
 __all__ = [
@@ -49,6 +50,7 @@ __all__ = [
     "make_agent",
     "policy_label",
     "shipped_model_path",
+    "trained_rover",
 ]
 
 PLANNER = "privileged_planner"
@@ -62,7 +64,8 @@ AGENT_NAMES: tuple[str, ...] = (*BASELINES, PLANNER, CEM_PLANNER, SHIPPED)
 
 _POLICIES = "policies"
 _SHIPPED_STEM = "ppo_rover_slope_traverse"
-_BEST_FIXED_JSON = "best_fixed_ishigami_lunar_simulant_10deg.json"
+#: The condition the best fixed angles were searched on (nominal: the paper's soil and slope).
+_BEST_FIXED_SOIL, _BEST_FIXED_SLOPE_DEG = "ishigami_lunar_simulant", 10.0
 
 
 def _policy_file(name: str) -> Path:
@@ -75,13 +78,21 @@ def shipped_model_path() -> Path:
     return _policy_file(f"{_SHIPPED_STEM}.zip")
 
 
-def best_fixed_table() -> dict[str, dict]:
-    """The best fixed angles by wheel speed (``best_by_wheel_rpm`` of the shipped JSON)."""
-    return json.loads(_policy_file(_BEST_FIXED_JSON).read_text())["best_by_wheel_rpm"]
+def best_fixed_table(rover: str = DEFAULT_ROVER.name) -> dict[str, dict]:
+    """The best fixed angles of a rover by wheel speed (``best_by_wheel_rpm`` of its shipped
+    JSON, ``python -m agents.best_fixed --rover ...``); ValueError for a rover without one."""
+    path = _policy_file(best_fixed_stem(_BEST_FIXED_SOIL, _BEST_FIXED_SLOPE_DEG, rover) + ".json")
+    if not path.is_file():
+        raise ValueError(f"rover={rover!r} has no best fixed angles shipped ({path.name}); "
+                         "search them with python -m agents.best_fixed --rover ...")
+    return json.loads(path.read_text())["best_by_wheel_rpm"]
 
 
-def _best_fixed(speed: str, scaling: ActionScaling | None, name: str) -> FixedSteeringAgent:
-    table = best_fixed_table()
+def _best_fixed(speed: str, env, scaling: ActionScaling | None,
+                name: str) -> FixedSteeringAgent:
+    rover = (getattr(env, "unwrapped", env).config.rover_spec.name if env is not None
+             else DEFAULT_ROVER.name)
+    table = best_fixed_table(rover)
     key = f"{PAPER_WHEEL_RPM:g}" if speed == "12rpm" else next(
         k for k in table if k != f"{PAPER_WHEEL_RPM:g}")
     best = table[key]
@@ -94,10 +105,11 @@ def _paper_case(case: str, speed: str, scaling: ActionScaling | None):
     return paper_cases(rpm, scaling)[case]
 
 
-def _closed_loop(scaling: ActionScaling | None):
+def _closed_loop(env, scaling: ActionScaling | None):
     from .closed_loop import SlipCompensatingController
 
-    return SlipCompensatingController(scaling=scaling)
+    rover = getattr(env, "unwrapped", env).config.rover_spec if env is not None else None
+    return SlipCompensatingController(scaling=scaling, rover=rover)
 
 
 def _planner(env):
@@ -135,14 +147,14 @@ def _shipped(scaling: ActionScaling | None = None):
 
 def _factories() -> dict[str, Callable[[Any, ActionScaling | None], Any]]:
     out: dict[str, Callable] = {
-        "closed_loop": lambda env, scaling: _closed_loop(scaling),
+        "closed_loop": _closed_loop,
         PLANNER: lambda env, scaling: _planner(env),
         CEM_PLANNER: lambda env, scaling: _cem_planner(env),
         SHIPPED: lambda env, scaling: _shipped(scaling),
     }
     for speed in ("12rpm", "max"):
         out[f"best_fixed_{speed}"] = (
-            lambda env, scaling, s=speed: _best_fixed(s, scaling, f"best_fixed_{s}"))
+            lambda env, scaling, s=speed: _best_fixed(s, env, scaling, f"best_fixed_{s}"))
         for case in "ABC":
             out[f"paper_{case}_{speed}"] = (
                 lambda env, scaling, c=case, s=speed: _paper_case(c, s, scaling))
@@ -161,14 +173,52 @@ def check_policy_spec(spec: str) -> None:
                          f"{list(AGENT_NAMES)}")
 
 
+def trained_rover(path: str | Path) -> str:
+    """The rover a model ``.zip`` was trained for: the ``rover`` of its run's env kwargs
+    (``config.yml``, an SB3 run) or of its ``student.json`` summary (a student); the default
+    rover's name when neither names one (every model trained before the rover was an
+    argument)."""
+    from .sb3_policy import run_config_path
+    from .student import is_student_file, load_student_net
+
+    path = Path(path)
+    if is_student_file(path):
+        return str(load_student_net(path)[1].get("rover", DEFAULT_ROVER.name))
+    config_path = run_config_path(path)
+    if config_path.is_file():
+        import yaml
+
+        hyperparams = (yaml.safe_load(config_path.read_text()) or {}).get("hyperparams") or {}
+        return str((hyperparams.get("env_kwargs") or {}).get("rover", DEFAULT_ROVER.name))
+    return DEFAULT_ROVER.name
+
+
+def _check_rover(spec: str, path: str | Path, env) -> None:
+    """ValueError unless the model at ``path`` was trained for ``env``'s rover: its network's
+    observation and action sizes are that rover's."""
+    if env is None:
+        return
+    rover = getattr(env, "unwrapped", env).config.rover_spec.name
+    trained = trained_rover(path)
+    if trained != rover:
+        raise ValueError(f"policy={spec!r} was trained for rover {trained!r}, not for the env's "
+                         f"rover={rover!r}: its observations and actions are another rover's; "
+                         "train one for this rover (train.train with env_kwargs rover) or use "
+                         "a baseline (closed_loop, best_fixed_*, paper_*, privileged_*)")
+
+
 def make_agent(spec: str, env=None):
     """An agent with ``predict()`` from a policy name (:data:`AGENT_NAMES`) or a model ``.zip``
-    path (an SB3 model or a student), for ``env``'s action scaling (default: the env's default scaling)."""
+    path (an SB3 model or a student), for ``env``'s action scaling (default: the env's default
+    scaling). A model trained for another rover than ``env``'s is a ValueError."""
     scaling = ActionScaling.from_env(env) if env is not None else None
+    if spec == SHIPPED:
+        _check_rover(spec, shipped_model_path(), env)
     factory = _factories().get(spec)
     if factory is not None:
         return factory(env, scaling)
     if Path(spec).suffix == ".zip":
+        _check_rover(spec, spec, env)
         return _load_zip(spec, policy_label(spec), scaling)
     raise ValueError(f"policy={spec!r} is neither a model .zip nor one of {list(AGENT_NAMES)}")
 

@@ -32,6 +32,7 @@ from gymnasium import spaces
 
 from rover_env.action_scaling import ActionScaling
 from rover_env.envs.slope_traverse import OBSERVATION_LAYOUT
+from rover_env.rovers import DEFAULT_ROVER
 
 from .closed_loop import SlipCompensatingController
 
@@ -145,6 +146,10 @@ class ResidualActionWrapper(gym.Wrapper):
     def __init__(self, env: gym.Env, base: str = "closed_loop", scale=0.3,
                  observe_base: bool = False, history_steps: int = 0) -> None:
         super().__init__(env)
+        rover = env.unwrapped.config.rover_spec
+        if rover.name != DEFAULT_ROVER.name:
+            raise ValueError(f"rover={rover.name!r} is invalid: the residual policy's action "
+                             f"and history layout are the {DEFAULT_ROVER.name!r} rover's")
         self.base_name = base
         self.base = make_base(base, ActionScaling.from_env(env))
         self.scale = _scale_vector(scale)

@@ -54,6 +54,9 @@ class ActionScaling:
         nominal_wheel_speed_rad_s: wheel speed at action 0 [rad/s], in [0, max).
         n_steered, n_wheels: steering actions and wheel actions (the rover spec's
             ``n_steered`` and ``n_wheels``; the default rover's by default).
+        steer_axle_signs: per steering action, +1 for a front wheel and -1 for a rear one (the
+            spec's ``steer_axle_signs``); None: the first half front, the rest rear (the order
+            of the built-in rovers). :meth:`front_rear_steering_rad` reads it.
     """
 
     max_steering_deg: float = DEFAULT_MAX_STEERING_DEG
@@ -61,6 +64,7 @@ class ActionScaling:
     nominal_wheel_speed_rad_s: float = DEFAULT_NOMINAL_WHEEL_SPEED_RAD_S
     n_steered: int = DEFAULT_ROVER.n_steered
     n_wheels: int = DEFAULT_ROVER.n_wheels
+    steer_axle_signs: tuple[int, ...] | None = None
 
     def __post_init__(self) -> None:
         # each field in turn; the messages quote the value given
@@ -82,6 +86,15 @@ class ActionScaling:
             if not is_int(count) or count < low:
                 raise invalid(name, count, f"must be an int >= {low}")
             object.__setattr__(self, name, int(count))
+        signs = self.steer_axle_signs
+        if signs is None:
+            front = (self.n_steered + 1) // 2
+            signs = (1,) * front + (-1,) * (self.n_steered - front)
+        elif (not isinstance(signs, (tuple, list)) or len(signs) != self.n_steered
+              or any(isinstance(v, bool) or v not in (1, -1) for v in signs)):
+            raise invalid("steer_axle_signs", signs,
+                          f"must be {self.n_steered} values, each +1 (front) or -1 (rear)")
+        object.__setattr__(self, "steer_axle_signs", tuple(int(v) for v in signs))
 
     @property
     def action_dim(self) -> int:
@@ -117,6 +130,12 @@ class ActionScaling:
         a = np.asarray(action, dtype=float)
         k = self.n_steered
         return self.steering_rad(a[..., :k]), self.wheel_speed_rad_s(a[..., k:])
+
+    def front_rear_steering_rad(self, front_rad: float, rear_rad: float) -> np.ndarray:
+        """Steering angles [rad], shape (n_steered,), with every front steering wheel at
+        ``front_rad`` and every rear one at ``rear_rad``: how the paper's fixed-angle cases and
+        the controllers (a crab angle with a front/rear yaw correction) steer any rover."""
+        return np.where(np.array(self.steer_axle_signs) > 0, float(front_rad), float(rear_rad))
 
     # ------------------------------------------------------------------ commands -> actions
     def steering_action(self, steering_rad) -> np.ndarray:

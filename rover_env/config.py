@@ -575,7 +575,8 @@ class EnvConfig:
         ``nominal_wheel_speed_rad_s`` (built, and the three validated, in ``__post_init__``)."""
         rover = self.rover_spec
         return ActionScaling(self.max_steering_deg, self.max_wheel_speed_rad_s,
-                             self.nominal_wheel_speed_rad_s, rover.n_steered, rover.n_wheels)
+                             self.nominal_wheel_speed_rad_s, rover.n_steered, rover.n_wheels,
+                             rover.steer_axle_signs)
 
     @property
     def rover_spec(self) -> RoverSpec:

@@ -2,8 +2,7 @@
 which of them steer), the wheel geometry, the link masses and the rocker joints with their
 coupling; :data:`ROVERS` holds the built-in specs by name.
 
-Pure data: this module imports neither PyBullet nor Gymnasium (NumPy for the steering
-helper). :mod:`rover_env.rover` loads a
+Pure data: this module imports neither PyBullet nor Gymnasium. :mod:`rover_env.rover` loads a
 spec's URDF and finds its joints and links by the names given here; every per-wheel array of
 the package is in the order of ``RoverSpec.wheels``.
 """
@@ -14,8 +13,6 @@ import importlib.resources
 import math
 import pathlib
 from dataclasses import dataclass
-
-import numpy as np
 
 from .validation import finite, invalid, positive
 
@@ -256,15 +253,10 @@ class RoverSpec:
     @property
     def steer_axle_signs(self) -> tuple[int, ...]:
         """Per steering wheel (order :attr:`steered_wheels`): +1 for a wheel ahead of the base
-        origin (a front wheel), -1 behind it (a rear wheel)."""
+        origin (a front wheel), -1 behind it (a rear wheel); the action scaling's
+        ``front_rear_steering_rad`` steers by it."""
         return tuple(1 if self.wheels[i].centre_in_base_m[0] > 0.0 else -1
                      for i in self.steered_wheels)
-
-    def front_rear_steering_rad(self, front_rad: float, rear_rad: float) -> np.ndarray:
-        """The steering angles, shape (n_steered,), that put every front steering wheel at
-        ``front_rad`` and every rear one at ``rear_rad``: how the paper's fixed-angle cases and
-        the controllers (a crab angle plus a front/rear yaw correction) steer any rover."""
-        return np.where(np.array(self.steer_axle_signs) > 0, float(front_rad), float(rear_rad))
 
     @property
     def wheelbase_m(self) -> float:

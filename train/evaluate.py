@@ -549,6 +549,10 @@ def build_parser() -> argparse.ArgumentParser:
                         help="every condition with sensing = the realistic preset's noise and "
                              "delay times K (0: ideal, 2: the strong preset), replacing each "
                              "family's own (held-out's strong-sensing family included)")
+    parser.add_argument("--rover", choices=sorted(ROVERS), default=None,
+                        help="every condition with this rover (rover_env.rovers.ROVERS; "
+                             "default: the env's, ishigami_4wheel); a seed draws the same "
+                             "slope, soil and start for every rover")
     parser.add_argument("--out", type=Path, required=True)
     add_progress_bar_flag(parser)
     return parser
@@ -586,6 +590,8 @@ def main(argv=None) -> dict:
         overrides["deformable_terrain"] = True
     if args.contact_model is not None:
         overrides["contact_model"] = args.contact_model
+    if args.rover is not None:
+        overrides["rover"] = args.rover
     if args.sensing_noise_scale is not None:
         try:
             overrides["sensing"] = SENSOR_PRESETS["realistic"].scaled(args.sensing_noise_scale)

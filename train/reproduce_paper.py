@@ -33,7 +33,7 @@ from pathlib import Path
 import numpy as np
 
 from rover_env.cli import command_prog
-from rover_env.rover import WHEEL_NAMES
+from rover_env.rovers import DEFAULT_ROVER, ROVERS, RoverSpec
 from rover_env.sim import DEFAULT_PHYSICS_DT_S, RoverSim, SimConfig
 from rover_env.terrain import FlatTerrain, SlopeTerrain
 from rover_env.terramechanics import SOIL_PRESETS, SoilParameters
@@ -71,32 +71,45 @@ PAPER_CASES: dict[str, PaperCase] = {
 }
 
 BASE_COLUMNS = ("t_s", "x_m", "y_m", "z_m", "yaw_rad", "roll_rad", "pitch_rad", "speed_m_s")
-WHEEL_COLUMNS = tuple(
-    f"{q}_{w}" for q in ("slip_ratio", "slip_angle_rad", "sinkage_m") for w in WHEEL_NAMES
-)
-COLUMNS = BASE_COLUMNS + WHEEL_COLUMNS
 
 
-def run_case(case: PaperCase, physics_dt_s: float = DEFAULT_PHYSICS_DT_S, duration_s: float = DURATION_S,
-             sample_period_s: float = SAMPLE_PERIOD_S,
-             soil: SoilParameters = TABLE1,
-             sim_config: SimConfig | None = None) -> dict[str, np.ndarray]:
-    """Simulate one case from rest on ``soil`` (default: the Table-1 preset); returns the CSV
-    columns as arrays (sampled every ``sample_period_s``, a multiple of the physics step).
-    ``sim_config`` (default: SimConfig's defaults) gives the other numerical settings; its
-    physics step is replaced by ``physics_dt_s``."""
+def columns(rover: RoverSpec = DEFAULT_ROVER) -> tuple[str, ...]:
+    """The CSV columns of a run of ``rover``: the pose, then per wheel (in spec order) its slip
+    ratio, slip angle and sinkage."""
+    return BASE_COLUMNS + tuple(f"{q}_{w}" for q in ("slip_ratio", "slip_angle_rad", "sinkage_m")
+                                for w in rover.wheel_names)
+
+
+#: The columns of the paper's rover.
+COLUMNS = columns()
+
+
+def run_case(case: PaperCase, physics_dt_s: float | None = DEFAULT_PHYSICS_DT_S,
+             duration_s: float = DURATION_S, sample_period_s: float = SAMPLE_PERIOD_S,
+             soil: SoilParameters = TABLE1, sim_config: SimConfig | None = None,
+             rover: RoverSpec = DEFAULT_ROVER) -> dict[str, np.ndarray]:
+    """Simulate one case with ``rover`` (default: the paper's) from rest on ``soil`` (default:
+    the Table-1 preset); returns the CSV columns (:func:`columns`) as arrays, sampled every
+    ``sample_period_s`` (a multiple of the physics step). The case's front and rear angles go
+    to the rover's front and rear steering wheels. ``sim_config`` (default: the rover's,
+    ``SimConfig.for_rover``) gives the other numerical settings; its physics step is replaced
+    by ``physics_dt_s`` (None: the rover's)."""
+    if physics_dt_s is None:
+        physics_dt_s = rover.physics_dt_s
     steps_per_sample = round(sample_period_s / physics_dt_s)
     if steps_per_sample < 1 or not math.isclose(steps_per_sample * physics_dt_s, sample_period_s,
                                                 rel_tol=1e-9):
         raise ValueError(f"sample_period_s={sample_period_s!r} is not a multiple of "
                          f"physics_dt_s={physics_dt_s!r}")
     terrain = SlopeTerrain(math.radians(case.slope_deg)) if case.slope_deg else FlatTerrain()
-    config = dataclasses.replace(sim_config or SimConfig(), physics_dt_s=physics_dt_s)
-    sim = RoverSim(terrain, soil, config)
+    config = dataclasses.replace(sim_config or SimConfig.for_rover(rover),
+                                 physics_dt_s=physics_dt_s)
+    sim = RoverSim(terrain, soil, config, rover=rover)
     try:
-        steer = np.radians([case.front_deg, case.front_deg, case.rear_deg, case.rear_deg])
+        front = np.array(rover.steer_axle_signs) > 0
+        steer = np.radians(np.where(front, case.front_deg, case.rear_deg))
         sim.reset(steering_rad=steer)
-        sim.set_commands(steer, np.full(4, rpm_to_rad_s(WHEEL_RPM)))
+        sim.set_commands(steer, np.full(rover.n_wheels, rpm_to_rad_s(WHEEL_RPM)))
         rows = []
         n_samples = round(duration_s / sample_period_s)
         for k in range(n_samples + 1):
@@ -111,7 +124,7 @@ def run_case(case: PaperCase, physics_dt_s: float = DEFAULT_PHYSICS_DT_S, durati
     finally:
         sim.close()
     data = np.array(rows)
-    return {c: data[:, i] for i, c in enumerate(COLUMNS)}
+    return {c: data[:, i] for i, c in enumerate(columns(rover))}
 
 
 def summarize(data: dict[str, np.ndarray]) -> dict[str, float]:
@@ -169,8 +182,8 @@ def convergence_gaps(fine_dt_s: float = DEFAULT_PHYSICS_DT_S / 2,
 def write_csv(data: dict[str, np.ndarray], path: Path) -> None:
     with path.open("w", newline="") as fh:
         w = csv.writer(fh)
-        w.writerow(COLUMNS)
-        for row in zip(*(data[c] for c in COLUMNS)):
+        w.writerow(list(data))
+        for row in zip(*data.values()):
             w.writerow([f"{v:.6g}" for v in row])
 
 
@@ -225,16 +238,21 @@ def main(argv=None) -> dict[str, dict[str, float]]:
     parser = argparse.ArgumentParser(prog=command_prog("train.reproduce_paper"),
                                      description="reproduce the paper's five experiments")
     parser.add_argument("--out", type=Path, required=True)
-    parser.add_argument("--physics-dt-s", type=float, default=DEFAULT_PHYSICS_DT_S,
-                        help="physics step [s] (default: the simulation's, "
-                             f"1/{round(1 / DEFAULT_PHYSICS_DT_S)} s)")
+    parser.add_argument("--physics-dt-s", type=float, default=None,
+                        help="physics step [s] (default: the rover's, "
+                             f"1/{round(1 / DEFAULT_PHYSICS_DT_S)} s for the paper's)")
+    parser.add_argument("--rover", choices=sorted(ROVERS), default=DEFAULT_ROVER.name,
+                        help="the rover the cases run on (rover_env.rovers.ROVERS; default "
+                             "%(default)s)")
     parser.add_argument("--cases", nargs="+", default=list(PAPER_CASES), choices=list(PAPER_CASES))
     parser.add_argument("--sensitivity", action="store_true",
                         help="also run slope-A and slope-C over Table 1's k_x x k_y ranges "
                              "(writes sensitivity.json)")
     args = parser.parse_args(argv)
     args.out.mkdir(parents=True, exist_ok=True)
-    results = {name: run_case(PAPER_CASES[name], args.physics_dt_s) for name in args.cases}
+    rover = ROVERS[args.rover]
+    results = {name: run_case(PAPER_CASES[name], args.physics_dt_s, rover=rover)
+               for name in args.cases}
     summary = {}
     for name, data in results.items():
         write_csv(data, args.out / f"{name}.csv")
