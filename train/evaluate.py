@@ -61,6 +61,7 @@ from rover_env.cli import command_prog, counted, int_at_least
 from rover_env.conditions import CONDITION_NAMES, EXTRA_CONDITIONS, MARGIN_BANDS, get_condition
 from rover_env.config import EnvConfig
 from rover_env.progress import ProgressBars, add_progress_bar_flag, progress_enabled
+from rover_env.rovers import ROVERS
 from rover_env.sensing import SENSOR_PRESETS
 from rover_env.terramechanics import CONTACT_MODELS
 
