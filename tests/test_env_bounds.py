@@ -87,7 +87,9 @@ def test_numpy_float32_scalars_are_accepted_wherever_floats_are():
               if isinstance(value, float)}
     kwargs.update({name: tuple(np.float32(v) for v in value) for name, value in defaults.items()
                    if isinstance(value, tuple)})
-    assert {"control_period_s", "physics_dt_s", "goal_distance_m", "slope_deg_range"} <= set(kwargs)
+    # physics_dt_s defaults to None (the rover's step): given here as the default rover's
+    kwargs["physics_dt_s"] = np.float32(1.0 / 120.0)
+    assert {"control_period_s", "goal_distance_m", "slope_deg_range"} <= set(kwargs)
     kwargs["reward_weights"] = {"progress": np.float32(5.0)}
     e = RoverSlopeTraverseEnv(randomize=True, **kwargs)
     try:
