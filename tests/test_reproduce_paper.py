@@ -143,5 +143,5 @@ def test_help_states_the_envs_default_physics_step(capsys):
         rp.main(["--help"])
     help_text = " ".join(capsys.readouterr().out.split())
     env_dt_s = EnvConfig().physics_dt_s
-    assert f"(default: the simulation's, 1/{round(1 / env_dt_s)} s)" in help_text
+    assert f"(default: the rover's, 1/{round(1 / env_dt_s)} s for the paper's)" in help_text
     assert rp.run_case.__defaults__[0] == env_dt_s
