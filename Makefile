@@ -29,8 +29,8 @@ lint: $(VENV)/.installed
 	$(VENV)/bin/ruff check rover_env agents train tests
 
 bench: $(VENV)/.installed
-	$(PY) -m rover_env.terramechanics.benchmark
-	$(PY) -m rover_env.benchmark
+	$(PY) -m train.benchmarks.contact_forces
+	$(PY) -m train.benchmarks.env_step
 
 # 1,000,000 env steps over slopes, soils, action modes and randomize on/off (~35 min, one core),
 # then 1,000,000 sub-env steps of the same matrix through the native vector env (16 sub-envs)

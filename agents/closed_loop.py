@@ -23,6 +23,13 @@ Steering = crab angle + yaw correction, front wheels ``delta_c + delta_psi``, re
   (a turned rover climbs or slides). The integral is needed because a rover crossing a slope
   yaws downhill on its own (docs/simulation.md, "What remains different from the paper").
 
+A rover whose wheels do not all steer (the six-wheel rocker-bogie's middle wheels) cannot crab:
+its fixed wheels hold the body's heading while the steered ones point elsewhere. For it the
+controller steers by **heading** instead (``steering="heading"``, the default for such a rover):
+the same crab angle is the reference heading, ``psi_ref = delta_c``, and the yaw hold turns the
+body to it, front ``-k_psi (psi - psi_ref) + ...``, rear the opposite; the wheels roll along
+the body, so the heading plays the crab's part.
+
 Wheel speed is constant. Gains (defaults; tuned by hand on the nominal 10 deg condition, then
 checked against a 24-candidate grid on the randomized condition with realistic sensing,
 ``python -m train.studies.tune_controller``, which found none better; see
@@ -40,7 +47,10 @@ from rover_env.action_scaling import ActionScaling
 from rover_env.envs.observation import observation_layout, observation_table
 from rover_env.rovers import DEFAULT_ROVER, RoverSpec
 
-__all__ = ["SlipCompensatingController"]
+__all__ = ["STEERING_MODES", "SlipCompensatingController"]
+
+#: How the controller turns its crab angle into steering (module docstring).
+STEERING_MODES = ("crab", "heading")
 
 
 class SlipCompensatingController:
@@ -58,10 +68,18 @@ class SlipCompensatingController:
                  k_i_per_s: float = 0.5, k_psi: float = 3.0, k_psi_i_per_s: float = 1.0,
                  control_period_s: float = 0.1, integrator_limit_deg: float = 30.0,
                  steering_limit_deg: float = 40.0, scaling: ActionScaling | None = None,
-                 name: str = "closed_loop", rover: RoverSpec | None = None) -> None:
+                 name: str = "closed_loop", rover: RoverSpec | None = None,
+                 steering: str | None = None) -> None:
         self.scaling = scaling or ActionScaling()
+        rover = rover or DEFAULT_ROVER
+        if steering is None:  # a rover with fixed wheels cannot crab
+            steering = "crab" if rover.n_steered == rover.n_wheels else "heading"
+        if steering not in STEERING_MODES:
+            raise ValueError(f"steering={steering!r} is invalid: must be one of "
+                             f"{STEERING_MODES}")
+        self.steering = steering
         # where each block sits in the observation of the env's rover (default: the default's)
-        self._layout = observation_layout(observation_table(rover or DEFAULT_ROVER))
+        self._layout = observation_layout(observation_table(rover))
         if wheel_speed_rad_s is None:  # default: the top of the range
             wheel_speed_rad_s = self.scaling.max_wheel_speed_rad_s
         values = dict(wheel_speed_rad_s=wheel_speed_rad_s, k_p=k_p, k_i_per_s=k_i_per_s,
@@ -110,6 +128,8 @@ class SlipCompensatingController:
         crab = -float(np.mean(slip_angle)) + self.k_p * error + self._integral_rad[i]
         downhill = math.hypot(g[0], g[1])
         psi = math.atan2(-g[0], -g[1]) if downhill > math.sin(math.radians(2.0)) else 0.0
+        if self.steering == "heading":  # the crab angle becomes the heading to hold
+            psi, crab = psi - crab, 0.0
         self._yaw_integral_rad[i] = float(np.clip(
             self._yaw_integral_rad[i] - self.k_psi_i_per_s * psi * self.control_period_s,
             -lim_i, lim_i))

@@ -84,6 +84,7 @@ from . import ENV_NAME as ENV_ID
 from .cli import command_prog, int_at_least
 from .config import EnvConfig
 from .progress import add_progress_bar_flag, progress_bar, progress_enabled
+from .rovers import DEFAULT_ROVER, ROVERS, RoverSpec
 from .terramechanics import CONTACT_MODELS, SOIL_PRESETS  # importing the package registered the env
 from .vector import unbatch_info
 
@@ -104,24 +105,30 @@ _SAMPLES = 20  # exception / non-finite samples kept in the report
 MEMORY_BLOCK_AUTORESETS = 1000
 
 
-def _action(mode: str, rng: np.random.Generator, step: int, sign: float) -> np.ndarray:
-    """One action (steering FL, FR, RL, RR; wheel speed FL, FR, RL, RR), normalized to [-1, 1].
-    ``sign`` (+-1, drawn per episode) picks the direction of point turns and flip-flops."""
+def _action(mode: str, rng: np.random.Generator, step: int, sign: float,
+            rover: RoverSpec = DEFAULT_ROVER) -> np.ndarray:
+    """One action of ``rover`` (its steering actions, then its wheel speeds, in spec order),
+    normalized to [-1, 1]. ``sign`` (+-1, drawn per episode) picks the direction of point turns
+    and flip-flops."""
+    n_steer, n_wheel = rover.n_steered, rover.n_wheels
     if mode == "random":
-        a = rng.uniform(-1.0, 1.0, 8)
+        a = rng.uniform(-1.0, 1.0, n_steer + n_wheel)
     elif mode == "full_reverse":
-        a = np.r_[np.zeros(4), -np.ones(4)]
+        a = np.r_[np.zeros(n_steer), -np.ones(n_wheel)]
     elif mode == "point_turn":
-        # wheels steered to the limit towards a circle about the centre, sides driven apart
-        a = np.r_[[-1.0, 1.0, 1.0, -1.0], sign * np.array([-1.0, 1.0, -1.0, 1.0])]
+        # steering wheels to the limit towards a circle about the centre (front-left and
+        # rear-right clockwise), the left side driven against the right
+        side = np.array([1.0 if w.centre_in_base_m[1] > 0.0 else -1.0 for w in rover.wheels])
+        axle = np.array(rover.steer_axle_signs, dtype=float)
+        a = np.r_[-axle * side[list(rover.steered_wheels)], -sign * side]
     elif mode == "flip_flop_steering":
-        a = np.r_[np.full(4, sign if step % 2 == 0 else -sign), np.zeros(4)]
+        a = np.r_[np.full(n_steer, sign if step % 2 == 0 else -sign), np.zeros(n_wheel)]
     elif mode == "bang_bang":
-        a = rng.choice([-1.0, 1.0], 8)
+        a = rng.choice([-1.0, 1.0], n_steer + n_wheel)
     elif mode == "zero":
-        a = np.zeros(8)
+        a = np.zeros(n_steer + n_wheel)
     elif mode == "max_forward":
-        a = np.r_[np.zeros(4), np.ones(4)]
+        a = np.r_[np.zeros(n_steer), np.ones(n_wheel)]
     else:
         raise ValueError(f"mode={mode!r} is invalid: must be one of {ACTION_MODES}")
     return a.astype(np.float32)
@@ -141,7 +148,8 @@ def _non_finite_info(info: dict[str, Any]) -> list[str]:
     return bad
 
 
-def _condition(rng: np.random.Generator, soils: Sequence[str]) -> dict[str, Any]:
+def _condition(rng: np.random.Generator, soils: Sequence[str],
+               rover: str | None = None) -> dict[str, Any]:
     soil = soils[int(rng.integers(len(soils)))]
     slope = float(rng.uniform(0.0, MAX_SOAK_SLOPE_DEG))
     randomize = bool(rng.integers(2))
@@ -151,6 +159,8 @@ def _condition(rng: np.random.Generator, soils: Sequence[str]) -> dict[str, Any]
                                                 MAX_SOAK_SLOPE_DEG))
     models = sorted(CONTACT_MODELS)
     kwargs["contact_model"] = models[int(rng.integers(len(models)))]
+    if rover is not None:
+        kwargs["rover"] = rover
     return kwargs
 
 
@@ -259,7 +269,8 @@ def run_soak(steps: int, seed: int = 0, *, episodes_per_env: int = 4,
              max_episode_steps: int | None = None, soils: Sequence[str] | None = None,
              modes: Sequence[str] = ACTION_MODES, progress=None,
              progress_bar=None, num_envs: int = 1,
-             memory_block: int = MEMORY_BLOCK_AUTORESETS) -> dict[str, Any]:
+             memory_block: int = MEMORY_BLOCK_AUTORESETS,
+             rover: str | None = None) -> dict[str, Any]:
     """Run the soak for ``steps`` env steps and return the report (see the module docstring).
 
     ``max_episode_steps`` overrides the registered time limit (600 steps); ``soils`` defaults to
@@ -267,6 +278,8 @@ def run_soak(steps: int, seed: int = 0, *, episodes_per_env: int = 4,
     30 s of wall time; ``progress_bar`` (a tqdm bar, or anything with ``update(n)`` and
     ``n``), if given, is moved to the steps done after every episode. ``num_envs`` >= 2 runs
     :func:`run_vector_soak` (``memory_block`` is its argument); 1 is the single env.
+    ``rover``: every env with this rover (a name of ``ROVERS``; None: the env's default, and no
+    ``rover`` keyword in the conditions).
     """
     if not isinstance(num_envs, int) or isinstance(num_envs, bool) or num_envs < 1:
         raise ValueError(f"num_envs={num_envs!r} is invalid: must be an integer >= 1")
@@ -274,12 +287,14 @@ def run_soak(steps: int, seed: int = 0, *, episodes_per_env: int = 4,
         return run_vector_soak(steps, seed, num_envs=num_envs, episodes_per_env=episodes_per_env,
                                max_episode_steps=max_episode_steps, soils=soils, modes=modes,
                                progress=progress, progress_bar=progress_bar,
-                               memory_block=memory_block)
+                               memory_block=memory_block, rover=rover)
     if steps < 1 or episodes_per_env < 1:
         raise ValueError(f"steps={steps!r}, episodes_per_env={episodes_per_env!r}: must be >= 1")
     soils, modes, rng, make_kwargs = _setup(seed, soils, modes, max_episode_steps)
+    spec = DEFAULT_ROVER if rover is None else ROVERS[rover]
     report: dict[str, Any] = {
-        "env_id": ENV_ID, "num_envs": 1, "seed": seed, "requested_steps": steps,
+        "env_id": ENV_ID, "num_envs": 1, "seed": seed, "rover": spec.name,
+        "requested_steps": steps,
         "episodes_per_env": episodes_per_env, "max_episode_steps": max_episode_steps,
         "steps": 0, "episodes": 0, "envs": 0, "non_finite": 0, "out_of_space": 0,
         "exceptions": 0, "max_speed_m_s": 0.0, "max_speed_at": None,
@@ -289,7 +304,7 @@ def run_soak(steps: int, seed: int = 0, *, episodes_per_env: int = 4,
     last_progress = tally.start
 
     while report["steps"] < steps:
-        condition = _condition(rng, soils)
+        condition = _condition(rng, soils, rover)
         try:
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore")  # the passive checker's space warnings
@@ -321,7 +336,7 @@ def run_soak(steps: int, seed: int = 0, *, episodes_per_env: int = 4,
                 slope_band = min(int(info.get("slope_deg", condition["slope_deg"]) // 10), 5)
                 reason, k, failed = "unfinished", 0, False
                 while report["steps"] < steps:
-                    action = _action(mode, rng, k, sign)
+                    action = _action(mode, rng, k, sign, spec)
                     try:
                         with warnings.catch_warnings():
                             warnings.simplefilter("ignore")
@@ -381,7 +396,8 @@ def run_vector_soak(steps: int, seed: int = 0, *, num_envs: int = 16,
                     episodes_per_env: int = 4, max_episode_steps: int | None = None,
                     soils: Sequence[str] | None = None, modes: Sequence[str] = ACTION_MODES,
                     progress=None, progress_bar=None,
-                    memory_block: int = MEMORY_BLOCK_AUTORESETS) -> dict[str, Any]:
+                    memory_block: int = MEMORY_BLOCK_AUTORESETS,
+                    rover: str | None = None) -> dict[str, Any]:
     """The soak through the native vector env (module docstring, "The vector env"): ``steps``
     sub-env steps (rounded up to a multiple of ``num_envs``), the other arguments as
     :func:`run_soak`'s; ``memory_block``: autoresets between two RSS samples."""
@@ -392,8 +408,10 @@ def run_vector_soak(steps: int, seed: int = 0, *, num_envs: int = 16,
         raise ValueError(f"num_envs={num_envs!r} is invalid: must be an integer >= 1")
     n = num_envs
     soils, modes, rng, make_kwargs = _setup(seed, soils, modes, max_episode_steps)
+    spec = DEFAULT_ROVER if rover is None else ROVERS[rover]
     report: dict[str, Any] = {
-        "env_id": ENV_ID, "num_envs": n, "seed": seed, "requested_steps": steps,
+        "env_id": ENV_ID, "num_envs": n, "seed": seed, "rover": spec.name,
+        "requested_steps": steps,
         "episodes_per_env": episodes_per_env, "max_episode_steps": max_episode_steps,
         "steps": 0, "vector_steps": 0, "episodes": 0, "autoresets": 0, "envs": 0,
         "sub_envs": 0, "non_finite": 0, "out_of_space": 0, "exceptions": 0,
@@ -441,7 +459,7 @@ def run_vector_soak(steps: int, seed: int = 0, *, num_envs: int = 16,
     def draw_condition() -> dict[str, Any]:
         """A condition the env accepts (its config is checked without building an env)."""
         while True:
-            condition = _condition(rng, soils)
+            condition = _condition(rng, soils, rover)
             try:
                 EnvConfig.from_kwargs(**condition)
             except ValueError as e:
@@ -496,7 +514,7 @@ def run_vector_soak(steps: int, seed: int = 0, *, num_envs: int = 16,
             ended, ended_by_sub_env = 0, np.zeros(n, dtype=bool)
             while report["steps"] < steps and not (ended >= episodes_per_env * n
                                                    and ended_by_sub_env.all()):
-                actions = np.stack([_action(sub_modes[i], rng, ks[i], signs[i])
+                actions = np.stack([_action(sub_modes[i], rng, ks[i], signs[i], spec)
                                     for i in range(n)])
                 try:
                     with warnings.catch_warnings():
@@ -582,6 +600,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--episodes-per-env", type=int_at_least(1), default=4)
     parser.add_argument("--max-episode-steps", type=int_at_least(1), default=None,
                         help="time limit in steps (default: the registered 600)")
+    parser.add_argument("--rover", choices=sorted(ROVERS), default=None,
+                        help="every env with this rover (default: the env's, ishigami_4wheel)")
     add_progress_bar_flag(parser)
     args = parser.parse_args(argv)
 
@@ -597,7 +617,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         report = run_soak(args.steps, args.seed, episodes_per_env=args.episodes_per_env,
                           max_episode_steps=args.max_episode_steps, progress=progress,
                           progress_bar=bar, num_envs=args.num_envs,
-                          memory_block=args.memory_block)
+                          memory_block=args.memory_block, rover=args.rover)
     finally:
         bar.close()
     _write(args.out, report)

@@ -20,7 +20,7 @@ sub-env's physics exactly the single env's (same gravity, solver and contact set
 keep apart, positions not offset), so sub-env i reset with seed s follows ``gym.make(ENV_ID,
 **its kwargs)`` reset with seed s step for step (the tests check it, autoresets included). A
 shared world would not be cheaper: one ``stepSimulation`` of 16 rovers in one world costs 1.14x
-per rover what a rover alone in its world costs (``rover_env.benchmark``'s
+per rover what a rover alone in its world costs (``train.benchmarks.env_step``'s
 ``shared_world_to_bare_step_ratio``), and PyBullet's per-body calls (``getLinkStates``,
 ``applyExternalForce``) are per body in both.
 

@@ -25,7 +25,7 @@ _IGNORE = shutil.ignore_patterns(".git", ".venv", "results", "runs", "build", "d
 
 #: Packages of the checkout the wheel does not install: the one-off analyses behind
 #: docs/experiments (their commands run from a checkout).
-NOT_INSTALLED = {"train.studies"}
+NOT_INSTALLED = {"train.studies", "train.benchmarks"}
 
 
 def _pyproject() -> dict:

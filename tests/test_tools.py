@@ -145,7 +145,7 @@ def test_export_a_checkpoint_with_its_statistics(tmp_path):
 def test_benchmark_reports_the_env_step_ratio_of_case_c_at_12_rpm():
     import math
 
-    from rover_env import benchmark
+    from train.benchmarks import env_step as benchmark
     from rover_env.action_scaling import PAPER_WHEEL_SPEED_RAD_S, ActionScaling
 
     steer, wheels = ActionScaling().commands(benchmark.CASE_C_ACTION)
@@ -170,7 +170,7 @@ def test_benchmark_reports_the_env_step_ratio_of_case_c_at_12_rpm():
 def test_benchmark_pybullet_io_leaves_the_simulation_untouched():
     import math
 
-    from rover_env import benchmark
+    from train.benchmarks import env_step as benchmark
     from rover_env.sim import RoverSim
     from rover_env.terrain import SlopeTerrain
     from rover_env.terramechanics import SOIL_PRESETS
@@ -204,7 +204,7 @@ def test_benchmark_shared_world_steps_each_rover_as_its_own_world_would():
 
     import pybullet as p
 
-    from rover_env import benchmark
+    from train.benchmarks import env_step as benchmark
     from rover_env.sim import RoverSim
     from rover_env.terrain import SlopeTerrain
     from rover_env.terramechanics import SOIL_PRESETS

@@ -1,6 +1,6 @@
 """Cost of one coupled physics step against a bare ``stepSimulation`` of the same rover.
 
-    python -m rover_env.benchmark [--steps 4000]
+    python -m train.benchmarks.env_step [--steps 4000]
 
 Both are measured side by side in one run, on the same state: the rover driving at 12 rpm on
 the 10 deg Table-1 slope. A snapshot (``saveState``) is restored every 20 steps so that the bare
@@ -46,13 +46,13 @@ from pathlib import Path
 import numpy as np
 import pybullet as p
 
-from .action_scaling import ActionScaling
-from .cli import command_prog, int_at_least, positive_float
-from .config import EnvConfig
-from .sim import DEFAULT_PHYSICS_DT_S, RoverSim, SimConfig
-from .terrain import SlopeTerrain
-from .terramechanics import SOIL_PRESETS
-from .units import PAPER_WHEEL_SPEED_RAD_S
+from rover_env.action_scaling import ActionScaling
+from rover_env.cli import command_prog, int_at_least, positive_float
+from rover_env.config import EnvConfig
+from rover_env.sim import DEFAULT_PHYSICS_DT_S, RoverSim, SimConfig
+from rover_env.terrain import SlopeTerrain
+from rover_env.terramechanics import SOIL_PRESETS
+from rover_env.units import PAPER_WHEEL_SPEED_RAD_S
 
 BLOCK = 20
 
@@ -134,7 +134,7 @@ def _batched_kernel_us(sim: RoverSim, n_rovers: int, link_states, normal, ground
                        repeats: int) -> float:
     """Median time [us] of one call of the compiled wheel-soil step on the wheels of
     ``n_rovers`` copies of ``sim``'s state (the vector env's one call per physics step)."""
-    from .wheel_contact import QUADRATURE_TABLE, wheel_contact
+    from rover_env.wheel_contact import QUADRATURE_TABLE, wheel_contact
 
     c = sim.contact
 
@@ -165,7 +165,7 @@ class _SharedWorld:
     timed (as the bare step of one rover per world is), restored every ``BLOCK`` steps."""
 
     def __init__(self, sim: RoverSim, n: int) -> None:
-        from .rover import Rover
+        from rover_env.rover import Rover
 
         self.client_id = cid = p.connect(p.DIRECT)
         try:
@@ -251,7 +251,7 @@ def _physics_steps_per_env_step(physics_dt_s: float) -> int:
 
 
 def _case_c_env(physics_dt_s: float, **kwargs):
-    from .envs.slope_traverse import RoverSlopeTraverseEnv
+    from rover_env.envs.slope_traverse import RoverSlopeTraverseEnv
 
     return RoverSlopeTraverseEnv(physics_dt_s=physics_dt_s, **kwargs)
 
@@ -315,7 +315,7 @@ def vector_env_step_ms(num_envs: int = VECTOR_NUM_ENVS, steps: int = 1000,
     (:class:`rover_env.vector.RoverSlopeTraverseVectorEnv`, ``num_envs`` sub-envs driving case
     C on the nominal condition, seeds 0..num_envs-1, same-step autoresets) [ms]: the median
     vector step over ``num_envs``, from about ``steps`` sub-env steps in all."""
-    from .vector import RoverSlopeTraverseVectorEnv
+    from rover_env.vector import RoverSlopeTraverseVectorEnv
 
     venv = RoverSlopeTraverseVectorEnv(num_envs, physics_dt_s=physics_dt_s)
     try:
@@ -360,7 +360,7 @@ def profile_env_step(steps: int = 600, physics_dt_s: float = DEFAULT_PHYSICS_DT_
 
 
 def main(argv=None) -> dict:
-    parser = argparse.ArgumentParser(prog=command_prog("rover_env.benchmark"),
+    parser = argparse.ArgumentParser(prog=command_prog("train.benchmarks.env_step"),
                                      description="coupled vs bare physics step cost")
     parser.add_argument("--steps", type=int_at_least(5), default=4000,
                         help="physics steps of each kind measured")

@@ -1,6 +1,6 @@
 """Speed of :func:`contact_forces`: one call for four wheels, and a batch of 4096.
 
-    python -m rover_env.terramechanics.benchmark [--repeats 5000]
+    python -m train.benchmarks.contact_forces [--repeats 5000]
 
 Prints JSON with the median wall time per call [us] for the default path (numba when installed)
 and the pure-numpy path. The physics step calls ``contact_forces`` once for four wheels at
@@ -15,9 +15,9 @@ import time
 
 import numpy as np
 
-from ..cli import command_prog
-from .forces import HAVE_NUMBA, contact_forces, contact_forces_numpy
-from .soil import SOIL_PRESETS, WheelGeometry
+from rover_env.cli import command_prog
+from rover_env.terramechanics.forces import HAVE_NUMBA, contact_forces, contact_forces_numpy
+from rover_env.terramechanics.soil import SOIL_PRESETS, WheelGeometry
 
 
 def median_us(fn, args, repeats: int) -> float:
@@ -48,7 +48,7 @@ def run(repeats: int = 5000) -> dict:
 
 
 def main(argv=None) -> dict:
-    parser = argparse.ArgumentParser(prog=command_prog("rover_env.terramechanics.benchmark"),
+    parser = argparse.ArgumentParser(prog=command_prog("train.benchmarks.contact_forces"),
                                      description="median cost of contact_forces")
     parser.add_argument("--repeats", type=int, default=5000)
     args = parser.parse_args(argv)

@@ -1,0 +1,3 @@
+"""Timing harnesses (``make bench``), run from a checkout and not installed with the wheel:
+``python -m train.benchmarks.env_step`` (the coupled physics step and an env step against a bare
+PyBullet step) and ``python -m train.benchmarks.contact_forces`` (the wheel-soil forces)."""
