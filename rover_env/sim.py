@@ -648,7 +648,7 @@ def _is_uniform_slope(terrain) -> bool:
 
 class SimBatch:
     """``N`` simulations (each its own PyBullet client) stepped with one contact-kernel call per
-    physics step for all ``4 N`` wheels: the physics loop of :meth:`RoverSim.step` (a batch of
+    physics step for all their wheels (rovers of any wheel counts): the physics loop of :meth:`RoverSim.step` (a batch of
     one) and of the vector env (:mod:`rover_env.vector`).
 
     Each simulation keeps its own client, terrain, soil and slip states, so each one's physics
@@ -669,12 +669,11 @@ class SimBatch:
         n = len(self.sims)
         if n < 1:
             raise ValueError("SimBatch needs at least one simulation")
-        wheels = {sim.spec.n_wheels for sim in self.sims}
-        if len(wheels) != 1:
-            raise ValueError(f"SimBatch needs rovers with one wheel count, got {sorted(wheels)}")
-        #: Wheels of each rover: simulation i has the rows wheels * i .. wheels * (i + 1).
-        self.wheels = wheels.pop()
-        rows = self.wheels * n
+        #: Wheels of each rover, and its first row: simulation i has the kernel rows
+        #: row_starts[i] .. row_starts[i] + wheel_counts[i] (rovers of any wheel counts mix).
+        self.wheel_counts = [sim.spec.n_wheels for sim in self.sims]
+        self.row_starts = np.concatenate(([0], np.cumsum(self.wheel_counts)[:-1])).tolist()
+        rows = sum(self.wheel_counts)
         # 5 columns unless a simulation uses an opt-in vertical scheme (its rows are wider;
         # the others' extra columns are 0, the explicit code)
         width = max(sim.contact.sim_rows.shape[1] for sim in self.sims)
@@ -717,7 +716,7 @@ class SimBatch:
                 continue
             changed = True
             self._keys[i] = key
-            rows = slice(self.wheels * i, self.wheels * (i + 1))
+            rows = self._rows(i)
             self._sim_rows[rows, :contact.sim_rows.shape[1]] = contact.sim_rows
             self._soil_rows[rows, :N_KERNEL_PARAMETERS] = contact.soil_rows
             self._soil_rows[rows, N_KERNEL_PARAMETERS:] = 0.0
@@ -732,24 +731,31 @@ class SimBatch:
                                 if sim.deformation is not None]
             self._cache = {}
 
+    def _rows(self, i: int) -> slice:
+        """Simulation ``i``'s rows of the stacked arrays."""
+        return slice(self.row_starts[i], self.row_starts[i] + self.wheel_counts[i])
+
     def _rows_of(self, active: tuple[int, ...]) -> tuple:
-        """(row index or None for all, sim rows, soil rows, tan rows, normal rows, slow
-        terrains as (position in the active set, sim index), deformable terrains likewise) of
-        a set of active simulations."""
+        """(row index or None for all, sim rows, soil rows, tan rows, normal rows, each active
+        simulation's first row in them, slow terrains as (first row in the active rows, sim
+        index), deformable terrains likewise) of a set of active simulations."""
         cached = self._cache.get(active)
         if cached is None:
             if len(active) == len(self.sims):
-                idx = None
+                starts = self.row_starts
                 cached = (None, self._sim_rows, self._soil_rows, self._tan_rows,
-                          self._normal_rows, [(i, i) for i in self._slow_terrain],
-                          [(i, i) for i in self._deformable])
+                          self._normal_rows, starts,
+                          [(starts[i], i) for i in self._slow_terrain],
+                          [(starts[i], i) for i in self._deformable])
             else:
-                n = self.wheels
-                idx = np.concatenate([np.arange(n * i, n * (i + 1)) for i in active])
-                slow = [(k, i) for k, i in enumerate(active) if i in self._slow_terrain]
-                deform = [(k, i) for k, i in enumerate(active) if i in self._deformable]
+                idx = np.concatenate([np.arange(self._rows(i).start, self._rows(i).stop)
+                                      for i in active])
+                counts = [self.wheel_counts[i] for i in active]
+                starts = np.concatenate(([0], np.cumsum(counts)[:-1])).tolist()
+                slow = [(starts[k], i) for k, i in enumerate(active) if i in self._slow_terrain]
+                deform = [(starts[k], i) for k, i in enumerate(active) if i in self._deformable]
                 cached = (idx, self._sim_rows[idx], self._soil_rows[idx], self._tan_rows[idx],
-                          self._normal_rows[idx], slow, deform)
+                          self._normal_rows[idx], starts, slow, deform)
             self._cache[active] = cached
         return cached
 
@@ -776,7 +782,8 @@ class SimBatch:
                 i for i in all_active if counts[i] > k)
             if not active:
                 break
-            idx, sim_rows, soil_rows, tan_rows, normal_rows, slow, deform = self._rows_of(active)
+            (idx, sim_rows, soil_rows, tan_rows, normal_rows, starts, slow,
+             deform) = self._rows_of(active)
             state = np.array([s[0] + s[1] + s[6] + s[7]
                               for i in active
                               for s in get_links(handles[i][1], handles[i][2],
@@ -787,8 +794,8 @@ class SimBatch:
             normal = normal_rows
             if slow:
                 normal = normal_rows.copy()
-                for pos, i in slow:
-                    r = slice(self.wheels * pos, self.wheels * (pos + 1))
+                for start, i in slow:
+                    r = slice(start, start + self.wheel_counts[i])
                     g, n = sims[i].terrain.height_and_normal(state[r, 0], state[r, 1])
                     ground[r] = g
                     normal[r] = n
@@ -796,12 +803,12 @@ class SimBatch:
                 s_prev, tb_prev = slip, tan_beta
             else:
                 s_prev, tb_prev = slip[idx], tan_beta[idx]
-            for pos, i in deform:  # the rut under each wheel: its kernel row's rut columns
-                sims[i].deformation.read(state, normal, ground, soil_rows, self.wheels * pos)
+            for start, i in deform:  # the rut under each wheel: its kernel row's rut columns
+                sims[i].deformation.read(state, normal, ground, soil_rows, start)
             force, torque, tel = wheel_contact(state, normal, ground, s_prev, tb_prev, sim_rows,
                                                soil_rows, QUADRATURE_TABLE)
-            for pos, i in deform:  # and the wheels' pass, back into the grid
-                sims[i].deformation.write(state, normal, ground, soil_rows, tel, self.wheels * pos)
+            for start, i in deform:  # and the wheels' pass, back into the grid
+                sims[i].deformation.write(state, normal, ground, soil_rows, tel, start)
             if idx is None:
                 slip, tan_beta = tel[N_TELEMETRY], tel[N_TELEMETRY + 1]
                 tel_rows = tel[:N_TELEMETRY]
@@ -814,13 +821,13 @@ class SimBatch:
             fl, tl, pl = force.tolist(), torque.tolist(), state[:, 0:3].tolist()
             for pos, i in enumerate(active):
                 cid, body, links, joints = handles[i]
-                base = self.wheels * pos
-                for w in range(self.wheels):
+                base = starts[pos]
+                for w in range(self.wheel_counts[i]):
                     apply_force(body, links[w], fl[base + w], pl[base + w], world,
                                 physicsClientId=cid)
                     apply_torque(body, links[w], tl[base + w], world, physicsClientId=cid)
                 step_sim(physicsClientId=cid)
                 sims[i].record_physics_step(get_joints(body, joints, physicsClientId=cid))
         for i, sim in enumerate(sims):
-            rows = slice(self.wheels * i, self.wheels * (i + 1))
+            rows = self._rows(i)
             sim.contact.set_step_result(slip[rows], tan_beta[rows], tel_rows[:, rows])

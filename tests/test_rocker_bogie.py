@@ -151,3 +151,32 @@ def test_paper_cases_run_on_it(tmp_path):
     assert "sinkage_m_middle_left" in data
     assert data["x_m"][-1] > 0.05  # drives along the contour
     assert np.all(np.isfinite(np.column_stack(list(data.values()))))
+
+
+def test_a_batch_mixes_wheel_counts_exactly():
+    from rover_env.rovers import DEFAULT_ROVER
+    from rover_env.sim import SimBatch
+
+    def make(spec):
+        sim = RoverSim(SlopeTerrain(math.radians(10.0)), SOIL, rover=spec)
+        sim.reset()
+        sim.set_commands(np.radians(np.full(spec.n_steered, 10.0)),
+                         np.full(spec.n_wheels, 1.26))
+        return sim
+
+    alone = [make(DEFAULT_ROVER), make(SPEC)]
+    together = [make(DEFAULT_ROVER), make(SPEC)]
+    try:
+        counts = [12, 24]  # 0.1 s each: 1/120 s and 1/240 s steps
+        for _ in range(5):
+            for sim, n in zip(alone, counts):
+                sim.step(n)
+            SimBatch(together).step(counts)
+        for a, b in zip(alone, together):
+            np.testing.assert_array_equal(a.pose().position_m, b.pose().position_m)
+            np.testing.assert_array_equal(a.telemetry.vertical_force_n,
+                                          b.telemetry.vertical_force_n)
+            assert a.time_s == b.time_s
+    finally:
+        for sim in alone + together:
+            sim.close()
