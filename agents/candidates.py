@@ -51,10 +51,11 @@ class Rollout(NamedTuple):
 def ended(env, f: dict) -> tuple[bool, bool]:
     """(failed, done) of a rollout in ``env``'s episode at slope frame ``f``: tipped over or out
     of the corridor; or at the goal line."""
-    tilt = math.radians(env.max_tilt_deg)
+    task, episode = env.config.task, env.task.episode
+    tilt = math.radians(task.max_tilt_deg)
     failed = (abs(f["roll_rad"]) > tilt or abs(f["pitch_rad"]) > tilt
-              or abs(f["y_m"] - env.goal_y_m) > env.corridor_half_width_m)
-    return failed, failed or f["x_m"] >= env.goal_x_m
+              or abs(f["y_m"] - episode.goal_y_m) > task.corridor_half_width_m)
+    return failed, failed or f["x_m"] >= episode.goal_x_m
 
 
 def score(env, start: dict, rollout: Rollout, miss_cost: Callable[[float], float]) -> float:
@@ -65,16 +66,17 @@ def score(env, start: dict, rollout: Rollout, miss_cost: Callable[[float], float
     end, slips, failed = rollout
     if failed:
         return -math.inf
+    task, episode = env.config.task, env.task.episode
     dx = end["x_m"] - start["x_m"]
-    duration_s = len(slips) * env.control_period_s
-    if np.mean(slips) > env.bog_max_slip or dx < env.bog_min_speed_m_s * duration_s:
+    duration_s = len(slips) * task.control_period_s
+    if np.mean(slips) > task.bog_max_slip or dx < task.bog_min_speed_m_s * duration_s:
         return -1e3 + dx  # would bog down: the least bad of these only if nothing else
     if dx <= 1e-3:
-        return dx - miss_cost(abs(end["y_m"] - env.goal_y_m))
+        return dx - miss_cost(abs(end["y_m"] - episode.goal_y_m))
     # where this course, held, would cross the goal line
-    y_at_goal = end["y_m"] + (end["y_m"] - start["y_m"]) / dx * max(env.goal_x_m - end["x_m"],
-                                                                    0.0)
-    return dx - miss_cost(abs(y_at_goal - env.goal_y_m))
+    y_at_goal = end["y_m"] + (end["y_m"] - start["y_m"]) / dx * max(
+        episode.goal_x_m - end["x_m"], 0.0)
+    return dx - miss_cost(abs(y_at_goal - episode.goal_y_m))
 
 
 def rollout_sequential(env, candidates: Sequence, horizon_steps: int, commands: Commands,
@@ -88,7 +90,7 @@ def rollout_sequential(env, candidates: Sequence, horizon_steps: int, commands: 
         f, slips, failed = start, [], False
         for k in range(horizon_steps):
             sim.set_commands(*commands(sim, candidate, k))
-            sim.step(env.physics_steps_per_control)
+            sim.step(env.config.physics_steps_per_control)
             f = sim.slope_frame()
             slips.append(float(np.mean(sim.contact.telemetry.slip_ratio)))
             failed, done = ended(f)
@@ -172,7 +174,7 @@ class CloneRollouts:
         # slip states, clock, motor targets and a deformable terrain's ruts: what the PyBullet
         # state file does not carry
         step_state = main.step_state()
-        n = env.physics_steps_per_control
+        n = env.config.physics_steps_per_control
         out: list[Rollout] = []
         for first in range(0, len(candidates), len(sims)):
             part = candidates[first:first + len(sims)]

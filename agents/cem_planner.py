@@ -209,7 +209,7 @@ class CEMPlanner:
         """``cross_track_weight`` times the miss at the goal line, plus ``tolerance_weight``
         times what it exceeds ``tolerance_fraction`` of the goal tolerance by (0 by default:
         the grid planner's score)."""
-        excess = max(miss_m - self.tolerance_fraction * self.env.goal_tolerance_m, 0.0)
+        excess = max(miss_m - self.tolerance_fraction * self.env.config.task.goal_tolerance_m, 0.0)
         return self.cross_track_weight * miss_m + self.tolerance_weight * excess
 
     def _plan_commands(self, sim, plan: np.ndarray, k: int):

@@ -59,7 +59,7 @@ class SlipCompensatingController:
     Stateful (the integrator): ``predict`` keeps one integrator per environment of a batch and
     resets it where ``episode_start`` is True (SB3's convention), or on the first call.
     ``scaling`` and ``rover`` are the env's (``ActionScaling.from_env(env)``,
-    ``env.unwrapped.config.rover_spec``; default: the default rover's): the action's layout and
+    ``env.unwrapped.config.rover.spec``; default: the default rover's): the action's layout and
     where each block sits in the observation; front and rear steering wheels get the front and
     rear angles.
     """

@@ -90,7 +90,7 @@ def best_fixed_table(rover: str = DEFAULT_ROVER.name) -> dict[str, dict]:
 
 def _best_fixed(speed: str, env, scaling: ActionScaling | None,
                 name: str) -> FixedSteeringAgent:
-    rover = (getattr(env, "unwrapped", env).config.rover_spec.name if env is not None
+    rover = (getattr(env, "unwrapped", env).config.rover.spec.name if env is not None
              else DEFAULT_ROVER.name)
     table = best_fixed_table(rover)
     key = f"{PAPER_WHEEL_RPM:g}" if speed == "12rpm" else next(
@@ -108,7 +108,7 @@ def _paper_case(case: str, speed: str, scaling: ActionScaling | None):
 def _closed_loop(env, scaling: ActionScaling | None):
     from .closed_loop import SlipCompensatingController
 
-    rover = getattr(env, "unwrapped", env).config.rover_spec if env is not None else None
+    rover = getattr(env, "unwrapped", env).config.rover.spec if env is not None else None
     return SlipCompensatingController(scaling=scaling, rover=rover)
 
 
@@ -198,7 +198,7 @@ def _check_rover(spec: str, path: str | Path, env) -> None:
     observation and action sizes are that rover's."""
     if env is None:
         return
-    rover = getattr(env, "unwrapped", env).config.rover_spec.name
+    rover = getattr(env, "unwrapped", env).config.rover.spec.name
     trained = trained_rover(path)
     if trained != rover:
         raise ValueError(f"policy={spec!r} was trained for rover {trained!r}, not for the env's "

@@ -146,7 +146,7 @@ class ResidualActionWrapper(gym.Wrapper):
     def __init__(self, env: gym.Env, base: str = "closed_loop", scale=0.3,
                  observe_base: bool = False, history_steps: int = 0) -> None:
         super().__init__(env)
-        rover = env.unwrapped.config.rover_spec
+        rover = env.unwrapped.config.rover.spec
         if rover.name != DEFAULT_ROVER.name:
             raise ValueError(f"rover={rover.name!r} is invalid: the residual policy's action "
                              f"and history layout are the {DEFAULT_ROVER.name!r} rover's")

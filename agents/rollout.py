@@ -10,9 +10,11 @@ import numpy as np
 
 __all__ = ["EPISODE_FIELDS", "EpisodeOutcome", "run_episode", "run_episodes"]
 
-#: The episode's draw, read from the env (``env.unwrapped``) when the episode starts and
-#: returned with its outcome, where the env has them (RoverSlopeTraverse's do).
-EPISODE_FIELDS = ("episode_slope_deg", "episode_traction_margin", "goal_x_m", "goal_y_m")
+#: The episode's draw, returned with its outcome: outcome name -> field of the env's current
+#: episode (``env.unwrapped.task.episode``, read when the episode starts), where the env has one
+#: (RoverSlopeTraverse's does).
+EPISODE_FIELDS = {"episode_slope_deg": "slope_deg", "episode_traction_margin": "traction_margin",
+                  "goal_x_m": "goal_x_m", "goal_y_m": "goal_y_m"}
 
 
 class EpisodeOutcome(dict):
@@ -32,9 +34,9 @@ class _EpisodeLog:
     """What an episode's outcome is computed from, gathered step by step."""
 
     def __init__(self, env, info: dict, record_trajectory: bool) -> None:
-        base = env.unwrapped
-        self.episode = {name: getattr(base, name) for name in EPISODE_FIELDS
-                        if hasattr(base, name)}
+        episode = getattr(getattr(env.unwrapped, "task", None), "episode", None)
+        self.episode = {} if episode is None else {
+            name: getattr(episode, field) for name, field in EPISODE_FIELDS.items()}
         self.errors = [info["cross_track_error_m"]]
         self.slips: list[float] = []
         self.sinkages = [float(np.max(info["sinkage_m"]))]

@@ -1,47 +1,148 @@
-"""One validated, frozen configuration of ``RoverSlopeTraverse-v1``: :class:`EnvConfig`.
+"""One validated, frozen configuration of ``RoverSlopeTraverse-v1``: :class:`EnvConfig`, made of
+sections.
 
-Every argument of the env is a field of :class:`EnvConfig`, with the same name, unit suffix and
-default; the simulation's numerical settings are the nested :class:`~rover_env.sim.SimConfig`
-``sim`` (the ``sim_config`` argument). ``__post_init__`` validates all of them (a bad value is a
-``ValueError`` naming the argument and the value) and normalizes them, so two configs that build
-the same env compare equal::
+The env's keyword arguments stay flat (``gym.make(ENV_ID, slope_deg=15.0)``); the config groups
+them into seven frozen sections, each a small dataclass that validates and normalizes its own
+fields in its ``__post_init__`` (a bad value is a ``ValueError`` naming the ``gym.make`` keyword
+and quoting the value):
 
-    from rover_env.config import EnvConfig
+| section   | class                  | what it holds: the ``gym.make`` keywords (the field, where its name differs) |
+|-----------|------------------------|-----------------------------------------------------------------------|
+| `rover`   | :class:`RoverConfig`   | the rover and what it drives with: ``rover`` (``spec``), the action's limits ``max_steering_deg``, ``max_wheel_speed_rad_s``, ``nominal_wheel_speed_rad_s``, the paddles on its wheels ``grouser_height_m``, ``grouser_count`` |
+| `terrain` | :class:`TerrainConfig` | the ground's shape and memory: ``slope_deg``, ``slope_deg_range``, ``slope_undulation_deg``, ``slope_undulation_wavelength_m``, ``deformable_terrain`` (``deformable``) |
+| `soil`    | :class:`SoilConfig`    | the soil and the wheel-soil model: ``soil`` (``nominal``), ``soil_ranges`` (``ranges``), ``n1_range``, ``contact_model`` |
+| `task`    | :class:`TaskConfig`    | the episode: ``randomize``, ``start_pose_noise``, ``goal_offset_range_m``, ``goal_distance_m``, ``goal_tolerance_m``, ``corridor_half_width_m``, ``max_tilt_deg``, the ``bog_*`` rule, ``control_period_s``, ``traction_margin_range``, ``reward_weights`` |
+| `sensing` | :class:`SensingConfig` | the sensor noise: ``sensing`` (``noise``) |
+| `sim`     | :class:`~rover_env.sim.SimConfig` | the simulation's numerical settings (by default the rover's, ``SimConfig.for_rover``): ``physics_dt_s`` (``sim.physics_dt_s``, stored there only) and ``sim_config`` (its other fields) |
+| `render`  | :class:`RenderConfig`  | ``render_mode`` (``mode``), ``render_width`` (``width``), ``render_height`` (``height``) |
 
-    cfg = EnvConfig(slope_deg=15.0, randomize=True, sensing="realistic")
+A section field's ``gym.make`` keyword is its name unless the field says otherwise (field
+metadata ``"keyword"``, where the keyword would repeat the section: ``soil.nominal`` rather than
+``soil.soil``); :meth:`EnvConfig.keyword_paths` lists where each keyword lives. What no section
+can check alone, :meth:`EnvConfig.__post_init__` checks on the composed sections: the soil (and,
+randomizing, every soil of its ranges) carries the rover at the sim's gravity and is soft enough
+for a stable physics step; the control period is a whole number of physics steps; the steepest
+slope an episode can have plus the undulation stays below the terrain's limit (the top of the
+slope range only when the task randomizes); the deformation grid fits the task's arena. ::
+
+    from rover_env.config import EnvConfig, TerrainConfig, TaskConfig
+
+    cfg = EnvConfig.from_kwargs(slope_deg=15.0, randomize=True, sensing="realistic")
+    cfg.terrain.slope_deg, cfg.task.randomize, cfg.sim.physics_dt_s      # read by section
     env = gym.make("rover_env:RoverSlopeTraverse-v1", config=cfg)
-    steep = dataclasses.replace(cfg, slope_deg=20.0)        # fields, validated again
-    fine = cfg.with_kwargs(physics_dt_s=1 / 480)          # gym.make keyword arguments
+    steep = cfg.with_kwargs(slope_deg=20.0)               # gym.make keywords, validated again
+    steep == dataclasses.replace(cfg, terrain=dataclasses.replace(cfg.terrain, slope_deg=20.0))
+    EnvConfig(terrain=TerrainConfig(slope_deg=15.0), task=TaskConfig(randomize=True))
     cfg == EnvConfig.from_kwargs(**cfg.to_kwargs())        # True: gym.make kwargs and back
 
 Normalized values (what the fields hold after ``__post_init__``):
 
-* numbers are Python ``float`` (``grouser_count``, ``render_width``, ``render_height``: ``int``;
-  ``randomize``, ``deformable_terrain``: ``bool``), so NumPy scalars are accepted and give equal configs;
+* numbers are Python ``float`` (``grouser_count``, ``render.width``, ``render.height``: ``int``;
+  ``randomize``, ``deformable``: ``bool``), so NumPy scalars are accepted and give equal configs;
 * pairs (``slope_deg_range``, ``n1_range``, ``start_pose_noise``, ``traction_margin_range``)
   are tuples of floats;
-* ``soil`` is the :class:`~rover_env.terramechanics.SoilParameters`; a preset name is resolved
-  through ``SOIL_PRESETS`` and remembered in ``soil_name`` (None for parameters given
-  directly). ``sensing`` likewise is the :class:`~rover_env.sensing.SensorNoise`, a preset name
-  remembered in ``sensing_name``. The names are labels (``compare=False``): ``soil="x"`` and
-  ``soil=SOIL_PRESETS["x"]`` give equal configs; ``to_kwargs`` gives the name when there is one;
-* mappings (``soil_ranges``, ``reward_weights``) are :class:`FrozenMapping`: read-only,
+* ``rover.spec`` is the :class:`~rover_env.rovers.RoverSpec` (a name is resolved through
+  ``ROVERS``); ``to_kwargs`` gives the name of a built-in spec;
+* ``soil.nominal`` is the :class:`~rover_env.terramechanics.SoilParameters`; a preset name is
+  resolved through ``SOIL_PRESETS`` and remembered in ``soil.name`` (None for parameters given
+  directly). ``sensing.noise`` likewise is the :class:`~rover_env.sensing.SensorNoise`, a preset
+  name remembered in ``sensing.name``, and ``soil.contact_model`` the
+  :class:`~rover_env.terramechanics.contact_model.ContactModel`, a name in
+  ``soil.contact_model_name``. The names are labels (``compare=False``): ``soil="x"`` and
+  ``soil=SOIL_PRESETS["x"]`` give equal configs; ``to_kwargs`` gives the name when there is one
+  (``dataclasses.replace`` keeps a name while it still names the value);
+* mappings (``soil.ranges``, ``task.reward_weights``) are :class:`FrozenMapping`: read-only,
   ordered (the order of the soil ranges is the order of the random draws) and hashable.
   ``reward_weights`` holds all five weights (the defaults merged with the given ones);
-  ``soil_ranges`` stays None when not given (it means ``DEFAULT_SOIL_RANGES``, which are only
-  checked against the soil's physical bounds when randomizing: ``effective_soil_ranges``);
-* ``sim`` is a :class:`~rover_env.sim.SimConfig` whose ``physics_dt_s`` is ``physics_dt_s``
-  (given as None, a mapping of its fields or a SimConfig, as the ``sim_config`` argument; the
-  fields a mapping or None leaves out are the rover's, :meth:`~rover_env.sim.SimConfig.for_rover`);
-  ``physics_dt_s`` given as None is the rover's (``RoverSpec.physics_dt_s``).
+  ``soil.ranges`` stays None when not given (it means ``DEFAULT_SOIL_RANGES``, which are only
+  checked against the soil's physical bounds when randomizing: ``soil.effective_ranges``).
 
-The config is immutable (assigning a field raises ``dataclasses.FrozenInstanceError``) and
-hashable, so it can key a cache or a set of runs. Changing ``physics_dt_s`` through
-``dataclasses.replace`` needs a matching ``sim`` too (``replace(cfg, physics_dt_s=dt,
-sim=replace(cfg.sim, physics_dt_s=dt))``); ``cfg.with_kwargs(physics_dt_s=dt)`` does it for you.
+The config and its sections are immutable (assigning a field raises
+``dataclasses.FrozenInstanceError``), hashable and picklable, so a config can key a cache or a
+set of runs.
 
-The bounds below keep the env from hanging, overflowing or leaving its ground (the env's
-Arguments table); :mod:`rover_env.envs.slope_traverse` re-exports them.
+## Arguments
+
+``gym.make("rover_env:RoverSlopeTraverse-v1", **kwargs)`` (and :meth:`EnvConfig.from_kwargs`),
+by section. Numbers may be Python or NumPy scalars (``np.float32`` included). Invalid values,
+and values outside the ranges below, raise ``ValueError`` naming the argument and the value. The
+ranges keep the env from hanging (``physics_dt_s``, ``control_period_s``), overflowing
+(``bog_window_s``, reward weights) or leaving its 100 m x 100 m ground (``goal_distance_m``,
+``corridor_half_width_m``); the constants are ``MIN_PHYSICS_DT_S``, ``MAX_CONTROL_PERIOD_S``,
+``MAX_ARENA_M``, ``MAX_BOG_WINDOW_S``, ``MAX_REWARD_WEIGHT`` and ``MAX_RENDER_PX``
+(:mod:`rover_env.envs.slope_traverse` re-exports them). The env's own arguments beside these
+(``config``, ``condition``) are in its docstring.
+
+### rover
+
+| Parameter               | Type                      | Default                     | Description |
+|-------------------------|---------------------------|-----------------------------|-------------|
+| `rover`                 | str or RoverSpec          | "ishigami_4wheel"           | The rover: a name of `rover_env.rovers.ROVERS` or a `RoverSpec`; the action and the per-wheel observation blocks follow its wheels |
+| `max_steering_deg`      | float                     | 45.0                        | Steering angle at action +-1, (0, 90] deg |
+| `max_wheel_speed_rad_s` | float                     | 2.5                         | Wheel speed at action +-1, (0, 3] rad/s |
+| `nominal_wheel_speed_rad_s` | float                 | 1.2566 (12 rpm)             | Wheel speed at action 0, [0, `max_wheel_speed_rad_s`) rad/s |
+| `grouser_height_m`      | float                     | 0.0                         | Paddle (grouser) height on every wheel, [0, 0.045] m (the paper's test bed: 0.01) |
+| `grouser_count`         | int                       | 0                           | Paddles per wheel (>= 1 when `grouser_height_m` > 0) |
+
+### terrain
+
+| Parameter               | Type                      | Default                     | Description |
+|-------------------------|---------------------------|-----------------------------|-------------|
+| `slope_deg`             | float                     | 10.0                        | Nominal slope inclination, [0, 60) deg |
+| `slope_deg_range`       | (float, float) or None    | (5.0, 20.0)                 | Slope range when randomizing (None: keep `slope_deg`) |
+| `slope_undulation_deg`  | float                     | 0.0                         | Rough slope: the local cross-slope inclination varies by +- this along the traverse, [0, 30) deg (`UndulatingSlopeTerrain`; phase drawn per episode when randomizing) |
+| `slope_undulation_wavelength_m` | float             | 1.5                         | Wavelength of that variation along x, > 0 m |
+| `deformable_terrain`    | bool                      | False                       | The soil keeps the wheels' ruts over the episode and the wheels behind feel them (multi-pass: `rover_env.deformable_terrain`); `info["rut_depth_m"]`, `env.unwrapped.rut_map()` |
+
+### soil
+
+| Parameter               | Type                      | Default                     | Description |
+|-------------------------|---------------------------|-----------------------------|-------------|
+| `soil`                  | str or SoilParameters     | "ishigami_lunar_simulant"   | Nominal soil: a name in `SOIL_PRESETS` or parameters |
+| `soil_ranges`           | dict[str, (float, float)] or None | `DEFAULT_SOIL_RANGES` | Factor ranges on `SoilParameters` fields when randomizing (None or {}: keep `soil`) |
+| `n1_range`              | (float, float) or None    | None                        | Slip-sinkage coefficient `n1` drawn from this range when randomizing (absolute values, replaces the soil's; None: keep it) |
+| `contact_model`         | str or ContactModel       | "paper"                     | Wheel-soil model: the paper's, or options beyond it (`ContactModel`; a name in `CONTACT_MODELS`, e.g. "calibrated_cmu", fitted to measured single-wheel trials) |
+
+### task
+
+| Parameter               | Type                      | Default                     | Description |
+|-------------------------|---------------------------|-----------------------------|-------------|
+| `randomize`             | bool                      | False                       | Draw slope, soil, goal offset and start pose at each reset |
+| `start_pose_noise`      | (float, float)            | (0.05, 5.0)                 | Start position half-range (m) and yaw half-range (deg) when randomizing |
+| `goal_offset_range_m`   | float                     | 0.5                         | Half-range of the goal's lateral (y) offset when randomizing (larger than the tolerance: reaching the goal takes steering to it) |
+| `goal_distance_m`       | float                     | 3.0                         | Goal x (along the contour), (0, 45] m |
+| `goal_tolerance_m`      | float                     | 0.2                         | Accepted \\|y - y_g\\| when crossing the goal x |
+| `corridor_half_width_m` | float                     | 1.0                         | Allowed \\|y - y_g\\| at any time, (0, 45] m |
+| `max_tilt_deg`          | float                     | 45.0                        | Roll/pitch (relative to the surface) counted as tipped over |
+| `bog_window_s`          | float                     | 3.0                         | Window of the bogged-down test, (0, 60] s (rounded to whole control periods, at least one) |
+| `bog_min_speed_m_s`     | float                     | 0.01                        | Minimum mean progress speed over the window |
+| `bog_arm_distance_m`    | float                     | 0.05                        | Progress along x that arms the bogged-down test, >= 0 |
+| `bog_arm_time_s`        | float                     | 10.0                        | Time after which the test is armed anyway, > 0 |
+| `bog_max_slip`          | float                     | 0.9                         | Maximum mean slip ratio over the window |
+| `control_period_s`      | float                     | 0.1                         | Action hold time, (0, 1] s; an integer multiple of `physics_dt_s` |
+| `traction_margin_range` | (float, float) or None    | None                        | When randomizing, redraw the slope and soil until `info["traction_margin"]` is in [low, high] (rejection sampling, at most 1000 draws) |
+| `reward_weights`        | dict[str, float] or None  | `DEFAULT_REWARD_WEIGHTS`    | Weights in [0, 1e6]; given keys override the defaults |
+
+### sensing
+
+| Parameter               | Type                      | Default                     | Description |
+|-------------------------|---------------------------|-----------------------------|-------------|
+| `sensing`               | str or SensorNoise        | "ideal"                     | Sensor noise and visual-odometry delay on the observation: "ideal", "realistic", "strong" (`SENSOR_PRESETS`) or a `SensorNoise` |
+
+### sim
+
+| Parameter               | Type                      | Default                     | Description |
+|-------------------------|---------------------------|-----------------------------|-------------|
+| `physics_dt_s`          | float or None             | None (the rover's: 1/120)   | Physics time step, [1e-4, 0.02] s (`sim.physics_dt_s`; None: the rover's `RoverSpec.physics_dt_s`, 1/120 s for the paper's rover) |
+| `sim_config`            | SimConfig or dict or None | None (the rover's)          | The simulation's other numerical settings (`rover_env.sim.SimConfig`: slip relaxation, soil damping, rest speed, gravity, torque limit; the fields left out are the rover's, `SimConfig.for_rover`); a physics_dt_s in it must equal `physics_dt_s` |
+
+### render
+
+| Parameter               | Type                      | Default                     | Description |
+|-------------------------|---------------------------|-----------------------------|-------------|
+| `render_mode`           | str or None               | None                        | None, "human" (PyBullet GUI; needs a display: without DISPLAY on Linux, RuntimeError, and the instance's `metadata["render_modes"]` leaves it out) or "rgb_array" (chase camera, headless: the slope, its grid, the corridor, the goal line and disc, the ruts; `rover_env.camera`) |
+| `render_width`          | int                       | 320                         | Width of "rgb_array" frames, [1, 4096] px |
+| `render_height`         | int                       | 240                         | Height of "rgb_array" frames, [1, 4096] px |
 """
 
 from __future__ import annotations
@@ -88,6 +189,13 @@ from .validation import (
 
 __all__ = [
     "EnvConfig",
+    "RoverConfig",
+    "TerrainConfig",
+    "SoilConfig",
+    "TaskConfig",
+    "SensingConfig",
+    "SimConfig",
+    "RenderConfig",
     "FrozenMapping",
     "DEFAULT_REWARD_WEIGHTS",
     "DEFAULT_SOIL_RANGES",
@@ -101,8 +209,8 @@ __all__ = [
     "scaled_soil",
 ]
 
-#: Reward weights (see the env docstring, "Rewards"): progress per metre along x,
-#: cross-track per metre-second, energy per joule, success bonus and failure penalty.
+#: Reward weights (rover_env.envs.task, "Rewards"): progress per metre along x, cross-track per
+#: metre-second, energy per joule, success bonus and failure penalty.
 DEFAULT_REWARD_WEIGHTS: dict[str, float] = {
     "progress": 10.0,
     "cross_track": 1.0,
@@ -144,6 +252,7 @@ MAX_REWARD_WEIGHT = 1e6
 #: Largest "rgb_array" frame side (a 4K frame): TinyRenderer allocates width x height buffers.
 MAX_RENDER_PX = 4096
 
+
 # ---------------------------------------------------------------------- validation helpers
 def _slope_deg(name: str, value: Any) -> float:
     number = finite(name, value)
@@ -151,6 +260,12 @@ def _slope_deg(name: str, value: Any) -> float:
     if not 0.0 <= number < max_deg:
         raise invalid(name, value, f"must be in [0, {max_deg:g}) deg")
     return number
+
+
+def _bool(name: str, value: Any) -> bool:
+    if not isinstance(value, (bool, np.bool_)):
+        raise invalid(name, value, "must be a bool")
+    return bool(value)
 
 
 def _bearing_load_n(gravity_m_s2: float, rover: RoverSpec) -> float:
@@ -227,10 +342,22 @@ def scaled_soil(soil: SoilParameters, factors: Mapping[str, float]) -> SoilParam
     return dataclasses.replace(soil, **{k: getattr(soil, k) * f for k, f in factors.items()})
 
 
+def _range_soils(soil: SoilParameters, ranges: FrozenMapping) -> tuple[SoilParameters, ...]:
+    """The all-low and the all-high soil of ``ranges`` (each field is validated on its own, so
+    these two bound every soil drawn); ValueError naming ``soil_ranges`` if one is invalid."""
+    soils = []
+    for end in (0, 1):
+        try:
+            soils.append(scaled_soil(soil, {k: r[end] for k, r in ranges.items()}))
+        except ValueError as e:
+            raise invalid("soil_ranges", ranges, str(e)) from None
+    return tuple(soils)
+
+
 class FrozenMapping(Mapping):
-    """A read-only, insertion-ordered, hashable mapping (the config's ``soil_ranges`` and
-    ``reward_weights``). Compares equal to a dict with the same items; its repr is the dict's;
-    ``dict(m)`` gives a mutable copy."""
+    """A read-only, insertion-ordered, hashable mapping (the config's ``soil.ranges`` and
+    ``task.reward_weights``). Compares equal to a dict with the same items; its repr is the
+    dict's; ``dict(m)`` gives a mutable copy."""
 
     __slots__ = ("_data",)
 
@@ -264,30 +391,229 @@ class FrozenMapping(Mapping):
         return (type(self), (self._data,))
 
 
-# ---------------------------------------------------------------------- the config
+# ---------------------------------------------------------------------- the sections
+def _keyword(default: Any, keyword: str) -> Any:
+    """A section field whose ``gym.make`` keyword is ``keyword`` rather than its name."""
+    return dataclasses.field(default=default, metadata={"keyword": keyword})
+
+
+def _label() -> Any:
+    """A section field that is no keyword: the preset name of a value given by name (set in
+    ``__post_init__``), which takes no part in equality."""
+    return dataclasses.field(default=None, compare=False, metadata={"label": True})
+
+
+class _Section:
+    """What the sections share: their fields are ``gym.make`` keywords (module docstring), each
+    validated and normalized by the section's ``__post_init__``."""
+
+    @classmethod
+    def _keyword_fields(cls) -> list[tuple[str, dataclasses.Field]]:
+        """(``gym.make`` keyword, field) of each field but the labels, in field order."""
+        return [(f.metadata.get("keyword", f.name), f) for f in dataclasses.fields(cls)
+                if not f.metadata.get("label")]
+
+    @classmethod
+    def keywords(cls) -> dict[str, str]:
+        """``gym.make`` keyword -> field name, in field order (labels are no keywords)."""
+        return {keyword: f.name for keyword, f in cls._keyword_fields()}
+
+    @classmethod
+    def parameters(cls) -> list[inspect.Parameter]:
+        """Keyword-only parameters of the section's keywords, with defaults and types."""
+        return [inspect.Parameter(keyword, inspect.Parameter.KEYWORD_ONLY, default=f.default,
+                                  annotation=f.type) for keyword, f in cls._keyword_fields()]
+
+    @classmethod
+    def from_kwargs(cls, **kwargs: Any):
+        """The section of some of its ``gym.make`` keywords (the others at their defaults)."""
+        fields = cls.keywords()
+        return cls(**{fields[k]: v for k, v in kwargs.items()})
+
+    def to_kwargs(self) -> dict[str, Any]:
+        """The section's ``gym.make`` keywords: preset names where there are ones, mappings as
+        dicts."""
+        return {k: self.keyword_value(name) for k, name in self.keywords().items()}
+
+    def keyword_value(self, name: str) -> Any:
+        """The ``gym.make`` value of field ``name`` (a mapping as a dict); sections whose values
+        have preset names give the name."""
+        value = getattr(self, name)
+        return dict(value) if isinstance(value, FrozenMapping) else value
+
+    def _put(self, name: str, value: Any) -> None:
+        """Store a normalized value in the frozen section (``__post_init__`` only)."""
+        object.__setattr__(self, name, value)
+
+
 @dataclasses.dataclass(frozen=True)
-class EnvConfig:
-    """The validated, frozen arguments of ``RoverSlopeTraverse-v1`` (module docstring).
+class RoverConfig(_Section):
+    """The rover and what it drives with: its spec (keyword ``rover``), the action's limits (the
+    :class:`~rover_env.action_scaling.ActionScaling`, built once: :attr:`action_scaling`) and the
+    paddles on its wheels (with the spec's rim: :attr:`wheel`). Everything here is built once per
+    env, so the families of a condition share this section."""
 
-    One field per env argument, same name and default; ``sim`` is the ``sim_config`` argument.
-    The meaning and range of each is in the env's Arguments table
-    (:class:`rover_env.envs.slope_traverse.RoverSlopeTraverseEnv`). ``soil_name`` and
-    ``sensing_name`` are set from the preset names (see the module docstring) and do not take
-    part in equality.
-    """
-
-    slope_deg: float = 10.0
-    soil: SoilParameters | str = "ishigami_lunar_simulant"
-    randomize: bool = False
-    slope_deg_range: tuple[float, float] | None = (5.0, 20.0)
-    soil_ranges: Mapping[str, tuple[float, float]] | None = None
-    n1_range: tuple[float, float] | None = None
-    slope_undulation_deg: float = 0.0
-    slope_undulation_wavelength_m: float = 1.5
+    spec: RoverSpec | str = _keyword(DEFAULT_ROVER.name, "rover")
+    max_steering_deg: float = DEFAULT_MAX_STEERING_DEG
+    max_wheel_speed_rad_s: float = DEFAULT_MAX_WHEEL_SPEED_RAD_S
+    nominal_wheel_speed_rad_s: float = DEFAULT_NOMINAL_WHEEL_SPEED_RAD_S
     grouser_height_m: float = 0.0
     grouser_count: int = 0
+
+    def __post_init__(self) -> None:
+        spec = self.spec
+        if isinstance(spec, str) and spec in ROVERS:
+            self._put("spec", ROVERS[spec])
+        elif not isinstance(spec, RoverSpec):
+            raise invalid("rover", spec, f"must be a RoverSpec or one of {sorted(ROVERS)}")
+        # the wheel geometry validates the paddles against the rim (its messages name them)
+        try:
+            wheel = self.wheel
+        except ValueError as e:
+            raise ValueError(str(e)) from None
+        self._put("grouser_height_m", wheel.grouser_height_m)
+        self._put("grouser_count", wheel.grouser_count)
+        # the action scaling validates the three limits (its messages name them)
+        scaling = self.action_scaling
+        for name in ("max_steering_deg", "max_wheel_speed_rad_s", "nominal_wheel_speed_rad_s"):
+            self._put(name, getattr(scaling, name))
+
+    @functools.cached_property
+    def wheel(self) -> WheelGeometry:
+        """The wheel geometry of the soil model (the spec's rim and the paddles)."""
+        return WheelGeometry(self.spec.wheel_radius_m, self.spec.wheel_width_m,
+                             self.grouser_height_m, self.grouser_count)
+
+    @functools.cached_property
+    def action_scaling(self) -> ActionScaling:
+        """The action <-> command mapping of the three limits and the spec's wheels."""
+        return ActionScaling(self.max_steering_deg, self.max_wheel_speed_rad_s,
+                             self.nominal_wheel_speed_rad_s, self.spec.n_steered,
+                             self.spec.n_wheels, self.spec.steer_axle_signs)
+
+    def keyword_value(self, name: str) -> Any:
+        if name == "spec" and ROVERS.get(self.spec.name) == self.spec:
+            return self.spec.name
+        return super().keyword_value(name)
+
+
+@dataclasses.dataclass(frozen=True)
+class TerrainConfig(_Section):
+    """The ground's shape (a uniform or undulating slope; with ``randomize`` the slope is drawn
+    from ``slope_deg_range``) and whether the soil keeps the wheels' ruts (keyword
+    ``deformable_terrain``)."""
+
+    slope_deg: float = 10.0
+    slope_deg_range: tuple[float, float] | None = (5.0, 20.0)
+    slope_undulation_deg: float = 0.0
+    slope_undulation_wavelength_m: float = 1.5
+    deformable: bool = _keyword(False, "deformable_terrain")
+
+    def __post_init__(self) -> None:
+        self._put("slope_deg", _slope_deg("slope_deg", self.slope_deg))
+        slope_deg_range = self.slope_deg_range
+        if slope_deg_range is not None:
+            low, high = pair("slope_deg_range", slope_deg_range)
+            for v in (low, high):
+                try:
+                    _slope_deg("slope_deg_range", v)
+                except ValueError:
+                    raise ValueError(
+                        f"slope_deg_range={slope_deg_range!r} is invalid: bounds must be in "
+                        f"[0, {math.degrees(MAX_SLOPE_RAD):g}) deg"
+                    ) from None
+            self._put("slope_deg_range", (low, high))
+        undulation = self.slope_undulation_deg
+        self._put("slope_undulation_deg", finite("slope_undulation_deg", undulation))
+        if not undulation_ok(math.radians(self.slope_undulation_deg)):
+            raise invalid("slope_undulation_deg", undulation,
+                          f"must be in [0, {MAX_UNDULATION_DEG:g}) deg")
+        self._put("slope_undulation_wavelength_m", positive(
+            "slope_undulation_wavelength_m", self.slope_undulation_wavelength_m))
+        self._put("deformable", _bool("deformable_terrain", self.deformable))
+
+    def steepest_slope(self, randomize: bool) -> tuple[str, float]:
+        """(keyword, deg) of the steepest mean slope an episode can have: the top of the range
+        when randomizing with one, else ``slope_deg``."""
+        if randomize and self.slope_deg_range is not None:
+            return "slope_deg_range[1]", self.slope_deg_range[1]
+        return "slope_deg", self.slope_deg
+
+
+@dataclasses.dataclass(frozen=True)
+class SoilConfig(_Section):
+    """The soil: the nominal one (keyword ``soil``), how a randomized episode varies it
+    (``ranges``, keyword ``soil_ranges``; ``n1_range``) and the wheel-soil model
+    (``contact_model``). ``name`` and ``contact_model_name`` are the preset names of values
+    given by name (labels, module docstring)."""
+
+    nominal: SoilParameters | str = _keyword("ishigami_lunar_simulant", "soil")
+    ranges: Mapping[str, tuple[float, float]] | None = _keyword(None, "soil_ranges")
+    n1_range: tuple[float, float] | None = None
     contact_model: ContactModel | str = "paper"
-    deformable_terrain: bool = False
+    name: str | None = _label()
+    contact_model_name: str | None = _label()
+
+    def __post_init__(self) -> None:
+        soil = self.nominal
+        if isinstance(soil, str):
+            if soil not in SOIL_PRESETS:
+                raise ValueError(
+                    f"soil={soil!r} is invalid: must be SoilParameters or one of "
+                    f"{sorted(SOIL_PRESETS)}"
+                )
+            self._put("name", soil)
+            self._put("nominal", SOIL_PRESETS[soil])
+        elif isinstance(soil, SoilParameters):
+            # a name kept by dataclasses.replace stays only while it still names this soil
+            self._put("name", self.name if self.name is not None
+                      and SOIL_PRESETS.get(self.name) == soil else None)
+        else:
+            raise ValueError(f"soil={soil!r} is invalid: must be a preset name or SoilParameters")
+        # ranges the caller passed are always checked (an argument error either way); the
+        # default ones only when they are used (EnvConfig, when the task randomizes): a valid
+        # soil near a physical bound (SOIL_BOUNDS) must not be rejected for factors never applied
+        if self.ranges is not None:
+            self._put("ranges", _validate_soil_ranges(self.ranges))
+            _range_soils(self.nominal, self.ranges)
+        model, model_name = self.contact_model, self.contact_model_name
+        self._put("contact_model", resolve_contact_model(model))
+        # a name kept by dataclasses.replace stays only while it still names this model
+        self._put("contact_model_name", model if isinstance(model, str) else (
+            model_name if model_name is not None and CONTACT_MODELS.get(model_name) == model
+            else None))
+        n1_range = self.n1_range
+        if n1_range is not None:
+            self._put("n1_range", pair("n1_range", n1_range))
+            for v in self.n1_range:
+                try:
+                    dataclasses.replace(self.nominal, n1=v)
+                except ValueError as e:
+                    raise ValueError(f"n1_range={n1_range!r} is invalid: {e}") from None
+
+    @functools.cached_property
+    def effective_ranges(self) -> FrozenMapping:
+        """The soil factor ranges a randomized reset draws from (``DEFAULT_SOIL_RANGES`` when
+        ``ranges`` is None)."""
+        if self.ranges is None:
+            return _validate_soil_ranges(DEFAULT_SOIL_RANGES)
+        return self.ranges
+
+    def keyword_value(self, name: str) -> Any:
+        if name == "nominal":
+            return self.name or self.nominal
+        if name == "contact_model":
+            return self.contact_model_name or self.contact_model
+        return super().keyword_value(name)
+
+
+@dataclasses.dataclass(frozen=True)
+class TaskConfig(_Section):
+    """The episode (:mod:`rover_env.envs.task`): whether a reset draws it (``randomize``,
+    within ``traction_margin_range``), the start and goal, the corridor, the end rules (tilt,
+    the bogged-down rule), the control period and the reward weights."""
+
+    randomize: bool = False
     start_pose_noise: tuple[float, float] = (0.05, 5.0)
     goal_offset_range_m: float = 0.5
     goal_distance_m: float = 3.0
@@ -300,112 +626,12 @@ class EnvConfig:
     bog_arm_time_s: float = 10.0
     bog_max_slip: float = 0.9
     control_period_s: float = 0.1
-    # the gym.make keyword (None: the rover's); validated equal to sim.physics_dt_s, the value
-    # everything reads
-    physics_dt_s: float | None = None
-    sim: SimConfig | Mapping[str, float] | None = None
-    max_steering_deg: float = DEFAULT_MAX_STEERING_DEG
-    max_wheel_speed_rad_s: float = DEFAULT_MAX_WHEEL_SPEED_RAD_S
-    nominal_wheel_speed_rad_s: float = DEFAULT_NOMINAL_WHEEL_SPEED_RAD_S
     traction_margin_range: tuple[float, float] | None = None
-    sensing: SensorNoise | str = "ideal"
     reward_weights: Mapping[str, float] | None = None
-    render_mode: str | None = None
-    render_width: int = 320
-    render_height: int = 240
-    rover: RoverSpec | str = DEFAULT_ROVER.name
-    soil_name: str | None = dataclasses.field(default=None, compare=False)
-    sensing_name: str | None = dataclasses.field(default=None, compare=False)
-    contact_model_name: str | None = dataclasses.field(default=None, compare=False)
 
-    # ------------------------------------------------------------------ validation
     def __post_init__(self) -> None:
-        # one check per argument, in the order of the fields; the messages quote the value given
-        def put(name: str, value: Any) -> None:
-            object.__setattr__(self, name, value)
-
-        # the rover first: the wheel geometry and the soil checks read its spec; a spec equal
-        # to a built-in one is stored as its name (equal configs, a name in to_kwargs)
-        rover = self.rover
-        if isinstance(rover, str):
-            if rover not in ROVERS:
-                raise invalid("rover", rover, f"must be a RoverSpec or one of {sorted(ROVERS)}")
-        elif isinstance(rover, RoverSpec):
-            if ROVERS.get(rover.name) == rover:
-                put("rover", rover.name)
-        else:
-            raise invalid("rover", rover, f"must be a RoverSpec or one of {sorted(ROVERS)}")
-        rover = self.rover_spec
-        put("slope_deg", _slope_deg("slope_deg", self.slope_deg))
-        soil, soil_name = self.soil, self.soil_name
-        given_soil = soil
-        if isinstance(soil, str):
-            if soil not in SOIL_PRESETS:
-                raise ValueError(
-                    f"soil={soil!r} is invalid: must be SoilParameters or one of "
-                    f"{sorted(SOIL_PRESETS)}"
-                )
-            put("soil_name", soil)
-            put("soil", SOIL_PRESETS[soil])
-        elif isinstance(soil, SoilParameters):
-            # a name kept by dataclasses.replace stays only while it still names this soil
-            put("soil_name", soil_name if soil_name is not None
-                and SOIL_PRESETS.get(soil_name) == soil else None)
-        else:
-            raise ValueError(f"soil={soil!r} is invalid: must be a preset name or SoilParameters")
-        soil = self.soil
-        randomize = self.randomize
-        if not isinstance(randomize, (bool, np.bool_)):
-            raise ValueError(f"randomize={randomize!r} is invalid: must be a bool")
-        put("randomize", bool(randomize))
-        slope_deg_range = self.slope_deg_range
-        if slope_deg_range is not None:
-            low, high = pair("slope_deg_range", slope_deg_range)
-            for v in (low, high):
-                try:
-                    _slope_deg("slope_deg_range", v)
-                except ValueError:
-                    raise ValueError(
-                        f"slope_deg_range={slope_deg_range!r} is invalid: bounds must be in "
-                        f"[0, {math.degrees(MAX_SLOPE_RAD):g}) deg"
-                    ) from None
-            put("slope_deg_range", (low, high))
-        given_soil_ranges = self.soil_ranges
-        ranges = _validate_soil_ranges(DEFAULT_SOIL_RANGES if given_soil_ranges is None
-                                       else given_soil_ranges)
-        put("soil_ranges", None if given_soil_ranges is None else ranges)
-        try:
-            wheel = WheelGeometry(rover.wheel_radius_m, rover.wheel_width_m,
-                                  self.grouser_height_m, self.grouser_count)
-        except ValueError as e:
-            raise ValueError(str(e)) from None
-        put("grouser_height_m", wheel.grouser_height_m)
-        put("grouser_count", wheel.grouser_count)
-        contact_model, model_name = self.contact_model, self.contact_model_name
-        put("contact_model", resolve_contact_model(contact_model))
-        # a name kept by dataclasses.replace stays only while it still names this model
-        put("contact_model_name", contact_model if isinstance(contact_model, str) else (
-            model_name if model_name is not None
-            and CONTACT_MODELS.get(model_name) == contact_model else None))
-        n1_range = self.n1_range
-        if n1_range is not None:
-            put("n1_range", pair("n1_range", n1_range))
-            for v in self.n1_range:
-                try:
-                    dataclasses.replace(soil, n1=v)
-                except ValueError as e:
-                    raise ValueError(f"n1_range={n1_range!r} is invalid: {e}") from None
-        # Each field is validated on its own, so the all-low and all-high soils bound them all.
-        # The default ranges are checked only when they are used (randomize=True): a valid soil
-        # near a physical bound (SOIL_BOUNDS) must not be rejected for factors never applied.
-        # Ranges the caller passed are always checked (an argument error either way). Whether
-        # the soils carry the rover is checked with the gravity, once sim_config is read.
-        range_soils = []
-        for end in (0, 1) if self.randomize or given_soil_ranges is not None else ():
-            try:
-                range_soils.append(scaled_soil(soil, {k: r[end] for k, r in ranges.items()}))
-            except ValueError as e:
-                raise invalid("soil_ranges", ranges, str(e)) from None
+        put = self._put
+        put("randomize", _bool("randomize", self.randomize))
         start_pose_noise = self.start_pose_noise
         try:
             xy_noise, yaw_noise = start_pose_noise
@@ -457,174 +683,214 @@ class EnvConfig:
         put("bog_arm_distance_m", non_negative("bog_arm_distance_m", self.bog_arm_distance_m))
         put("bog_arm_time_s", positive("bog_arm_time_s", self.bog_arm_time_s))
         put("bog_max_slip", positive("bog_max_slip", self.bog_max_slip))
-        physics_dt_s, control_period_s = self.physics_dt_s, self.control_period_s
-        put("physics_dt_s", check_physics_dt_s(rover.physics_dt_s if physics_dt_s is None
-                                               else physics_dt_s))
-        put("control_period_s", bounded("control_period_s", control_period_s, 0.0,
+        put("control_period_s", bounded("control_period_s", self.control_period_s, 0.0,
                                          MAX_CONTROL_PERIOD_S, " s", low_open=True))
-        sim_config = self.sim
-        hint = ""
-        if sim_config is None:
-            sim_config = {}
-        elif isinstance(sim_config, SimConfig):
-            sim_config = dataclasses.asdict(sim_config)
-            hint = (" (to change physics_dt_s, change the SimConfig's too, or use "
-                    "EnvConfig.with_kwargs)")
-        if not isinstance(sim_config, Mapping):
-            raise ValueError(f"sim_config={sim_config!r} is invalid: must be SimConfig or a dict "
-                             "of its fields")
-        fields = {f.name for f in dataclasses.fields(SimConfig)}
-        unknown = sorted(set(sim_config) - fields)
-        if unknown:
-            raise ValueError(f"sim_config={dict(sim_config)!r} is invalid: unknown fields "
-                             f"{unknown} (known: {sorted(fields)})")
-        if "physics_dt_s" in sim_config and sim_config["physics_dt_s"] != self.physics_dt_s:
-            raise ValueError(f"sim_config={dict(sim_config)!r} is invalid: its physics_dt_s "
-                             f"differs from physics_dt_s={physics_dt_s!r}{hint}")
-        try:
-            put("sim", SimConfig.for_rover(rover, **{**sim_config,
-                                                     "physics_dt_s": self.physics_dt_s}))
-        except (TypeError, ValueError) as e:
-            raise ValueError(f"sim_config={dict(sim_config)!r} is invalid: {e}") from None
-        gravity_m_s2 = self.sim.gravity_m_s2
-        model = self.contact_model
-        _check_bearing("soil", given_soil, soil, wheel, gravity_m_s2, model, rover)
-        physics_dt_s = self.sim.physics_dt_s
-        _check_stable_step("soil", given_soil, soil, wheel, gravity_m_s2, physics_dt_s, model,
-                           rover)
-        if self.randomize:
-            for scaled in range_soils:
-                _check_bearing("soil_ranges", ranges, scaled, wheel, gravity_m_s2, model, rover)
-                _check_stable_step("soil_ranges", ranges, scaled, wheel, gravity_m_s2,
-                                   physics_dt_s, model, rover)
-        # the physics steps of a control step (an integer number, else a ValueError)
-        physics_steps_per_period(self.control_period_s, physics_dt_s, "control_period_s")
-        # the action scaling validates its three fields (steering and motor limits included)
-        # and is built once: the action_scaling property
-        scaling = self.action_scaling
-        for name in ("max_steering_deg", "max_wheel_speed_rad_s", "nominal_wheel_speed_rad_s"):
-            put(name, getattr(scaling, name))
-        slope_undulation_deg = self.slope_undulation_deg
-        put("slope_undulation_deg", finite("slope_undulation_deg", slope_undulation_deg))
-        if not undulation_ok(math.radians(self.slope_undulation_deg)):
-            raise invalid("slope_undulation_deg", slope_undulation_deg,
-                          f"must be in [0, {MAX_UNDULATION_DEG:g}) deg")
-        # the steepest slope an episode can have (the range's top when randomizing)
-        if self.randomize and self.slope_deg_range is not None:
-            steepest_name, steepest_deg = "slope_deg_range[1]", self.slope_deg_range[1]
-        else:
-            steepest_name, steepest_deg = "slope_deg", self.slope_deg
-        if not combined_slope_ok(math.radians(steepest_deg),
-                                 math.radians(self.slope_undulation_deg)):
-            raise invalid("slope_undulation_deg", slope_undulation_deg,
-                          f"{steepest_name} + slope_undulation_deg = {steepest_deg:g} + "
-                          f"{self.slope_undulation_deg:g} deg must be < "
-                          f"{math.degrees(MAX_SLOPE_RAD):g} deg")
-        put("slope_undulation_wavelength_m", positive("slope_undulation_wavelength_m",
-                                                       self.slope_undulation_wavelength_m))
-        deformable = self.deformable_terrain
-        if not isinstance(deformable, (bool, np.bool_)):
-            raise invalid("deformable_terrain", deformable, "must be a bool")
-        put("deformable_terrain", bool(deformable))
-        if self.deformable_terrain:  # the grid must fit (rover_env.deformable_terrain)
-            check_grid_size(*grid_bounds_m(self.goal_distance_m, self.corridor_half_width_m,
-                                           self.goal_offset_range_m, self.start_pose_noise[0]))
-        sensing = self.sensing
-        if isinstance(sensing, SensorNoise):
-            put("sensing_name", self.sensing_name if self.sensing_name is not None
-                and SENSOR_PRESETS.get(self.sensing_name) == sensing else None)
-        elif isinstance(sensing, str) and sensing in SENSOR_PRESETS:
-            put("sensing_name", sensing)
-            put("sensing", SENSOR_PRESETS[sensing])
-        else:
-            raise ValueError(f"sensing={sensing!r} is invalid: must be SensorNoise or one of "
-                             f"{sorted(SENSOR_PRESETS)}")
-        traction_margin_range = self.traction_margin_range
-        if traction_margin_range is not None:
+        margins = self.traction_margin_range
+        if margins is not None:
             try:
-                low, high = traction_margin_range
+                low, high = margins
             except (TypeError, ValueError):
                 low = high = None
             if not (is_real(low) and is_real(high)):
-                raise invalid("traction_margin_range", traction_margin_range,
-                              "must be a pair (low, high)")
+                raise invalid("traction_margin_range", margins, "must be a pair (low, high)")
             low, high = float(low), float(high)
             if not (math.isfinite(low) and low <= high) or math.isnan(high):
-                raise ValueError(f"traction_margin_range={traction_margin_range!r} is invalid: "
+                raise ValueError(f"traction_margin_range={margins!r} is invalid: "
                                  "low must be finite and <= high (high may be inf)")
             if low < 0.0:
-                raise ValueError(f"traction_margin_range={traction_margin_range!r} is invalid: "
+                raise ValueError(f"traction_margin_range={margins!r} is invalid: "
                                  "margins are >= 0")
             put("traction_margin_range", (low, high))
         put("reward_weights", _validate_reward_weights(self.reward_weights))
-        if self.render_mode not in RENDER_MODES:
-            raise ValueError(
-                f"render_mode={self.render_mode!r} is invalid: must be one of "
-                f"{list(RENDER_MODES)}"
-            )
-        for name in ("render_width", "render_height"):
-            value = getattr(self, name)
-            if not is_int(value) or not 1 <= value <= MAX_RENDER_PX:
-                raise invalid(name, value, f"must be an int in [1, {MAX_RENDER_PX}]")
-            put(name, int(value))
-
-    # ------------------------------------------------------------------ derived settings
-    @functools.cached_property
-    def action_scaling(self) -> ActionScaling:
-        """The action <-> command mapping of ``max_steering_deg``, ``max_wheel_speed_rad_s`` and
-        ``nominal_wheel_speed_rad_s`` (built, and the three validated, in ``__post_init__``)."""
-        rover = self.rover_spec
-        return ActionScaling(self.max_steering_deg, self.max_wheel_speed_rad_s,
-                             self.nominal_wheel_speed_rad_s, rover.n_steered, rover.n_wheels,
-                             rover.steer_axle_signs)
-
-    @property
-    def rover_spec(self) -> RoverSpec:
-        """The rover's spec (its wheels, geometry and masses): ``rover`` itself or the built-in
-        spec it names."""
-        return self.rover if isinstance(self.rover, RoverSpec) else ROVERS[self.rover]
-
-    @functools.cached_property
-    def wheel(self) -> WheelGeometry:
-        """The wheel geometry of the soil model (the rover's rim and ``grouser_*``)."""
-        rover = self.rover_spec
-        return WheelGeometry(rover.wheel_radius_m, rover.wheel_width_m,
-                             self.grouser_height_m, self.grouser_count)
-
-    @functools.cached_property
-    def effective_soil_ranges(self) -> FrozenMapping:
-        """The soil factor ranges a randomized reset draws from (``DEFAULT_SOIL_RANGES`` when
-        ``soil_ranges`` is None)."""
-        if self.soil_ranges is None:
-            return _validate_soil_ranges(DEFAULT_SOIL_RANGES)
-        return self.soil_ranges
-
-    @functools.cached_property
-    def physics_steps_per_control(self) -> int:
-        """Physics steps per control step."""
-        return physics_steps_per_period(self.control_period_s, self.sim.physics_dt_s)
 
     @functools.cached_property
     def bog_window_steps(self) -> int:
         """Control steps of the bogged-down window (at least one)."""
         return max(1, round(self.bog_window_s / self.control_period_s))
 
+
+@dataclasses.dataclass(frozen=True)
+class SensingConfig(_Section):
+    """What the observation's sensors add to the exact values (:mod:`rover_env.sensing`): the
+    :class:`~rover_env.sensing.SensorNoise` ``noise`` (keyword ``sensing``); ``name`` is its
+    preset name when given by name (a label)."""
+
+    noise: SensorNoise | str = _keyword("ideal", "sensing")
+    name: str | None = _label()
+
+    def __post_init__(self) -> None:
+        noise = self.noise
+        if isinstance(noise, SensorNoise):
+            self._put("name", self.name if self.name is not None
+                      and SENSOR_PRESETS.get(self.name) == noise else None)
+        elif isinstance(noise, str) and noise in SENSOR_PRESETS:
+            self._put("name", noise)
+            self._put("noise", SENSOR_PRESETS[noise])
+        else:
+            raise ValueError(f"sensing={noise!r} is invalid: must be SensorNoise or one of "
+                             f"{sorted(SENSOR_PRESETS)}")
+
+    def keyword_value(self, name: str) -> Any:
+        if name == "noise":
+            return self.name or self.noise
+        return super().keyword_value(name)
+
+
+@dataclasses.dataclass(frozen=True)
+class RenderConfig(_Section):
+    """How the env renders: ``mode`` (keyword ``render_mode``) and the "rgb_array" frame size
+    (``width``, ``height``)."""
+
+    mode: str | None = _keyword(None, "render_mode")
+    width: int = _keyword(320, "render_width")
+    height: int = _keyword(240, "render_height")
+
+    def __post_init__(self) -> None:
+        if self.mode not in RENDER_MODES:
+            raise ValueError(f"render_mode={self.mode!r} is invalid: must be one of "
+                             f"{list(RENDER_MODES)}")
+        for name, keyword in (("width", "render_width"), ("height", "render_height")):
+            value = getattr(self, name)
+            if not is_int(value) or not 1 <= value <= MAX_RENDER_PX:
+                raise invalid(keyword, value, f"must be an int in [1, {MAX_RENDER_PX}]")
+            self._put(name, int(value))
+
+
+def _sim_of_kwargs(sim_config: Any, physics_dt_s: Any, rover: RoverSpec) -> SimConfig:
+    """The SimConfig of the ``sim_config`` and ``physics_dt_s`` keywords for ``rover``:
+    ``sim_config`` (None, a mapping of SimConfig fields or a SimConfig; the fields a mapping or
+    None leaves out are the rover's, :meth:`~rover_env.sim.SimConfig.for_rover`) with the physics
+    step ``physics_dt_s`` (None: the rover's); a physics step in ``sim_config`` must be that
+    one."""
+    physics_dt_s = check_physics_dt_s(rover.physics_dt_s if physics_dt_s is None
+                                      else physics_dt_s)
+    hint = ""
+    if sim_config is None:
+        sim_config = {}
+    elif isinstance(sim_config, SimConfig):
+        sim_config = dataclasses.asdict(sim_config)
+        hint = (" (give physics_dt_s equal to the SimConfig's, or build the config by section: "
+                "EnvConfig(sim=SimConfig(...)))")
+    if not isinstance(sim_config, Mapping):
+        raise ValueError(f"sim_config={sim_config!r} is invalid: must be SimConfig or a dict "
+                         "of its fields")
+    fields = {f.name for f in dataclasses.fields(SimConfig)}
+    unknown = sorted(set(sim_config) - fields)
+    if unknown:
+        raise ValueError(f"sim_config={dict(sim_config)!r} is invalid: unknown fields "
+                         f"{unknown} (known: {sorted(fields)})")
+    if "physics_dt_s" in sim_config and sim_config["physics_dt_s"] != physics_dt_s:
+        raise ValueError(f"sim_config={dict(sim_config)!r} is invalid: its physics_dt_s "
+                         f"differs from physics_dt_s={physics_dt_s!r}{hint}")
+    try:
+        return SimConfig.for_rover(rover, **{**sim_config, "physics_dt_s": physics_dt_s})
+    except (TypeError, ValueError) as e:
+        raise ValueError(f"sim_config={dict(sim_config)!r} is invalid: {e}") from None
+
+
+# ---------------------------------------------------------------------- the config
+@dataclasses.dataclass(frozen=True)
+class EnvConfig:
+    """The validated, frozen arguments of ``RoverSlopeTraverse-v1``, by section (module
+    docstring). Each section defaults to its defaults, ``sim`` to the rover's
+    (:meth:`~rover_env.sim.SimConfig.for_rover`: its physics step and soil damping);
+    :meth:`from_kwargs` builds a config from the flat ``gym.make`` keywords, :meth:`to_kwargs`
+    gives them back. ``__post_init__`` checks what involves several sections (module
+    docstring)."""
+
+    rover: RoverConfig = dataclasses.field(default_factory=RoverConfig)
+    terrain: TerrainConfig = dataclasses.field(default_factory=TerrainConfig)
+    soil: SoilConfig = dataclasses.field(default_factory=SoilConfig)
+    task: TaskConfig = dataclasses.field(default_factory=TaskConfig)
+    sensing: SensingConfig = dataclasses.field(default_factory=SensingConfig)
+    sim: SimConfig | None = None
+    render: RenderConfig = dataclasses.field(default_factory=RenderConfig)
+
+    # ------------------------------------------------------------------ cross-section checks
+    def __post_init__(self) -> None:
+        if self.sim is None and isinstance(self.rover, RoverConfig):
+            object.__setattr__(self, "sim", SimConfig.for_rover(self.rover.spec))
+        for f in dataclasses.fields(self):
+            value = getattr(self, f.name)
+            section = SimConfig if f.name == "sim" else f.default_factory
+            if not isinstance(value, section):
+                raise ValueError(f"{f.name}={value!r} is invalid: must be a {section.__name__} "
+                                 "(rover_env.config)")
+        rover, terrain, soil, task = self.rover.spec, self.terrain, self.soil, self.task
+        gravity_m_s2, physics_dt_s = self.sim.gravity_m_s2, self.sim.physics_dt_s
+        wheel, model = self.rover.wheel, soil.contact_model
+        given_soil = soil.name or soil.nominal
+        _check_bearing("soil", given_soil, soil.nominal, wheel, gravity_m_s2, model, rover)
+        _check_stable_step("soil", given_soil, soil.nominal, wheel, gravity_m_s2, physics_dt_s,
+                           model, rover)
+        if task.randomize:
+            ranges = soil.effective_ranges
+            for scaled in _range_soils(soil.nominal, ranges):
+                _check_bearing("soil_ranges", ranges, scaled, wheel, gravity_m_s2, model, rover)
+                _check_stable_step("soil_ranges", ranges, scaled, wheel, gravity_m_s2,
+                                   physics_dt_s, model, rover)
+        # the physics steps of a control step (an integer number, else a ValueError)
+        physics_steps_per_period(task.control_period_s, physics_dt_s, "control_period_s")
+        steepest_name, steepest_deg = terrain.steepest_slope(task.randomize)
+        undulation_deg = terrain.slope_undulation_deg
+        if not combined_slope_ok(math.radians(steepest_deg), math.radians(undulation_deg)):
+            # the section holds the normalized float: quoted as the rule quotes it
+            raise ValueError(f"slope_undulation_deg={undulation_deg:g} is invalid: "
+                             f"{steepest_name} + slope_undulation_deg = {steepest_deg:g} + "
+                             f"{undulation_deg:g} deg must be < "
+                             f"{math.degrees(MAX_SLOPE_RAD):g} deg")
+        if terrain.deformable:  # the grid must fit (rover_env.deformable_terrain)
+            check_grid_size(*grid_bounds_m(task.goal_distance_m, task.corridor_half_width_m,
+                                           task.goal_offset_range_m, task.start_pose_noise[0]))
+
+    # ------------------------------------------------------------------ derived settings
+    @functools.cached_property
+    def physics_steps_per_control(self) -> int:
+        """Physics steps per control step."""
+        return physics_steps_per_period(self.task.control_period_s, self.sim.physics_dt_s)
+
     # ------------------------------------------------------------------ keyword arguments
     @classmethod
+    def _sections(cls) -> tuple[tuple[str, type[_Section] | None], ...]:
+        """(field, section class) in keyword order; None for ``sim``, whose keywords are
+        ``physics_dt_s`` and ``sim_config`` (SimConfig, the simulation's, knows no keywords)."""
+        return tuple((f.name, None if f.name == "sim" else f.default_factory)
+                     for f in dataclasses.fields(cls))
+
+    @classmethod
+    def keyword_paths(cls) -> dict[str, str]:
+        """Where each ``gym.make`` keyword lives, in keyword order: ``"slope_deg"`` ->
+        ``"terrain.slope_deg"``, ``"soil"`` -> ``"soil.nominal"``, ``"physics_dt_s"`` ->
+        ``"sim.physics_dt_s"``, ``"sim_config"`` -> ``"sim"`` (its other fields)."""
+        out: dict[str, str] = {}
+        for name, section in cls._sections():
+            if section is None:
+                out.update(physics_dt_s="sim.physics_dt_s", sim_config="sim")
+            else:
+                out.update({k: f"{name}.{field}" for k, field in section.keywords().items()})
+        return out
+
+    @classmethod
     def kwarg_names(cls) -> tuple[str, ...]:
-        """The env's keyword arguments (``gym.make`` kwargs), in order."""
-        return tuple(_KWARG_OF_FIELD.get(f.name, f.name) for f in dataclasses.fields(cls)
-                     if f.name not in _LABEL_FIELDS)
+        """The env's keyword arguments (``gym.make`` kwargs), in order (section by section)."""
+        return tuple(cls.keyword_paths())
 
     @classmethod
     def from_kwargs(cls, **kwargs: Any) -> EnvConfig:
-        """The config of the env's keyword arguments (``gym.make`` kwargs; ``sim_config`` is the
-        field ``sim``). Unknown names are a TypeError, as for any function."""
+        """The config of the env's keyword arguments (``gym.make`` kwargs). Unknown names are a
+        TypeError, as for any function."""
         unknown = sorted(set(kwargs) - set(cls.kwarg_names()))
         if unknown:
             raise TypeError(f"RoverSlopeTraverseEnv got unexpected keyword argument(s) "
                             f"{unknown} (known: {list(cls.kwarg_names())})")
-        return cls(**{_FIELD_OF_KWARG.get(k, k): v for k, v in kwargs.items()})
+        sections: dict[str, Any] = {}
+        for name, section in cls._sections():
+            if section is not None:
+                sections[name] = section.from_kwargs(
+                    **{k: v for k, v in kwargs.items() if k in section.keywords()})
+        sections["sim"] = _sim_of_kwargs(kwargs.get("sim_config"), kwargs.get("physics_dt_s"),
+                                         sections["rover"].spec)
+        return cls(**sections)
 
     def to_kwargs(self) -> dict[str, Any]:
         """The env's keyword arguments that build this config: ``EnvConfig.from_kwargs(
@@ -632,22 +898,13 @@ class EnvConfig:
         ``sim_config`` as a dict of the SimConfig fields but ``physics_dt_s`` (given on its own).
         """
         out: dict[str, Any] = {}
-        for f in dataclasses.fields(self):
-            if f.name in _LABEL_FIELDS:
-                continue
-            value = getattr(self, f.name)
-            if f.name == "soil":
-                value = self.soil_name or value
-            elif f.name == "sensing":
-                value = self.sensing_name or value
-            elif f.name == "contact_model":
-                value = self.contact_model_name or value
-            elif f.name == "sim":
-                value = {k: v for k, v in dataclasses.asdict(value).items()
-                         if k != "physics_dt_s"}
-            elif isinstance(value, FrozenMapping):
-                value = dict(value)
-            out[_KWARG_OF_FIELD.get(f.name, f.name)] = value
+        for name, section in self._sections():
+            if section is None:
+                sim = dataclasses.asdict(self.sim)
+                out["physics_dt_s"] = sim.pop("physics_dt_s")
+                out["sim_config"] = sim
+            else:
+                out.update(getattr(self, name).to_kwargs())
         return out
 
     def with_kwargs(self, **kwargs: Any) -> EnvConfig:
@@ -659,18 +916,14 @@ class EnvConfig:
     def signature_parameters(cls) -> list[inspect.Parameter]:
         """Keyword-only parameters, with defaults, of the env's arguments (for the env's
         ``__init__.__signature__``)."""
-        params = []
-        for f in dataclasses.fields(cls):
-            if f.name in _LABEL_FIELDS:
-                continue
-            params.append(inspect.Parameter(_KWARG_OF_FIELD.get(f.name, f.name),
-                                            inspect.Parameter.KEYWORD_ONLY, default=f.default,
-                                            annotation=f.type))
+        params: list[inspect.Parameter] = []
+        for _, section in cls._sections():
+            if section is None:
+                kind = inspect.Parameter.KEYWORD_ONLY
+                params += [inspect.Parameter("physics_dt_s", kind, default=None,
+                                             annotation="float | None"),
+                           inspect.Parameter("sim_config", kind, default=None,
+                                             annotation="SimConfig | Mapping[str, float] | None")]
+            else:
+                params += section.parameters()
         return params
-
-
-#: Config fields whose env argument has another name.
-_KWARG_OF_FIELD = {"sim": "sim_config"}
-_FIELD_OF_KWARG = {v: k for k, v in _KWARG_OF_FIELD.items()}
-#: Fields that are not env arguments (set from the preset names).
-_LABEL_FIELDS = ("soil_name", "sensing_name", "contact_model_name")

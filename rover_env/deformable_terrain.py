@@ -370,8 +370,8 @@ class DeformationGrid:
 
 def grid_for_config(config) -> DeformationGrid:
     """The grid of an :class:`rover_env.config.EnvConfig`'s episodes (:func:`grid_bounds_m`)."""
-    return DeformationGrid(*grid_bounds_m(config.goal_distance_m, config.corridor_half_width_m,
-                                          config.goal_offset_range_m,
-                                          config.start_pose_noise[0]),
-                           n_wheels=config.rover_spec.n_wheels)
+    task = config.task
+    return DeformationGrid(*grid_bounds_m(task.goal_distance_m, task.corridor_half_width_m,
+                                          task.goal_offset_range_m, task.start_pose_noise[0]),
+                           n_wheels=config.rover.spec.n_wheels)
 

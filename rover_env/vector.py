@@ -190,7 +190,7 @@ class LockStep:
         for base, action in zip(bases, actions, strict=True):
             if action is not None:
                 base.begin_step(action)
-        self.sim_batch().step([0 if action is None else base.physics_steps_per_control
+        self.sim_batch().step([0 if action is None else base.config.physics_steps_per_control
                                for base, action in zip(bases, actions, strict=True)])
         results: list[tuple | None] = []
         for i, (base, action) in enumerate(zip(bases, actions, strict=True)):

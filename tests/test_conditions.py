@@ -125,9 +125,9 @@ def test_overrides_reach_every_family():
             cfg = env.unwrapped.config
             assert cfg == EnvConfig.from_kwargs(**cond.env_kwargs(
                 seed, sensing="ideal", goal_distance_m=2.0, physics_dt_s=1 / 240))
-            assert (cfg.sensing_name, cfg.goal_distance_m, cfg.physics_dt_s) == (
+            assert (cfg.sensing.name, cfg.task.goal_distance_m, cfg.sim.physics_dt_s) == (
                 "ideal", 2.0, 1 / 240)
-        assert env.unwrapped.physics_steps_per_control == 24
+        assert env.unwrapped.config.physics_steps_per_control == 24
     finally:
         env.close()
 
@@ -145,9 +145,9 @@ def test_bad_condition_arguments():
 @pytest.mark.parametrize(("setting", "kwargs"), [
     ("physics_dt_s", {"physics_dt_s": 1 / 240}),
     ("control_period_s", {"control_period_s": 0.05}),
-    ("sim", {"sim_config": {"gravity_m_s2": 3.71}}),
-    ("wheel", {"grouser_height_m": 0.01, "grouser_count": 12}),
-    ("action_scaling", {"max_steering_deg": 30.0}),
+    ("sim_config", {"sim_config": {"gravity_m_s2": 3.71}}),
+    ("grouser_height_m", {"grouser_height_m": 0.01, "grouser_count": 12}),
+    ("max_steering_deg", {"max_steering_deg": 30.0}),
     ("render_mode", {"render_mode": "rgb_array"}),
 ])
 def test_families_that_cannot_share_one_env_are_refused(monkeypatch, setting, kwargs):
@@ -178,7 +178,7 @@ def test_copies_rebuild_the_same_condition_env(clone):
             assert c.unwrapped.sim is None
             _assert_same_episode(_episode(c, 5, steps=5), first)
             assert c.unwrapped.config == env.unwrapped.config
-            assert c.unwrapped.config.goal_distance_m == 2.0
+            assert c.unwrapped.config.task.goal_distance_m == 2.0
         finally:
             c.close()
     finally:

@@ -174,9 +174,9 @@ def test_gym_make_takes_a_contact_model_and_a_seed_draws_the_same_episode_under_
         draws, sinkages = {}, {}
         for name, env in envs.items():
             env.reset(seed=11)
-            task = env.unwrapped
-            draws[name] = (task.episode_slope_deg, task.episode_traction_margin,
-                           task.config.contact_model)
+            episode = env.unwrapped.task.episode
+            draws[name] = (episode.slope_deg, episode.traction_margin,
+                           env.unwrapped.config.soil.contact_model)
             action = np.zeros(env.action_space.shape, np.float32)
             action[4:] = 1.0  # full speed ahead, no steering
             for _ in range(10):

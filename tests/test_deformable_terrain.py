@@ -147,15 +147,16 @@ def test_vector_env_steps_deformable_sub_envs_like_single_envs():
 
 
 def test_config_validates_the_option():
-    assert EnvConfig().deformable_terrain is False
-    assert EnvConfig(deformable_terrain=np.bool_(True)).deformable_terrain is True
+    assert EnvConfig().terrain.deformable is False
+    assert EnvConfig.from_kwargs(deformable_terrain=np.bool_(True)).terrain.deformable is True
     for bad in (1, "yes", None):
         with pytest.raises(ValueError, match="deformable_terrain"):
-            EnvConfig(deformable_terrain=bad)
+            EnvConfig.from_kwargs(deformable_terrain=bad)
     # an arena the grid cannot cover at 1 cm: a clear error, not a 1 GB array
     with pytest.raises(ValueError, match="deformable_terrain.*MAX_GRID_CELLS"):
-        EnvConfig(deformable_terrain=True, goal_distance_m=40.0, corridor_half_width_m=40.0)
-    EnvConfig(goal_distance_m=40.0, corridor_half_width_m=40.0)  # fine without the option
+        EnvConfig.from_kwargs(deformable_terrain=True, goal_distance_m=40.0,
+                              corridor_half_width_m=40.0)
+    EnvConfig.from_kwargs(goal_distance_m=40.0, corridor_half_width_m=40.0)  # fine without it
     x_min, x_max, y_min, y_max = grid_bounds_m(3.0, 1.0, 0.5, 0.05)
     assert x_min < -1.0 and x_max > 3.9 and y_min <= -1.9 and y_max >= 1.9
     assert (x_max - x_min) * (y_max - y_min) / CELL_SIZE_M**2 < MAX_GRID_CELLS
@@ -266,7 +267,8 @@ def test_held_out_deformable_is_a_separate_condition():
     env = gym.make(rover_env.ENV_ID, condition="held-out-deformable")
     try:
         _, info = env.reset(seed=3)
-        assert env.unwrapped.config.deformable_terrain and info["condition_family"] == "deformable"
+        assert env.unwrapped.config.terrain.deformable
+        assert info["condition_family"] == "deformable"
     finally:
         env.close()
 

@@ -345,7 +345,7 @@ def test_failure_terminations():
             _assert_terms_add_up(reward, info)
             steps += 1
         assert info["termination_reason"] == "bogged_down"
-        assert steps == round(e.bog_arm_time_s / e.control_period_s)
+        assert steps == round(e.config.task.bog_arm_time_s / e.config.task.control_period_s)
         assert info["reward_failure"] == -DEFAULT_REWARD_WEIGHTS["failure"]
         assert info["is_success"] is False
     finally:

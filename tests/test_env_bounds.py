@@ -12,6 +12,7 @@ import time
 import numpy as np
 import pytest
 
+from rover_env import config
 from rover_env.envs.slope_traverse import (
     MAX_ARENA_M,
     MAX_BOG_WINDOW_S,
@@ -50,7 +51,7 @@ def test_out_of_range_arguments_name_field_and_value(kwargs, message):
 def test_bounds_are_the_documented_constants():
     assert (MIN_PHYSICS_DT_S, MAX_CONTROL_PERIOD_S, MAX_ARENA_M, MAX_BOG_WINDOW_S,
             MAX_REWARD_WEIGHT, MAX_RENDER_PX) == (1e-4, 1.0, 45.0, 60.0, 1e6, 4096)
-    doc = inspect.getdoc(RoverSlopeTraverseEnv)
+    doc = inspect.getdoc(config)  # the Arguments table
     for text in ("(0, 45] m", "(0, 60] s", "(0, 1] s", "[1e-4, 0.02] s", "[0, 1e6]",
                  "[1, 4096] px"):
         assert text in doc
@@ -74,7 +75,7 @@ def test_extreme_accepted_values_run_and_stay_finite():
     e = RoverSlopeTraverseEnv(physics_dt_s=MIN_PHYSICS_DT_S, control_period_s=0.01)
     try:
         e.reset(seed=0)
-        assert e.physics_steps_per_control == 100
+        assert e.config.physics_steps_per_control == 100
         assert np.all(np.isfinite(e.step(np.zeros(8, dtype=np.float32))[0]))
     finally:
         e.close()
@@ -93,7 +94,7 @@ def test_numpy_float32_scalars_are_accepted_wherever_floats_are():
     kwargs["reward_weights"] = {"progress": np.float32(5.0)}
     e = RoverSlopeTraverseEnv(randomize=True, **kwargs)
     try:
-        assert e.physics_steps_per_control == 12
+        assert e.config.physics_steps_per_control == 12
         e.reset(seed=0)
         obs, reward, *_ = e.step(np.zeros(8, dtype=np.float32))
         assert np.all(np.isfinite(obs)) and math.isfinite(reward)

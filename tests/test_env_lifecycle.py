@@ -49,7 +49,7 @@ def test_copies_get_their_own_pybullet_client(clone):
     c = clone(e)
     try:
         assert c.unwrapped is not e.unwrapped and c.unwrapped.sim is None
-        assert c.unwrapped.randomize and c.spec.id == "RoverSlopeTraverse-v1"
+        assert c.unwrapped.config.task.randomize and c.spec.id == "RoverSlopeTraverse-v1"
         obs_copy, _ = c.reset(seed=3)
         np.testing.assert_array_equal(obs_copy, obs)
         assert c.unwrapped.sim.client_id != e.unwrapped.sim.client_id

@@ -49,11 +49,11 @@ def test_n1_range_is_drawn_per_episode_and_deterministic():
         for seed in range(5):
             env.reset(seed=seed)
             other.reset(seed=seed)
-            assert env.episode_soil == other.episode_soil
-            n1.append(env.episode_soil.n1)
+            assert env.task.episode.soil == other.task.episode.soil
+            n1.append(env.task.episode.soil.n1)
         assert all(0.0 <= v <= 0.7 for v in n1) and len(set(n1)) == 5
         # the nominal condition keeps the soil's own n1
-        assert RoverSlopeTraverseEnv(n1_range=(0.0, 0.7)).soil.n1 == 0.0
+        assert RoverSlopeTraverseEnv(n1_range=(0.0, 0.7)).task.episode.soil.n1 == 0.0
     finally:
         env.close()
         other.close()
@@ -87,10 +87,11 @@ def test_sim_config_reaches_the_simulation():
     try:
         env.reset(seed=0)
         assert env.sim.config.soil_damping_n_s_m == 450.0
-        assert env.sim.config.physics_dt_s == env.physics_dt_s
+        assert env.sim.config.physics_dt_s == env.config.sim.physics_dt_s
     finally:
         env.close()
-    assert RoverSlopeTraverseEnv(sim_config=SimConfig(gravity_m_s2=3.71)).sim_config.gravity_m_s2 == 3.71
+    mars = RoverSlopeTraverseEnv(sim_config=SimConfig(gravity_m_s2=3.71))
+    assert mars.config.sim.gravity_m_s2 == 3.71
     for bad, match in (({"nope": 1.0}, "unknown fields"), ({"soil_damping_n_s_m": -1.0}, "sim_config"),
                        ({"physics_dt_s": 0.001}, "differs"), ("fast", "sim_config")):
         with pytest.raises(ValueError, match=match):

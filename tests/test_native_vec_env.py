@@ -76,7 +76,7 @@ def test_steps_as_sb3s_dummy_vec_env_does():
 def test_attributes_methods_and_seeds_reach_the_sub_envs():
     venv = make_native_vec_env("RoverSlopeTraverse-v1", 2, 0, {"randomize": True})
     try:
-        assert venv.get_attr("goal_tolerance_m") == [0.2, 0.2]
+        assert [c.task.goal_tolerance_m for c in venv.get_attr("config")] == [0.2, 0.2]
         venv.set_attr("custom_flag", 7, indices=[1])
         assert venv.get_attr("custom_flag", indices=1) == [7]
         assert venv.env_is_wrapped(gym.Wrapper) == [False, False]
@@ -166,10 +166,12 @@ def test_sub_envs_split_over_processes_step_as_in_one():
                                                   y["terminal_observation"])
             ends += int(d1.sum())
         assert ends >= 3
-        assert two.get_attr("goal_tolerance_m", indices=[2, 0]) == [0.2, 0.2]
+        assert [c.task.goal_tolerance_m for c in two.get_attr("config", indices=[2, 0])] == [
+            0.2, 0.2]
         two.set_attr("custom_flag", 5, indices=2)
         assert two.get_attr("custom_flag", indices=[2]) == [5]
-        assert two.env_method("get_wrapper_attr", "goal_distance_m") == [0.3, 0.3, 0.3]
+        assert [c.task.goal_distance_m for c in two.env_method("get_wrapper_attr", "config")] == [
+            0.3, 0.3, 0.3]
         with pytest.raises(ValueError, match="3 rows"):
             two.step(np.zeros((2, 8), np.float32))
         bad = np.zeros((3, 8), np.float32)

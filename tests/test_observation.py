@@ -1,6 +1,7 @@
 """The observation is defined once (``rover_env.envs.observation.OBSERVATION_TABLE``): the space,
-``OBSERVATION_LAYOUT``, ``OBSERVATION_INDEX`` and the env docstring's table agree with it, and
-the vector the env returns is filled in table order."""
+``OBSERVATION_LAYOUT``, ``OBSERVATION_INDEX`` and the Observation Space table of the module's
+docstring (the env's reference points there) agree with it, and the vector the env returns is
+filled in table order."""
 
 from __future__ import annotations
 
@@ -10,6 +11,7 @@ import re
 import numpy as np
 import pytest
 
+from rover_env.envs import observation
 from rover_env.envs.observation import (
     OBSERVATION_INDEX,
     OBSERVATION_LAYOUT,
@@ -37,7 +39,7 @@ RECORDED_LAYOUT = {
 
 def _docstring_rows() -> list[tuple[tuple[int, int], float, float]]:
     """``((start, stop), min, max)`` of each row of the docstring's Observation Space table."""
-    section = RoverSlopeTraverseEnv.__doc__.split("## Observation Space", 1)[1].split("##", 1)[0]
+    section = observation.__doc__.split("## Observation Space", 1)[1].split("##", 1)[0]
     rows = []
     for line in section.splitlines():
         cells = [c.strip() for c in line.strip().strip("|").split("|")]
@@ -70,7 +72,9 @@ def test_docstring_table_rows_are_the_table():
     assert rows == [((a, b), block.low, block.high)
                     for block, (a, b) in zip(OBSERVATION_TABLE, OBSERVATION_LAYOUT.values(),
                                              strict=True)]
-    assert f"Box(low, high, ({OBSERVATION_SIZE},), float32)" in RoverSlopeTraverseEnv.__doc__
+    box = f"Box(low, high, ({OBSERVATION_SIZE},), float32)"
+    assert box in observation.__doc__ and box in RoverSlopeTraverseEnv.__doc__
+    assert "rover_env.envs.observation" in RoverSlopeTraverseEnv.__doc__
 
 
 def test_space_bounds_are_the_table():

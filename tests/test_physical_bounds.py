@@ -112,7 +112,7 @@ def test_corner_soils_do_not_throw_the_rover(n, cohesion_pa, k_x_m, slope_deg, m
             else:
                 action = np.r_[np.zeros(4), np.ones(4)].astype(np.float32)
             _, _, terminated, truncated, info = e.step(action)
-            t = k * e.control_period_s
+            t = k * e.config.task.control_period_s
             # the speed of a body that fell freely along the slope, plus the wheels' rim speed
             bound = 9.81 * math.sin(math.radians(slope_deg)) * t + rim_speed
             assert info["speed_m_s"] <= bound + 6.0, (k, info["speed_m_s"])

@@ -189,7 +189,7 @@ def test_rllib_creator_takes_env_config_as_gym_make_kwargs():
     env = make_env({"slope_deg": 12.0, "max_episode_steps": 3})
     try:
         env.reset(seed=0)
-        assert env.unwrapped.slope_deg == 12.0
+        assert env.unwrapped.config.terrain.slope_deg == 12.0
         steps = 0
         while True:
             steps += 1

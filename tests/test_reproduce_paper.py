@@ -142,6 +142,6 @@ def test_help_states_the_envs_default_physics_step(capsys):
     with pytest.raises(SystemExit):
         rp.main(["--help"])
     help_text = " ".join(capsys.readouterr().out.split())
-    env_dt_s = EnvConfig().physics_dt_s
+    env_dt_s = EnvConfig().sim.physics_dt_s
     assert f"(default: the rover's, 1/{round(1 / env_dt_s)} s for the paper's)" in help_text
     assert rp.run_case.__defaults__[0] == env_dt_s

@@ -196,32 +196,33 @@ def test_traction_margin_takes_the_wheel_count():
     from rover_env.traction import traction_margin
 
     cfg = EnvConfig()
-    args = (cfg.soil, cfg.wheel, math.radians(10.0), DEFAULT_ROVER.mass_kg, 9.81)
+    args = (cfg.soil.nominal, cfg.rover.wheel, math.radians(10.0), DEFAULT_ROVER.mass_kg, 9.81)
     with pytest.raises(ValueError, match="n_wheels=0"):
         traction_margin(*args, n_wheels=0)
     # the same load per wheel, the same margin: 4 wheels of 35 kg are 8 of 70 kg
     four = traction_margin(*args, n_wheels=4)
     eight = traction_margin(*args[:3], 2 * DEFAULT_ROVER.mass_kg, 9.81, n_wheels=8)
     assert four == pytest.approx(eight, rel=1e-12) and 0.0 < four < math.inf
-    assert cfg.rover_spec is DEFAULT_ROVER
+    assert cfg.rover.spec is DEFAULT_ROVER
 
 
 def test_env_config_rover_round_trips():
     from rover_env.config import EnvConfig
 
     default = EnvConfig()
-    assert default.rover == "ishigami_4wheel" and default.rover_spec is DEFAULT_ROVER
-    given = EnvConfig(rover=DEFAULT_ROVER)  # a built-in spec is kept as its name
-    assert given.rover == "ishigami_4wheel" and given == default
+    assert default.to_kwargs()["rover"] == "ishigami_4wheel"
+    assert default.rover.spec is DEFAULT_ROVER
+    given = EnvConfig.from_kwargs(rover=DEFAULT_ROVER)  # a built-in spec is given as its name
+    assert given.rover.spec is DEFAULT_ROVER and given == default
     assert given.to_kwargs()["rover"] == "ishigami_4wheel"
-    custom = EnvConfig(rover=dataclasses.replace(DEFAULT_ROVER, name="my_rover"))
-    assert custom.rover_spec.name == "my_rover" and custom != default
+    custom = EnvConfig.from_kwargs(rover=dataclasses.replace(DEFAULT_ROVER, name="my_rover"))
+    assert custom.rover.spec.name == "my_rover" and custom != default
     for cfg in (default, custom):
         assert EnvConfig.from_kwargs(**cfg.to_kwargs()) == cfg
     assert "rover" in EnvConfig.kwarg_names()
     for bad in ("no_such_rover", 3, None):
         with pytest.raises(ValueError, match=f"rover={bad!r} is invalid"):
-            EnvConfig(rover=bad)
+            EnvConfig.from_kwargs(rover=bad)
 
 
 def test_gym_make_takes_the_rover():
@@ -232,7 +233,7 @@ def test_gym_make_takes_the_rover():
 
     env = gym.make("RoverSlopeTraverse-v1", rover="ishigami_4wheel")
     try:
-        assert env.unwrapped.config.rover_spec is DEFAULT_ROVER
+        assert env.unwrapped.config.rover.spec is DEFAULT_ROVER
         assert env.unwrapped.sim is None or env.unwrapped.sim.spec is DEFAULT_ROVER
         assert env.action_space.shape == (DEFAULT_ROVER.n_steered + DEFAULT_ROVER.n_wheels,)
         env.reset(seed=0)

@@ -69,7 +69,7 @@ def test_ranges_and_pairs():
     lambda v: SimConfig(relaxation_length_m=v),
     lambda v: ActionScaling(max_steering_deg=v),
     lambda v: SensorNoise(gravity_std=v),
-    lambda v: EnvConfig(goal_distance_m=v),
+    lambda v: EnvConfig.from_kwargs(goal_distance_m=v),
     lambda v: dataclasses.replace(TABLE1, k_c=v),
 ])
 def test_every_argument_check_takes_the_same_numbers(build):
@@ -107,7 +107,7 @@ def test_physics_step_bounds_live_with_simconfig():
             SimConfig(physics_dt_s=dt)
         # the env's error names its own argument, not the nested sim_config
         with pytest.raises(ValueError, match=f"^physics_dt_s={dt!r} is invalid"):
-            EnvConfig(physics_dt_s=dt, control_period_s=0.1)
+            EnvConfig.from_kwargs(physics_dt_s=dt, control_period_s=0.1)
     assert SimConfig(physics_dt_s=sim.MAX_PHYSICS_DT_S).physics_dt_s == 0.02
     assert type(SimConfig(physics_dt_s=np.float32(0.005)).physics_dt_s) is float
 
@@ -115,10 +115,11 @@ def test_physics_step_bounds_live_with_simconfig():
 def test_physics_steps_per_period():
     assert physics_steps_per_period(0.1, 1 / 240) == 24
     assert physics_steps_per_period(np.float32(0.1), np.float32(0.005)) == 20
-    assert EnvConfig(control_period_s=0.05, physics_dt_s=1 / 480).physics_steps_per_control == 24
+    fine = EnvConfig.from_kwargs(control_period_s=0.05, physics_dt_s=1 / 480)
+    assert fine.physics_steps_per_control == 24
     with pytest.raises(ValueError, match=r"^control_period_s=0.105 is invalid: must be an "
                                          r"integer multiple of physics_dt_s=0.01$"):
-        EnvConfig(control_period_s=0.105, physics_dt_s=0.01)
+        EnvConfig.from_kwargs(control_period_s=0.105, physics_dt_s=0.01)
     with pytest.raises(ValueError, match="period_s=0.001 is invalid"):
         physics_steps_per_period(0.001, 0.01)
 
@@ -133,25 +134,28 @@ def test_actuator_limits_live_with_action_scaling():
         ActionScaling(max_wheel_speed_rad_s=3.5)
     for kwargs in ({"max_steering_deg": 91.0}, {"max_wheel_speed_rad_s": 3.5}):
         with pytest.raises(ValueError, match=f"^{next(iter(kwargs))}="):
-            EnvConfig(**kwargs)
+            EnvConfig.from_kwargs(**kwargs)
 
 
-def test_env_config_builds_its_action_scaling_once():
+def test_the_rover_section_builds_its_action_scaling_once():
     with mock.patch.object(config, "ActionScaling", wraps=ActionScaling) as spy:
-        cfg = EnvConfig(max_steering_deg=np.float32(30.0), nominal_wheel_speed_rad_s=1)
+        cfg = EnvConfig.from_kwargs(max_steering_deg=np.float32(30.0),
+                                    nominal_wheel_speed_rad_s=1)
         assert spy.call_count == 1
-        assert cfg.action_scaling == ActionScaling(30.0, 2.5, 1.0)
+        assert cfg.rover.action_scaling == ActionScaling(30.0, 2.5, 1.0)
         assert spy.call_count == 1
-    assert type(cfg.max_steering_deg) is float and cfg.nominal_wheel_speed_rad_s == 1.0
+    rover = cfg.rover
+    assert type(rover.max_steering_deg) is float and rover.nominal_wheel_speed_rad_s == 1.0
 
 
 # ---------------------------------------------------------------------- undulation
 def test_one_undulation_limit():
-    assert EnvConfig(slope_deg=5.0, slope_undulation_deg=29.95).slope_undulation_deg == 29.95
+    rough = EnvConfig.from_kwargs(slope_deg=5.0, slope_undulation_deg=29.95)
+    assert rough.terrain.slope_undulation_deg == 29.95
     UndulatingSlopeTerrain(math.radians(5.0), math.radians(29.95))
     for deg in (MAX_UNDULATION_DEG, 30.5):
         with pytest.raises(ValueError, match=r"slope_undulation_deg=.* must be in \[0, 30\) deg"):
-            EnvConfig(slope_deg=5.0, slope_undulation_deg=deg)
+            EnvConfig.from_kwargs(slope_deg=5.0, slope_undulation_deg=deg)
         with pytest.raises(ValueError, match="undulation_rad"):
             UndulatingSlopeTerrain(math.radians(5.0), math.radians(deg))
 
@@ -159,28 +163,31 @@ def test_one_undulation_limit():
 def test_slope_plus_undulation_is_checked_at_construction():
     with pytest.raises(ValueError, match=r"^slope_undulation_deg=15 is invalid: slope_deg \+ "
                                          r"slope_undulation_deg = 50 \+ 15 deg must be < 60 deg"):
-        EnvConfig(slope_deg=50.0, slope_undulation_deg=15)
+        EnvConfig.from_kwargs(slope_deg=50.0, slope_undulation_deg=15)
     # randomizing: the top of the slope range is the steepest slope an episode gets
     with pytest.raises(ValueError, match=r"slope_deg_range\[1\] \+ slope_undulation_deg = 50"):
-        EnvConfig(randomize=True, slope_deg_range=(5.0, 50.0), slope_undulation_deg=15.0)
+        EnvConfig.from_kwargs(randomize=True, slope_deg_range=(5.0, 50.0),
+                              slope_undulation_deg=15.0)
     # ... and slope_deg is not used then
-    EnvConfig(randomize=True, slope_deg=50.0, slope_deg_range=(5.0, 20.0),
-              slope_undulation_deg=15.0)
+    EnvConfig.from_kwargs(randomize=True, slope_deg=50.0, slope_deg_range=(5.0, 20.0),
+                          slope_undulation_deg=15.0)
     # without randomizing the range is not used
-    EnvConfig(slope_deg=10.0, slope_deg_range=(5.0, 50.0), slope_undulation_deg=15.0)
-    EnvConfig(slope_deg=44.9, slope_undulation_deg=15.0)
+    EnvConfig.from_kwargs(slope_deg=10.0, slope_deg_range=(5.0, 50.0),
+                          slope_undulation_deg=15.0)
+    EnvConfig.from_kwargs(slope_deg=44.9, slope_undulation_deg=15.0)
     # randomize without a range draws slope_deg
     with pytest.raises(ValueError, match=r"slope_deg \+ slope_undulation_deg"):
-        EnvConfig(randomize=True, slope_deg=50.0, slope_deg_range=None, slope_undulation_deg=15.0)
+        EnvConfig.from_kwargs(randomize=True, slope_deg=50.0, slope_deg_range=None,
+                              slope_undulation_deg=15.0)
 
 
 # ---------------------------------------------------------------------- bearing
 def test_bearing_check_uses_the_configured_gravity():
     """A soft soil (Table 1 at 15% of its moduli) carries the rover on Mars, not on Earth."""
     soft = dataclasses.replace(TABLE1, k_c=0.15 * TABLE1.k_c, k_phi=0.15 * TABLE1.k_phi)
-    cfg = EnvConfig(soil=soft, sim={"gravity_m_s2": 3.71})
+    cfg = EnvConfig.from_kwargs(soil=soft, sim_config={"gravity_m_s2": 3.71})
     assert cfg.sim.gravity_m_s2 == 3.71
     with pytest.raises(ValueError, match="soil=.* is invalid: the soil cannot carry the rover"):
-        EnvConfig(soil=soft)
+        EnvConfig.from_kwargs(soil=soft)
     with pytest.raises(ValueError, match="the soil cannot carry the rover"):
-        EnvConfig(soil=soft, sim=SimConfig(gravity_m_s2=9.81))
+        EnvConfig.from_kwargs(soil=soft, sim_config=SimConfig(gravity_m_s2=9.81))

@@ -96,7 +96,7 @@ def test_student_inputs_are_the_realistic_observation_history(run):
         rows = data["episode"] == ep["episode"]
         env = gym.make(ENV_ID, condition=ep["condition"], sensing="realistic")
         try:
-            assert env.unwrapped.config.sensing_name == "realistic"
+            assert env.unwrapped.config.sensing.name == "realistic"
             obs, _ = env.reset(seed=ep["seed"])
             features = StudentFeatures(student.config)
             for k, (action, x) in enumerate(zip(data["executed"][rows], data["x"][rows])):

@@ -32,7 +32,7 @@ def test_reward_names_are_the_weights():
 
 
 def test_reward_terms_and_their_sum():
-    task = SlopeTraverseTask(EnvConfig(reward_weights={"energy": 0.5}))
+    task = SlopeTraverseTask(EnvConfig.from_kwargs(reward_weights={"energy": 0.5}))
     reward, info = task.reward(progress_m=0.01, cross_track_error_m=0.2, energy_j=2.0,
                                reason=None)
     assert list(info) == list(REWARD_NAMES)
@@ -106,7 +106,7 @@ def test_bog_down_detector_slip_rule():
 
 
 def test_nominal_episode_draws_nothing():
-    task = SlopeTraverseTask(EnvConfig(slope_deg=12.0))
+    task = SlopeTraverseTask(EnvConfig.from_kwargs(slope_deg=12.0))
     rng = np.random.default_rng(0)
     state = rng.bit_generator.state
     episode = task.draw_episode(rng)
@@ -117,7 +117,8 @@ def test_nominal_episode_draws_nothing():
 
 
 def test_randomized_episode_is_a_function_of_the_generator(monkeypatch):
-    cfg = EnvConfig(randomize=True, slope_undulation_deg=5.0, traction_margin_range=(2.0, 3.0))
+    cfg = EnvConfig.from_kwargs(randomize=True, slope_undulation_deg=5.0,
+                                traction_margin_range=(2.0, 3.0))
     a = SlopeTraverseTask(cfg).draw_episode(np.random.default_rng(4))
     b = SlopeTraverseTask(cfg).draw_episode(np.random.default_rng(4))
     c = SlopeTraverseTask(cfg).draw_episode(np.random.default_rng(5))
@@ -127,7 +128,8 @@ def test_randomized_episode_is_a_function_of_the_generator(monkeypatch):
     assert a.terrain.phase_rad == a.undulation_phase_rad != 0.0
     monkeypatch.setattr(task_mod, "MAX_CONDITION_DRAWS", 5)  # (each draw solves for the margin)
     with pytest.raises(RuntimeError, match="no slope and soil in 5 draws"):
-        SlopeTraverseTask(EnvConfig(randomize=True, traction_margin_range=(50.0, 60.0))
+        SlopeTraverseTask(EnvConfig.from_kwargs(randomize=True,
+                                                traction_margin_range=(50.0, 60.0))
                           ).draw_episode(np.random.default_rng(0))
 
 

@@ -640,10 +640,10 @@ def test_env_kwargs_per_env_reach_env_i_mod_len():
         env_kwargs_per_env=[{"traction_margin_range": [2.0, 2.5]}])
     try:
         venv.reset()
-        margins = [venv.envs[0].unwrapped.episode_traction_margin]
+        margins = [venv.envs[0].unwrapped.task.episode.traction_margin]
         for _ in range(3):
             venv.envs[0].reset()
-            margins.append(venv.envs[0].unwrapped.episode_traction_margin)
+            margins.append(venv.envs[0].unwrapped.task.episode.traction_margin)
     finally:
         venv.close()
     assert all(2.0 <= m <= 2.5 for m in margins), margins
@@ -734,8 +734,8 @@ def test_the_training_env_of_a_condition_is_the_condition_env():
             obs = venv.reset()
             reference, _ = env.reset(seed=11)
             np.testing.assert_array_equal(obs[0], reference)
-            margin = venv.envs[0].unwrapped.episode_traction_margin
-            assert margin == env.unwrapped.episode_traction_margin
+            margin = venv.envs[0].unwrapped.task.episode.traction_margin
+            assert margin == env.unwrapped.task.episode.traction_margin
             if band is not None:
                 assert band[0] <= margin <= band[1]
         finally:

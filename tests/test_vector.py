@@ -149,7 +149,7 @@ def test_mixtures_per_env_kwargs_and_seed_lists_follow_their_single_envs():
         vec = [obs]
         for a in acts:
             vec.append(venv.step(a)[0])
-        margins = venv.get_attr("episode_traction_margin")
+        margins = [task.episode.traction_margin for task in venv.get_attr("task")]
     finally:
         venv.close()
     assert 2.0 <= margins[1] <= 2.5

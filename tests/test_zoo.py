@@ -82,7 +82,7 @@ def test_rl_zoo3_trains_a_tiny_budget_on_the_hard_condition(tmp_path):
     try:
         for seed in range(3):
             hard.reset(seed=seed)
-            assert HARD_MARGIN_BAND[0] <= hard.unwrapped.episode_traction_margin \
+            assert HARD_MARGIN_BAND[0] <= hard.unwrapped.task.episode.traction_margin \
                 <= HARD_MARGIN_BAND[1]
     finally:
         hard.close()

@@ -6,11 +6,55 @@ order. The per-wheel blocks have one value per wheel (per steering wheel for the
 angles) of the rover's spec (:func:`observation_table`); :data:`OBSERVATION_TABLE` is the
 default rover's. :data:`OBSERVATION_LAYOUT` (name -> ``(start, stop)``), :data:`OBSERVATION_INDEX`
 (name -> ``slice``), :data:`OBSERVATION_SIZE` and :func:`observation_space` are computed from
-the table, and the env docstring's Observation Space table is checked against it by the tests.
+the table, and the Observation Space table below is checked against it by the tests.
 
-The chassis state in the body frame (:class:`BodyKinematics`) is computed once per control step
-and shared by the observation and the env's ``info`` (the exact velocity), so neither depends on
-the other having run first.
+What the env reads off the simulation is read once per control step (:class:`StepState`: the
+pose, its slope frame, the wheel telemetry and the chassis state in the body frame,
+:class:`BodyKinematics`) and shared by the task, the observation and the env's ``info``
+(:func:`step_info`: the exact values beside the observation), so none depends on another having
+run first.
+
+## Observation Space
+
+The env's observation space (:class:`rover_env.envs.slope_traverse.RoverSlopeTraverseEnv`):
+``Box(low, high, (28,), float32)`` for the paper's rover. The layout is also in
+``OBSERVATION_LAYOUT`` (name -> ``(start, stop)``) and ``OBSERVATION_INDEX`` (name -> slice);
+both, the space and this table come from one table of blocks, :data:`OBSERVATION_TABLE` (the
+tests check the rows below against it).
+
+| Num   | Observation                                             | Min   | Max  | Unit  |
+|-------|---------------------------------------------------------|-------|------|-------|
+| 0-2   | gravity direction (unit vector) in the body frame x,y,z | -1    | 1    | -     |
+| 3-5   | chassis linear velocity in the body frame x, y, z       | -inf  | inf  | m/s   |
+| 6-8   | chassis angular velocity in the body frame x, y, z      | -inf  | inf  | rad/s |
+| 9-12  | steering joint angles FL, FR, RL, RR                    | -pi   | pi   | rad   |
+| 13-16 | wheel spin rates FL, FR, RL, RR                         | -inf  | inf  | rad/s |
+| 17-18 | goal position ahead of / to the left of the rover (body heading) | -inf | inf | m |
+| 19    | distance to the goal in the slope plane                 | 0     | inf  | m     |
+| 20-23 | slip ratio estimate FL, FR, RL, RR                      | -1    | 1    | -     |
+| 24-27 | slip angle estimate FL, FR, RL, RR                      | -pi/2 | pi/2 | rad   |
+
+The gravity direction and body rates are what an IMU gives; the goal comes from the
+rover's localization. Slip ratio and slip angle are the per-wheel slip states the soil
+model sees (relaxed versions of ``s = (r w - v_x) / max(r w, v_x)`` and
+``beta = atan(v_y / |v_x|)``, equal to them in steady rolling; see :mod:`rover_env.sim`);
+a real rover estimates them by comparing wheel odometry (``r w``) with the wheel-centre
+velocity from visual odometry, so they are legitimate observations. All values are read at
+the end of the control period (the wheel values from its last physics step).
+
+The velocities, spin rates and the goal vector have no bound the env enforces (a rover
+sliding down a steep slope keeps speeding up; one driving away from the goal sees it
+recede), so their bounds are +-inf rather than a guess; Gymnasium's ``check_env`` warns
+about infinite bounds ("probably too high"), which is expected here. The training scripts
+scale the observation with VecNormalize's running statistics, not with the bounds, and a
+trained model stores this space: finite bounds would be a new env version.
+
+With ``sensing="ideal"`` (default) these are the simulator's exact values. ``"realistic"``
+and ``"strong"`` (:mod:`rover_env.sensing`) add what a real rover's estimates have: the body
+velocity and the slip estimates come from visual odometry, 0.3 s (strong: 0.6 s) late and
+noisy (velocity 0.005 m/s, slip ratio 0.05, slip angle 2 deg per sample; strong: twice
+that); gravity and body rates get IMU noise. All noise comes from ``np_random``. The exact
+values are in ``info`` (``velocity_body_m_s``, ``slip_ratio``, ``slip_angle_rad``).
 """
 
 from __future__ import annotations
@@ -25,7 +69,8 @@ from gymnasium import spaces
 
 from ..rovers import DEFAULT_ROVER, RoverSpec
 from ..sensing import Sensors
-from ..sim import RoverPose, WheelTelemetry, quat_to_matrix
+from ..sim import RoverPose, RoverSim, WheelTelemetry, quat_to_matrix
+from .task import Episode
 
 __all__ = [
     "ObservationBlock",
@@ -36,6 +81,8 @@ __all__ = [
     "OBSERVATION_INDEX",
     "OBSERVATION_SIZE",
     "BodyKinematics",
+    "StepState",
+    "step_info",
     "observation_space",
     "observe",
 ]
@@ -53,9 +100,9 @@ class ObservationBlock(NamedTuple):
 _INF = math.inf
 
 def observation_table(rover: RoverSpec = DEFAULT_ROVER) -> tuple[ObservationBlock, ...]:
-    """The observation of a rover, block by block, in vector order (the env docstring
-    describes each): the steering angles of its steering wheels, then per wheel its spin rate,
-    slip ratio and slip angle."""
+    """The observation of a rover, block by block, in vector order (the module docstring's
+    table describes each): the steering angles of its steering wheels, then per wheel its spin
+    rate, slip ratio and slip angle."""
     steered, wheels = rover.n_steered, rover.n_wheels
     return (
         ObservationBlock("gravity_body", 3, -1.0, 1.0),
@@ -115,6 +162,60 @@ class BodyKinematics(NamedTuple):
         rot = quat_to_matrix(pose.orientation_xyzw)
         return cls(rot, np.clip(rot.T @ np.array([0.0, 0.0, -1.0]), -1.0, 1.0),
                    rot.T @ pose.linear_velocity_m_s, rot.T @ pose.angular_velocity_rad_s)
+
+
+class StepState(NamedTuple):
+    """What the env reads off the simulation once per control step (and at reset)."""
+
+    pose: RoverPose
+    #: The slope frame of the pose (RoverSim.slope_frame).
+    frame: dict
+    telemetry: WheelTelemetry
+    body: BodyKinematics
+
+    @classmethod
+    def read(cls, sim: RoverSim) -> StepState:
+        """Pose, slope frame, wheel telemetry and body-frame kinematics of the sim's last
+        physics step, each read (computed) once."""
+        pose = sim.pose()
+        return cls(pose, sim.slope_frame(pose), sim.telemetry, BodyKinematics.of_pose(pose))
+
+
+def step_info(state: StepState, sim: RoverSim, episode: Episode, reward_info: dict[str, float],
+              reason: str | None, goal_tolerance_m: float,
+              condition_family: str | None) -> dict:
+    """The env's ``info`` of a control step (or a reset): the exact pose, velocities and
+    per-wheel states, the drive energy, the goal and the cross-track error, the end, the
+    episode's soil, slope and traction margin, the condition's family, then the reward terms
+    ``reward_info``. Arrays are copies."""
+    frame, tel = state.frame, state.telemetry
+    info: dict = {
+        "x_m": frame["x_m"],
+        "y_m": frame["y_m"],
+        "yaw_rad": frame["yaw_rad"],
+        "roll_rad": frame["roll_rad"],
+        "pitch_rad": frame["pitch_rad"],
+        "speed_m_s": frame["speed_m_s"],
+        "time_s": sim.time_s,
+        "velocity_body_m_s": state.body.velocity_body_m_s.copy(),
+        "slip_ratio": tel.slip_ratio.copy(),
+        "slip_angle_rad": tel.slip_angle_rad.copy(),
+        "sinkage_m": tel.sinkage_m.copy(),
+        "rut_depth_m": sim.rut_depth_m.copy(),
+        "energy_j": sim.energy_j,
+        "goal_x_m": episode.goal_x_m,
+        "goal_y_m": episode.goal_y_m,
+        "cross_track_error_m": abs(frame["y_m"] - episode.goal_y_m),
+        "is_success": reason == "goal_reached",
+        "termination_reason": reason,
+        "soil": episode.soil,
+        "slope_deg": episode.slope_deg,
+        "traction_margin": episode.traction_margin,
+        "goal_tolerance_m": goal_tolerance_m,
+        "condition_family": condition_family,
+    }
+    info.update(reward_info)
+    return info
 
 
 def observe(rng: np.random.Generator, sensors: Sensors, body: BodyKinematics, frame: dict,

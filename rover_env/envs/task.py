@@ -12,6 +12,65 @@ plain values the env reads off the simulation:
   own state.
 
 The task never calls into the env or the simulation: data flows env -> task.
+
+The env's Rewards, Starting State and Episode End (the sections of
+:class:`rover_env.envs.slope_traverse.RoverSlopeTraverseEnv`'s reference that this module
+decides):
+
+## Rewards
+
+Per control step (``dt = control_period_s``), with slope-frame position (x, y), the goal's
+y ``y_g``, the drive energy ``E`` (motor work, sum of ``|tau w| dt`` over the physics steps)
+and the weights ``w`` (``reward_weights``, defaults in ``DEFAULT_REWARD_WEIGHTS``):
+
+- ``reward_progress    = w_progress * (x_t - x_{t-1})``  (``w_progress`` = 10 per m)
+- ``reward_cross_track = -w_cross_track * |y_t - y_g| * dt``  (1 per m s)
+- ``reward_energy      = -w_energy * (E_t - E_{t-1})``  (0.01 per J)
+- ``reward_success     = w_success`` if the goal is reached, else 0  (20)
+- ``reward_failure     = -w_failure`` on a failure termination, else 0  (20)
+
+``reward = reward_progress + reward_cross_track + reward_energy + reward_success +
+reward_failure``; each term is in ``info`` under its name. For scale: at the paper's
+0.09 m/s the 3 m traverse earns 30 for progress and takes ~35 s, costing ~5 for energy and
+~7 for a mean cross-track error of 0.2 m. Time-limit truncation carries no penalty.
+
+## Starting State
+
+The rover is placed at slope-frame ``(0, 0)`` heading +x, its body aligned with the surface,
+wheels at the static sinkage of a quarter of its weight, at rest, steering at 0. The goal is
+at ``(goal_distance_m, y_g)`` with ``y_g = 0``. With ``randomize=True`` every reset draws
+(uniformly, from ``self.np_random``): the slope from ``slope_deg_range``, each soil field in
+``soil_ranges`` as a factor on the nominal soil, the slip-sinkage coefficient ``n1`` from
+``n1_range`` (if given), ``y_g`` from
+``+-goal_offset_range_m``, and the start x, y from ``+-start_pose_noise[0]`` m and the yaw
+from ``+-start_pose_noise[1]`` deg, then (rough slopes) the undulation phase; slope and soil
+are redrawn until their traction margin is in ``traction_margin_range``
+(:meth:`SlopeTraverseTask.draw_episode`). With ``randomize=False`` (default) the condition is the fixed nominal one and
+the seed has no effect.
+
+## Episode End
+
+``terminated`` (checked after each control step, in this order; the reason is in
+``info["termination_reason"]``):
+
+1. ``"tipped_over"``: |roll| or |pitch| relative to the surface > ``max_tilt_deg`` (45).
+2. ``"goal_reached"`` (success): x >= goal x while ``|y - y_g| <= goal_tolerance_m`` (0.2 m).
+3. ``"missed_goal"``: x >= goal x with ``|y - y_g| > goal_tolerance_m``.
+4. ``"slid_downhill"``: ``y < y_g - corridor_half_width_m`` (1.0 m);
+   ``"left_corridor_uphill"``: ``y > y_g + corridor_half_width_m``.
+5. ``"bogged_down"``: once the rule is armed and ``bog_window_s`` (3 s) have passed, the mean
+   speed of progress along x over the last ``bog_window_s`` is below ``bog_min_speed_m_s``
+   (0.01 m/s), or the slip ratio averaged over the four wheels and that window exceeds
+   ``bog_max_slip`` (0.9). (A rover that stops, drives backwards or digs in.) The rule is
+   armed once the rover has made ``bog_arm_distance_m`` (0.05 m) of progress along x, or
+   after ``bog_arm_time_s`` (10 s) whatever it does: a careful launch (steering first,
+   creeping, backing up a little) is not ended, a rover that never gets going is
+   (:class:`BogDownDetector`).
+
+All but ``"goal_reached"`` are failures (``reward_failure``). ``truncated`` only by the time
+limit: the registered ``max_episode_steps=600`` (60 s at the default 0.1 s control period;
+pass ``max_episode_steps`` to ``gym.make`` when changing ``control_period_s``). The
+environment itself never truncates.
 """
 
 from __future__ import annotations
@@ -22,7 +81,7 @@ import math
 
 import numpy as np
 
-from ..config import EnvConfig, scaled_soil
+from ..config import EnvConfig, TaskConfig, scaled_soil
 from ..terrain import SlopeTerrain
 from ..terramechanics import SoilParameters
 from ..traction import traction_margin
@@ -78,7 +137,7 @@ class Episode:
 
 
 class BogDownDetector:
-    """The bogged-down rule (env docstring, "Episode End" 5) with its state: the arm and the
+    """The bogged-down rule (module docstring, "Episode End" 5) with its state: the arm and the
     windows of x and mean slip ratio over the last ``window_steps`` control steps.
 
     Call :meth:`reset` at the start of an episode, :meth:`record` after every control step and
@@ -101,9 +160,10 @@ class BogDownDetector:
         self.armed_step: int | None = None
 
     @classmethod
-    def of_config(cls, config: EnvConfig) -> BogDownDetector:
-        return cls(config.bog_window_steps, config.control_period_s, config.bog_min_speed_m_s,
-                   config.bog_max_slip, config.bog_arm_distance_m, config.bog_arm_time_s)
+    def of_config(cls, task: TaskConfig) -> BogDownDetector:
+        """The detector of a config's task section."""
+        return cls(task.bog_window_steps, task.control_period_s, task.bog_min_speed_m_s,
+                   task.bog_max_slip, task.bog_arm_distance_m, task.bog_arm_time_s)
 
     def reset(self, x_m: float) -> None:
         """A new episode starting at slope-frame x ``x_m``: disarmed, empty windows."""
@@ -140,7 +200,7 @@ class SlopeTraverseTask:
 
     def __init__(self, config: EnvConfig) -> None:
         self.config = config
-        self.bog_down = BogDownDetector.of_config(config)
+        self.bog_down = BogDownDetector.of_config(config.task)
         #: The current episode (:meth:`start_episode`; before it, the nominal one).
         self.episode = self.nominal_episode()
         self._x_prev_m = 0.0
@@ -152,72 +212,75 @@ class SlopeTraverseTask:
         gravity), on the paper's contact model whatever ``contact_model`` is: the margin defines
         a condition's draw, so a seed draws the same slope, soil and goal under every contact
         model and models compare on the same episodes."""
-        rover = self.config.rover_spec
-        return traction_margin(soil, self.config.wheel, math.radians(slope_deg), rover.mass_kg,
-                               self.config.sim.gravity_m_s2, n_wheels=rover.n_wheels)
+        rover = self.config.rover
+        return traction_margin(soil, rover.wheel, math.radians(slope_deg), rover.spec.mass_kg,
+                               self.config.sim.gravity_m_s2, n_wheels=rover.spec.n_wheels)
 
     def nominal_episode(self) -> Episode:
         """The episode of ``randomize=False``: nominal slope and soil, goal straight ahead,
         start at the origin heading +x."""
-        cfg = self.config
-        return Episode(cfg.slope_deg, cfg.soil, self.traction_margin(cfg.slope_deg, cfg.soil),
-                       cfg.goal_distance_m, 0.0, 0.0, 0.0, 0.0, 0.0, self._terrain(cfg.slope_deg, 0.0))
+        slope_deg, soil = self.config.terrain.slope_deg, self.config.soil.nominal
+        return Episode(slope_deg, soil, self.traction_margin(slope_deg, soil),
+                       self.config.task.goal_distance_m, 0.0, 0.0, 0.0, 0.0, 0.0,
+                       self._terrain(slope_deg, 0.0))
 
     def draw_episode(self, rng: np.random.Generator) -> Episode:
         """The episode of the next reset. Without ``randomize`` the nominal one (no draw);
         with it, in this fixed order (so that a seed always gives the same episode): slope and
         soil, redrawn until their traction margin is in ``traction_margin_range``; goal y;
         start x, y; start yaw; the undulation phase (rough slopes only)."""
-        cfg = self.config
-        if not cfg.randomize:
+        task = self.config.task
+        if not task.randomize:
             return self.nominal_episode()
         slope_deg, soil, margin = self._draw_slope_and_soil_in_margin(rng)
-        goal_y = float(rng.uniform(-cfg.goal_offset_range_m, cfg.goal_offset_range_m))
-        xy_noise_m, yaw_noise_deg = cfg.start_pose_noise
+        goal_y = float(rng.uniform(-task.goal_offset_range_m, task.goal_offset_range_m))
+        xy_noise_m, yaw_noise_deg = task.start_pose_noise
         x0, y0 = (float(v) for v in rng.uniform(-xy_noise_m, xy_noise_m, 2))
         yaw0 = math.radians(float(rng.uniform(-yaw_noise_deg, yaw_noise_deg)))
-        phase = float(rng.uniform(0.0, 2.0 * math.pi)) if cfg.slope_undulation_deg > 0.0 else 0.0
-        return Episode(slope_deg, soil, margin, cfg.goal_distance_m, goal_y, x0, y0, yaw0, phase,
+        rough = self.config.terrain.slope_undulation_deg > 0.0
+        phase = float(rng.uniform(0.0, 2.0 * math.pi)) if rough else 0.0
+        return Episode(slope_deg, soil, margin, task.goal_distance_m, goal_y, x0, y0, yaw0, phase,
                        self._terrain(slope_deg, phase))
 
     def _draw_slope_and_soil_in_margin(self, rng: np.random.Generator
                                        ) -> tuple[float, SoilParameters, float]:
-        cfg = self.config
-        low, high = cfg.traction_margin_range or (-math.inf, math.inf)
+        margins = self.config.task.traction_margin_range
+        low, high = margins or (-math.inf, math.inf)
         for _ in range(MAX_CONDITION_DRAWS):
             slope_deg, soil = self._draw_slope_and_soil(rng)
             margin = self.traction_margin(slope_deg, soil)
             if low <= margin <= high:
                 return slope_deg, soil, margin
         raise RuntimeError(
-            f"traction_margin_range={cfg.traction_margin_range!r}: no slope and soil in "
-            f"{MAX_CONDITION_DRAWS} draws from slope_deg_range={cfg.slope_deg_range!r} "
+            f"traction_margin_range={margins!r}: no slope and soil in "
+            f"{MAX_CONDITION_DRAWS} draws from "
+            f"slope_deg_range={self.config.terrain.slope_deg_range!r} "
             f"and soil_ranges has a traction margin in it"
         )
 
     def _draw_slope_and_soil(self, rng: np.random.Generator) -> tuple[float, SoilParameters]:
         """One draw of the slope [deg] and soil (uniform, in a fixed order: slope, each soil
         factor, n1)."""
-        cfg = self.config
-        slope_deg = cfg.slope_deg
-        if cfg.slope_deg_range is not None:
-            slope_deg = float(rng.uniform(*cfg.slope_deg_range))
-        ranges = cfg.effective_soil_ranges
+        terrain, soil_config = self.config.terrain, self.config.soil
+        slope_deg = terrain.slope_deg
+        if terrain.slope_deg_range is not None:
+            slope_deg = float(rng.uniform(*terrain.slope_deg_range))
+        ranges = soil_config.effective_ranges
         factors = {k: float(rng.uniform(lo, hi)) for k, (lo, hi) in ranges.items()}
         try:
-            soil = scaled_soil(cfg.soil, factors)
+            soil = scaled_soil(soil_config.nominal, factors)
         except ValueError as e:
             raise ValueError(f"soil_ranges={ranges!r} gave an invalid soil: {e}") from e
-        if cfg.n1_range is not None:
-            soil = dataclasses.replace(soil, n1=float(rng.uniform(*cfg.n1_range)))
+        if soil_config.n1_range is not None:
+            soil = dataclasses.replace(soil, n1=float(rng.uniform(*soil_config.n1_range)))
         return slope_deg, soil
 
     def _terrain(self, slope_deg: float, phase_rad: float) -> SlopeTerrain:
-        cfg = self.config
-        if cfg.slope_undulation_deg > 0.0:
+        terrain = self.config.terrain
+        if terrain.slope_undulation_deg > 0.0:
             return UndulatingSlopeTerrain(math.radians(slope_deg),
-                                          math.radians(cfg.slope_undulation_deg),
-                                          cfg.slope_undulation_wavelength_m, phase_rad)
+                                          math.radians(terrain.slope_undulation_deg),
+                                          terrain.slope_undulation_wavelength_m, phase_rad)
         return SlopeTerrain(math.radians(slope_deg))
 
     # ------------------------------------------------------------------ the episode's state
@@ -245,18 +308,18 @@ class SlopeTraverseTask:
 
     # ------------------------------------------------------------------ a control step
     def termination_reason(self, episode: Episode, frame: dict) -> str | None:
-        """The first end condition that holds (env docstring, "Episode End"), or None.
+        """The first end condition that holds (module docstring, "Episode End"), or None.
         ``frame`` is the slope frame after the step, already recorded in ``bog_down``."""
-        cfg = self.config
-        max_tilt = math.radians(cfg.max_tilt_deg)
+        task = self.config.task
+        max_tilt = math.radians(task.max_tilt_deg)
         if abs(frame["roll_rad"]) > max_tilt or abs(frame["pitch_rad"]) > max_tilt:
             return "tipped_over"
         dy = frame["y_m"] - episode.goal_y_m
         if frame["x_m"] >= episode.goal_x_m:
-            return "goal_reached" if abs(dy) <= cfg.goal_tolerance_m else "missed_goal"
-        if dy < -cfg.corridor_half_width_m:
+            return "goal_reached" if abs(dy) <= task.goal_tolerance_m else "missed_goal"
+        if dy < -task.corridor_half_width_m:
             return "slid_downhill"
-        if dy > cfg.corridor_half_width_m:
+        if dy > task.corridor_half_width_m:
             return "left_corridor_uphill"
         if self.bog_down.bogged_down(frame["x_m"]):
             return "bogged_down"
@@ -264,15 +327,15 @@ class SlopeTraverseTask:
 
     def reward(self, progress_m: float, cross_track_error_m: float, energy_j: float,
                reason: str | None) -> tuple[float, dict[str, float]]:
-        """``(reward, reward_info)`` of a control step (env docstring, "Rewards"):
+        """``(reward, reward_info)`` of a control step (module docstring, "Rewards"):
         ``progress_m`` along x and ``energy_j`` of drive energy during the step,
         ``cross_track_error_m`` = |y - y_g| after it, ``reason`` its termination reason."""
-        cfg = self.config
-        w = cfg.reward_weights
+        task = self.config.task
+        w = task.reward_weights
         failed = reason is not None and reason != "goal_reached"
         terms = {
             "reward_progress": w["progress"] * progress_m,
-            "reward_cross_track": -w["cross_track"] * cross_track_error_m * cfg.control_period_s,
+            "reward_cross_track": -w["cross_track"] * cross_track_error_m * task.control_period_s,
             "reward_energy": -w["energy"] * energy_j,
             "reward_success": w["success"] if reason == "goal_reached" else 0.0,
             "reward_failure": -w["failure"] if failed else 0.0,

@@ -247,7 +247,7 @@ def decomposition(result: dict) -> dict:
 
 def _physics_steps_per_env_step(physics_dt_s: float) -> int:
     """Physics steps of one env step at the env's default control period."""
-    return EnvConfig(physics_dt_s=physics_dt_s).physics_steps_per_control
+    return EnvConfig.from_kwargs(physics_dt_s=physics_dt_s).physics_steps_per_control
 
 
 def _case_c_env(physics_dt_s: float, **kwargs):

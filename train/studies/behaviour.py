@@ -57,7 +57,7 @@ def trace(policy: str, condition: str, seed: int) -> dict[str, np.ndarray | str 
         out.update(success=bool(info["is_success"]),
                    termination_reason=info["termination_reason"] or "time_limit",
                    goal_tolerance_m=float(info["goal_tolerance_m"]),
-                   corridor_half_width_m=env.unwrapped.corridor_half_width_m,
+                   corridor_half_width_m=env.unwrapped.config.task.corridor_half_width_m,
                    slope_deg=float(info["slope_deg"]),
                    traction_margin=float(info["traction_margin"]))
         return out

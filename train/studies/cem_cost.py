@@ -98,7 +98,7 @@ def main(argv=None) -> dict:
 
     steps = total("sequential", "env_steps")
     out = {"condition": args.condition, "seeds": [r["seed"] for r in per_seed],
-           "config": kwargs, "physics_dt_s": env.unwrapped.physics_dt_s,
+           "config": kwargs, "physics_dt_s": env.unwrapped.config.sim.physics_dt_s,
            "sequential_wall_s": total("sequential", "wall_s"),
            "vector_wall_s": total("vector", "wall_s"),
            "vector_to_sequential": total("vector", "wall_s") / total("sequential", "wall_s"),

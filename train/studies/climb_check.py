@@ -67,7 +67,7 @@ def main(argv=None) -> dict:
                         step = (math.radians(crab), math.radians(psi), wheel)
                         for _ in range(args.hold):
                             sim.set_commands(*cem.step_commands(sim, *step))
-                            sim.step(u.physics_steps_per_control)
+                            sim.step(u.config.physics_steps_per_control)
                         f = sim.slope_frame()
                         rows.append({"crab_deg": crab, "heading_offset_deg": psi,
                                      "wheel_rad_s": wheel, "dx_m": f["x_m"] - f0["x_m"],
@@ -80,8 +80,8 @@ def main(argv=None) -> dict:
     moving = [r for r in rows if r["dx_m"] >= 0.05]
     best = max(moving, key=lambda r: r["dy_m"] / r["dx_m"]) if moving else None
     out = {"condition": args.condition, "seed": args.seed, "at_step": args.at,
-           "hold_steps": args.hold, "below_goal_line_m": u.goal_y_m - f0["y_m"],
-           "to_goal_x_m": u.goal_x_m - f0["x_m"],
+           "hold_steps": args.hold, "below_goal_line_m": u.task.episode.goal_y_m - f0["y_m"],
+           "to_goal_x_m": u.task.episode.goal_x_m - f0["x_m"],
            "best_dy_per_dx": None if best is None else best["dy_m"] / best["dx_m"],
            "best": best, "behaviours": rows}
     text = json.dumps(out, indent=2)

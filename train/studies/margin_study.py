@@ -45,10 +45,10 @@ def _run(job: tuple[str, list[int], str]) -> list[dict]:
         for seed in seeds:
             agent = make_agent(spec, env)
             out = run_episode(agent, env, seed=seed)
-            info = env.unwrapped
+            episode = env.unwrapped.task.episode
             rows.append({"policy": spec, "seed": seed,
-                         "traction_margin": info.episode_traction_margin,
-                         "slope_deg": info.episode_slope_deg, "success": int(out["success"]),
+                         "traction_margin": episode.traction_margin,
+                         "slope_deg": episode.slope_deg, "success": int(out["success"]),
                          "termination_reason": out["termination_reason"]})
     finally:
         env.close()

@@ -41,7 +41,7 @@ def episode(max_steps: int = 600) -> dict:
         env.reset(seed=0)
         unwrapped = env.unwrapped
         action = np.zeros(8, np.float32)
-        action[:4] = CASE_C_STEERING_DEG / unwrapped.max_steering_deg
+        action[:4] = CASE_C_STEERING_DEG / unwrapped.config.rover.max_steering_deg
         paths, times, info = [], [], {}
         for _ in range(max_steps):
             t0 = time.perf_counter()

@@ -69,15 +69,15 @@ def main(argv=None) -> None:
                 before = getattr(agent, "rollout_steps", 0)
                 t = time.perf_counter()
                 out = run_episode(agent, env, seed=seed)
-                steps = round(out["time_s"] / env.unwrapped.control_period_s)
+                steps = round(out["time_s"] / env.unwrapped.config.task.control_period_s)
                 cost[name]["wall_s"] += time.perf_counter() - t
                 cost[name]["env_steps"] += steps
                 cost[name]["rollout_steps"] += getattr(agent, "rollout_steps", 0) - before
                 rows.append({"policy": name, "condition": args.condition, "seed": seed,
                              "success": int(out["success"]),
                              "termination_reason": out["termination_reason"],
-                             "traction_margin": env.unwrapped.episode_traction_margin,
-                             "slope_deg": env.unwrapped.episode_slope_deg,
+                             "traction_margin": env.unwrapped.task.episode.traction_margin,
+                             "slope_deg": env.unwrapped.task.episode.slope_deg,
                              "time_s": out["time_s"],
                              "cross_track_error_m": out["mean_cross_track_error_m"],
                              "energy_j": out["energy_j"],
@@ -95,7 +95,7 @@ def main(argv=None) -> None:
         c["wall_ms_per_env_step"] = 1e3 * c["wall_s"] / max(c["env_steps"], 1)
     (args.out / "cost.json").write_text(json.dumps(
         {"condition": args.condition, "configs": dict(configs), "physics_dt_s":
-         env.unwrapped.physics_dt_s, "cost": cost}, indent=2) + "\n")
+         env.unwrapped.config.sim.physics_dt_s, "cost": cost}, indent=2) + "\n")
     print(json.dumps(cost, indent=2))
 
 
