@@ -23,12 +23,13 @@ Steering = crab angle + yaw correction, front wheels ``delta_c + delta_psi``, re
   (a turned rover climbs or slides). The integral is needed because a rover crossing a slope
   yaws downhill on its own (docs/simulation.md, "What remains different from the paper").
 
-A rover whose wheels do not all steer (the six-wheel rocker-bogie's middle wheels) cannot crab:
-its fixed wheels hold the body's heading while the steered ones point elsewhere. For it the
-controller steers by **heading** instead (``steering="heading"``, the default for such a rover):
-the same crab angle is the reference heading, ``psi_ref = delta_c``, and the yaw hold turns the
-body to it, front ``-k_psi (psi - psi_ref) + ...``, rear the opposite; the wheels roll along
-the body, so the heading plays the crab's part.
+A rover whose wheels do not all steer (the six-wheel rocker-bogie's middle wheels) cannot fully
+crab: its fixed wheels hold the body's heading while the steered ones point elsewhere. Its
+controller hands a share of the crab angle to the **heading** (``heading_share``, 0 for a rover
+whose wheels all steer): the yaw hold turns the body to ``psi_ref = share * delta_c``, and the
+wheels steer the rest, front ``(1 - share) delta_c - k_psi (psi - psi_ref) + ...``, rear
+``(1 - share) delta_c + k_psi (psi - psi_ref) - ...``. Share 1 is pure heading steering (the
+wheels roll along the body), 0 the crab above.
 
 Wheel speed is constant. Gains (defaults; tuned by hand on the nominal 10 deg condition, then
 checked against a 24-candidate grid on the randomized condition with realistic sensing,
@@ -47,10 +48,11 @@ from rover_env.action_scaling import ActionScaling
 from rover_env.envs.observation import observation_layout, observation_table
 from rover_env.rovers import DEFAULT_ROVER, RoverSpec
 
-__all__ = ["STEERING_MODES", "SlipCompensatingController"]
+__all__ = ["FIXED_WHEEL_HEADING_SHARE", "SlipCompensatingController"]
 
-#: How the controller turns its crab angle into steering (module docstring).
-STEERING_MODES = ("crab", "heading")
+#: The share of the crab angle a rover with fixed (unsteered) wheels takes by its heading
+#: (module docstring; docs/experiments/rocker_bogie.md: selected on seeds the reports do not use).
+FIXED_WHEEL_HEADING_SHARE = 0.25
 
 
 class SlipCompensatingController:
@@ -69,15 +71,15 @@ class SlipCompensatingController:
                  control_period_s: float = 0.1, integrator_limit_deg: float = 30.0,
                  steering_limit_deg: float = 40.0, scaling: ActionScaling | None = None,
                  name: str = "closed_loop", rover: RoverSpec | None = None,
-                 steering: str | None = None) -> None:
+                 heading_share: float | None = None) -> None:
         self.scaling = scaling or ActionScaling()
         rover = rover or DEFAULT_ROVER
-        if steering is None:  # a rover with fixed wheels cannot crab
-            steering = "crab" if rover.n_steered == rover.n_wheels else "heading"
-        if steering not in STEERING_MODES:
-            raise ValueError(f"steering={steering!r} is invalid: must be one of "
-                             f"{STEERING_MODES}")
-        self.steering = steering
+        if heading_share is None:  # a rover with fixed wheels cannot crab
+            heading_share = (0.0 if rover.n_steered == rover.n_wheels
+                             else FIXED_WHEEL_HEADING_SHARE)
+        if not (isinstance(heading_share, (int, float)) and 0.0 <= heading_share <= 1.0):
+            raise ValueError(f"heading_share={heading_share!r} is invalid: must be in [0, 1]")
+        self.heading_share = float(heading_share)
         # where each block sits in the observation of the env's rover (default: the default's)
         self._layout = observation_layout(observation_table(rover))
         if wheel_speed_rad_s is None:  # default: the top of the range
@@ -128,8 +130,9 @@ class SlipCompensatingController:
         crab = -float(np.mean(slip_angle)) + self.k_p * error + self._integral_rad[i]
         downhill = math.hypot(g[0], g[1])
         psi = math.atan2(-g[0], -g[1]) if downhill > math.sin(math.radians(2.0)) else 0.0
-        if self.steering == "heading":  # the crab angle becomes the heading to hold
-            psi, crab = psi - crab, 0.0
+        if self.heading_share:  # a share of the crab angle becomes the heading to hold
+            psi_ref = self.heading_share * crab
+            psi, crab = psi - psi_ref, crab - psi_ref
         self._yaw_integral_rad[i] = float(np.clip(
             self._yaw_integral_rad[i] - self.k_psi_i_per_s * psi * self.control_period_s,
             -lim_i, lim_i))

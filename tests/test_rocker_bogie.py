@@ -180,3 +180,14 @@ def test_a_batch_mixes_wheel_counts_exactly():
     finally:
         for sim in alone + together:
             sim.close()
+
+
+def test_controller_hands_a_share_of_the_crab_to_the_heading():
+    from agents.closed_loop import FIXED_WHEEL_HEADING_SHARE, SlipCompensatingController
+    from rover_env.rovers import DEFAULT_ROVER
+
+    assert SlipCompensatingController(rover=DEFAULT_ROVER).heading_share == 0.0
+    assert SlipCompensatingController(rover=SPEC).heading_share == FIXED_WHEEL_HEADING_SHARE
+    for bad in (-0.1, 1.5, float("nan"), "half"):
+        with pytest.raises(ValueError, match="heading_share="):
+            SlipCompensatingController(rover=SPEC, heading_share=bad)
