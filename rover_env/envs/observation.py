@@ -17,7 +17,10 @@ run first.
 ## Observation Space
 
 The env's observation space (:class:`rover_env.envs.slope_traverse.RoverSlopeTraverseEnv`):
-``Box(low, high, (28,), float32)`` for the paper's rover. The layout is also in
+``Box(low, high, (28,), float32)`` for the paper's rover (the table below); another rover's
+per-wheel blocks have one value per wheel (per steering wheel for the steering angles), in its
+spec's order: the six-wheeler's observation is ``(34,)`` (:func:`observation_table`). The
+layout is also in
 ``OBSERVATION_LAYOUT`` (name -> ``(start, stop)``) and ``OBSERVATION_INDEX`` (name -> slice);
 both, the space and this table come from one table of blocks, :data:`OBSERVATION_TABLE` (the
 tests check the rows below against it).

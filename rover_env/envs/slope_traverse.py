@@ -1,5 +1,5 @@
-"""The slope-traverse environment: drive the four-wheel rover along the contour of a loose-soil
-slope to a goal without sliding out of a corridor, tipping over or bogging down.
+"""The slope-traverse environment: drive a rover (the paper's four-wheeler by default) along the
+contour of a loose-soil slope to a goal without sliding out of a corridor, tipping over or bogging down.
 
 This module is the Gymnasium plumbing (spaces, seeding, the control loop, copies) and the
 simulator's lifecycle. Data flows one way (env -> task, env -> sim -> rover/terrain/
@@ -73,11 +73,13 @@ class RoverSlopeTraverseEnv(gym.Env, EzPickle):
     terramechanics model (sinkage, slip ratio and slip angle -> drawbar pull, side force,
     vertical force, resisting torque), so a rover driven straight along the contour slips and
     slides downhill (the paper's case A); the agent must steer and drive the wheels to
-    compensate, holding its line without spending too much drive energy.
+    compensate, holding its line without spending too much drive energy. ``rover=`` picks
+    another rover of :data:`rover_env.rovers.ROVERS` (``"rocker_bogie_6wheel"``: a six-wheel
+    rocker-bogie, corners steered); the action and observation follow its wheels.
 
     Frames: the *slope frame* has x along the contour line (the traverse direction) and y uphill
-    along the surface; the start is at slope-frame (0, 0), heading +x, downhill on the rover's
-    right. The *body frame* is x forward, y left, z up (chassis).
+    along the surface; the start is at slope-frame (0, 0), heading +x, downhill on the right.
+    The *body frame* is x forward, y left, z up (chassis).
 
     ## Action Space
 
@@ -86,26 +88,28 @@ class RoverSlopeTraverseEnv(gym.Env, EzPickle):
     :class:`~rover_env.action_scaling.ActionScaling` (``env.unwrapped.action_scaling``, the
     config's ``rover.action_scaling``; agents use ``ActionScaling.from_env``). Out-of-range
     actions are clipped to [-1, 1]; non-finite or complex actions raise ``ValueError``. Wheel
-    order everywhere: front-left (FL), front-right (FR), rear-left (RL), rear-right (RR).
+    order everywhere: the spec's, for the paper's rover front-left (FL), front-right (FR),
+    rear-left (RL), rear-right (RR); the six-wheeler's ``(10,)``: 4 corner steering angles, then
+    6 wheel speeds (FL, FR, middle-left, middle-right, RL, RR).
 
     | Num | Action                              | Min | Max | -1 / 0 / +1 maps to                        | Unit  |
     |-----|-------------------------------------|-----|-----|--------------------------------------------|-------|
     | 0-3 | steering angle target FL, FR, RL, RR | -1  | 1   | -max / straight / +max (``max_steering_deg``, linear) | rad   |
     | 4-7 | wheel speed target FL, FR, RL, RR    | -1  | 1   | -max / nominal / +max (``max_wheel_speed_rad_s``, ``nominal_wheel_speed_rad_s``; linear on each side) | rad/s |
 
-    The zero action drives straight ahead at the nominal wheel speed (default the paper's
-    12 rpm = 1.2566 rad/s), so an untrained Gaussian policy moves instead of standing still;
-    full reverse and full speed stay reachable. Positive steering turns a wheel to the left
+    The zero action drives straight ahead at the nominal wheel speed (default 12 rpm), so an
+    untrained Gaussian policy moves instead of standing still; full reverse and full speed stay
+    reachable. Positive steering turns a wheel to the left
     (towards uphill when heading +x); positive wheel speed rolls the rover forward. The steering
     motors are position servos (time constant 0.05 s, slew limit 1 rad/s), the wheel motors
-    velocity servos with a torque limit of 10 N m (see :mod:`rover_env.rover`).
+    velocity servos with a torque limit of 10 N m (:mod:`rover_env.rover`).
 
     ## Observation Space
 
-    ``Box(low, high, (28,), float32)`` for the paper's rover: gravity in the body frame, body
-    velocities, steering angles, wheel speeds, the goal in the rover's frame, per-wheel slip
-    ratio and slip angle. The table (units, bounds, why some are infinite, what ``sensing``
-    adds) is the Observation Space of :mod:`rover_env.envs.observation`, which builds the space.
+    ``Box(low, high, (28,), float32)`` for the paper's rover, ``(34,)`` for the six-wheeler:
+    gravity and velocities in the body frame, steering angles, wheel speeds, the goal in the
+    rover's frame, per-wheel slip ratio and slip angle; the table (units, bounds, ``sensing``)
+    is the Observation Space of :mod:`rover_env.envs.observation`, which builds the space.
 
     ## Rewards, Starting State, Episode End
 

@@ -60,7 +60,7 @@ the seed has no effect.
    ``"left_corridor_uphill"``: ``y > y_g + corridor_half_width_m``.
 5. ``"bogged_down"``: once the rule is armed and ``bog_window_s`` (3 s) have passed, the mean
    speed of progress along x over the last ``bog_window_s`` is below ``bog_min_speed_m_s``
-   (0.01 m/s), or the slip ratio averaged over the four wheels and that window exceeds
+   (0.01 m/s), or the slip ratio averaged over the wheels and that window exceeds
    ``bog_max_slip`` (0.9). (A rover that stops, drives backwards or digs in.) The rule is
    armed once the rover has made ``bog_arm_distance_m`` (0.05 m) of progress along x, or
    after ``bog_arm_time_s`` (10 s) whatever it does: a careful launch (steering first,
@@ -175,7 +175,7 @@ class BogDownDetector:
         self.armed_step = None
 
     def record(self, x_m: float, mean_slip_ratio: float) -> None:
-        """The x and four-wheel mean slip ratio at the end of a control step."""
+        """The x and the wheels' mean slip ratio at the end of a control step."""
         self.steps += 1
         self._x_history_m.append(x_m)
         self._slip_history.append(mean_slip_ratio)
