@@ -133,9 +133,8 @@ class RoverSlopeTraverseEnv(gym.Env, EzPickle):
     | `**kwargs`  |                   |         | The settings as keywords: the Arguments of `rover_env.config`, by section (`EnvConfig.kwarg_names()`) |
 
     Keyword arguments and ``config`` are the same settings (``EnvConfig.from_kwargs(**kwargs)``,
-    ``cfg.to_kwargs()``); ``config`` beside either of the others is a ``ValueError``. The env's
-    settings are ``env.unwrapped.config``, read by section (``config.terrain.slope_deg``,
-    ``config.sim.physics_dt_s``, ...). With a ``condition`` (:mod:`rover_env.envs.families`),
+    ``cfg.to_kwargs()``); ``config`` beside either of the others is a ``ValueError``. Settings:
+    ``env.unwrapped.config``, by section (``config.terrain.slope_deg``, ...). With a ``condition`` (:mod:`rover_env.envs.families`),
     ``reset(seed=s)`` plays exactly the episode ``reset(seed=s)`` of an env made from
     ``condition.env_kwargs(s)``, whatever the env played before; ``env.unwrapped.condition`` is
     the :class:`~rover_env.conditions.Condition` (else None), ``env.unwrapped.episode_family``
