@@ -278,6 +278,10 @@ def test_extra_conditions_are_evaluated_and_reported_by_name(tmp_path):
                    "held-out-deformable", "--no-progress-bar", "--out", str(out)])
     with open(out / "episodes.csv") as fh:
         assert {r["condition"] for r in csv.DictReader(fh)} == {"held-out-deformable"}
+    # only nominal episodes are recorded: no empty trajectory figure, none linked
+    assert not (out / "trajectories_nominal.png").exists()
+    assert "trajectories_nominal" not in (out / "report.md").read_text()
+    assert (out / "success_and_error.png").exists()
     report.main(["--episodes-csv", str(out / "episodes.csv"), "--out", str(tmp_path / "r")])
     assert "held-out-deformable" in (tmp_path / "r" / "report.md").read_text()
 

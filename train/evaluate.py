@@ -347,8 +347,10 @@ def write_report(summary, policies: list[str], conditions: list[str], seeds: lis
 
 
 def plot(rows, summary, policies: list[str], conditions: list[str], out: Path) -> None:
-    """``trajectories_nominal.png`` and ``success_and_error.png`` in ``out``."""
-    plot_trajectories(rows, policies, out)
+    """``trajectories_nominal.png`` (when nominal episodes were recorded) and
+    ``success_and_error.png`` in ``out``."""
+    if any("trajectory" in r for r in rows):
+        plot_trajectories(rows, policies, out)
     plot_success_and_error(summary, policies, conditions, out)
 
 
@@ -380,7 +382,7 @@ def plot_trajectories(rows, policies: list[str], out: Path) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    cols = 4
+    cols = min(4, len(policies))
     n_rows = math.ceil(len(policies) / cols)
     fig, axes = plt.subplots(n_rows, cols, figsize=(4 * cols, 2.6 * n_rows), sharex=True,
                              sharey=True, squeeze=False)
@@ -619,8 +621,10 @@ def main(argv=None) -> dict:
     write_trajectories(rows, args.out / TRAJECTORIES_JSON)
     command = "python -m train.evaluate " + " ".join(
         str(a) for a in (argv if argv is not None else sys.argv[1:]))
+    recorded = any("trajectory" in r for r in rows)  # only nominal episodes are recorded
+    figures = ("trajectories_nominal.png",) * recorded + ("success_and_error.png",)
     write_report(summary, policies, args.conditions, seeds, args.out / "report.md",
-                 f"Command: `{command}`; wall time {wall_s:.0f} s.")
+                 f"Command: `{command}`; wall time {wall_s:.0f} s.", figures=figures)
     plot(rows, summary, policies, args.conditions, args.out)
     print(f"evaluated {counted(len(policies), 'policy', 'policies')} x "
           f"{counted(len(args.conditions), 'condition')} x {counted(args.episodes, 'episode')} "
