@@ -190,7 +190,8 @@ class HeightMapTerrain(Terrain):
                           "must be a 2-D array (ny, nx) with ny, nx >= 2")
         if not np.issubdtype(h.dtype, np.number) or np.issubdtype(h.dtype, np.complexfloating):
             raise invalid("heights_m", f"<array of dtype {h.dtype}>", "must be real numbers")
-        h = np.array(h, dtype=np.float32, order="C")
+        with np.errstate(over="ignore", invalid="ignore"):  # out of float32 range: inf, below
+            h = np.array(h, dtype=np.float32, order="C")
         if not np.isfinite(h).all():
             raise invalid("heights_m", "<array with NaN or inf>",
                           "must be finite (within float32 range)")
@@ -314,7 +315,7 @@ class HeightMapTerrain(Terrain):
         if x.shape != y.shape:
             x, y = np.broadcast_arrays(x, y)
         shape = x.shape
-        return x.reshape(-1), y.reshape(-1), shape
+        return np.ascontiguousarray(x.reshape(-1)), np.ascontiguousarray(y.reshape(-1)), shape
 
     def height_and_normal(self, x_m, y_m) -> tuple[np.ndarray, np.ndarray]:
         """Height [m] and upward unit normal at world (x, y), shapes ``broadcast(x, y).shape``
