@@ -37,8 +37,9 @@ __all__ = ["HeightMapTerrain", "MAX_COLLISION_NODES", "PNG_LEVELS", "HAVE_NUMBA"
 
 #: Most nodes of the PyBullet collision grid made by default: a finer map is sampled onto a
 #: coarser collision grid (a whole multiple of its cell). The body only serves chassis and
-#: rocker contacts and rendering, and PyBullet copies the heights through a Python list
-#: (about 30 bytes a node while it is built).
+#: rocker contacts and rendering, and it is costly: PyBullet keeps about 650 bytes a node for
+#: the collision shape and about 900 more for the mesh its renderer makes of it (measured in a
+#: DIRECT client: a 401 x 401 body adds about 300 MB of RSS, the 2001 x 2001 one 3.5 GB).
 MAX_COLLISION_NODES = 250_000
 #: Levels of a 16-bit PNG height map: z = z_min + value / PNG_LEVELS * (z_max - z_min).
 PNG_LEVELS = 65535
