@@ -28,8 +28,8 @@ from rover_env import ENV_ID
 from rover_env.action_scaling import DEFAULT_MAX_WHEEL_SPEED_RAD_S, ActionScaling
 from rover_env.cli import command_prog
 from rover_env.progress import add_progress_bar_flag, progress_bar, progress_enabled
-from rover_env.units import PAPER_WHEEL_RPM, rad_s_to_rpm
 from rover_env.rovers import DEFAULT_ROVER, ROVERS
+from rover_env.units import PAPER_WHEEL_RPM, rad_s_to_rpm
 
 from .fixed import FixedSteeringAgent
 from .rollout import run_episode

@@ -9,8 +9,8 @@ and quoting the value):
 | section   | class                  | what it holds: the ``gym.make`` keywords (the field, where its name differs) |
 |-----------|------------------------|-----------------------------------------------------------------------|
 | `rover`   | :class:`RoverConfig`   | the rover and what it drives with: ``rover`` (``spec``), the action's limits ``max_steering_deg``, ``max_wheel_speed_rad_s``, ``nominal_wheel_speed_rad_s``, the paddles on its wheels ``grouser_height_m``, ``grouser_count`` |
-| `terrain` | :class:`TerrainConfig` | the ground's shape and memory: ``slope_deg``, ``slope_deg_range``, ``slope_undulation_deg``, ``slope_undulation_wavelength_m``, ``deformable_terrain`` (``deformable``) |
-| `soil`    | :class:`SoilConfig`    | the soil and the wheel-soil model: ``soil`` (``nominal``), ``soil_ranges`` (``ranges``), ``n1_range``, ``contact_model`` |
+| `terrain` | :class:`TerrainConfig` | the ground's shape and memory: ``slope_deg``, ``slope_deg_range``, ``slope_undulation_deg``, ``slope_undulation_wavelength_m``, ``deformable_terrain`` (``deformable``), ``height_map`` |
+| `soil`    | :class:`SoilConfig`    | the soil and the wheel-soil model: ``soil`` (``nominal``), ``soil_ranges`` (``ranges``), ``n1_range``, ``contact_model``, ``soil_map`` |
 | `task`    | :class:`TaskConfig`    | the episode: ``randomize``, ``start_pose_noise``, ``goal_offset_range_m``, ``goal_distance_m``, ``goal_tolerance_m``, ``corridor_half_width_m``, ``max_tilt_deg``, the ``bog_*`` rule, ``control_period_s``, ``traction_margin_range``, ``reward_weights`` |
 | `sensing` | :class:`SensingConfig` | the sensor noise: ``sensing`` (``noise``) |
 | `sim`     | :class:`~rover_env.sim.SimConfig` | the simulation's numerical settings (by default the rover's, ``SimConfig.for_rover``): ``physics_dt_s`` (``sim.physics_dt_s``, stored there only) and ``sim_config`` (its other fields) |
@@ -93,6 +93,7 @@ ranges keep the env from hanging (``physics_dt_s``, ``control_period_s``), overf
 | `slope_undulation_deg`  | float                     | 0.0                         | Rough slope: the local cross-slope inclination varies by +- this along the traverse, [0, 30) deg (`UndulatingSlopeTerrain`; phase drawn per episode when randomizing) |
 | `slope_undulation_wavelength_m` | float             | 1.5                         | Wavelength of that variation along x, > 0 m |
 | `deformable_terrain`    | bool                      | False                       | The soil keeps the wheels' ruts over the episode and the wheels behind feel them (multi-pass: `rover_env.deformable_terrain`); `info["rut_depth_m"]`, `env.unwrapped.rut_map()` |
+| `height_map`            | str, HeightMapTerrain, TerrainRecipe or None | None         | The ground as a height map: a fixed `rover_env.height_map.HeightMapTerrain` (an array, `.npy` or 16-bit PNG; its own slope along y), or a `rover_env.terrain_generators.TerrainRecipe` (craters, dunes, rocks on the episode's slope, drawn per reset from the env's generator) or its name in `TERRAIN_RECIPES` ("cratered", "dunes", "rocky", "mixed"); the map must hold the course; None: the plane slope |
 
 ### soil
 
@@ -102,6 +103,7 @@ ranges keep the env from hanging (``physics_dt_s``, ``control_period_s``), overf
 | `soil_ranges`           | dict[str, (float, float)] or None | `DEFAULT_SOIL_RANGES` | Factor ranges on `SoilParameters` fields when randomizing (None or {}: keep `soil`) |
 | `n1_range`              | (float, float) or None    | None                        | Slip-sinkage coefficient `n1` drawn from this range when randomizing (absolute values, replaces the soil's; None: keep it) |
 | `contact_model`         | str or ContactModel       | "paper"                     | Wheel-soil model: the paper's, or options beyond it (`ContactModel`; a name in `CONTACT_MODELS`, e.g. "calibrated_cmu", fitted to measured single-wheel trials) |
+| `soil_map`              | str, SoilMap, SoilMapRecipe or None | None                  | Which soil lies where: a fixed `rover_env.soil_map.SoilMap` (a soil index per node of a grid), a `SoilMapRecipe` (drift patches in a crust, drawn per reset) or its name in `SOIL_MAP_RECIPES` ("drifts"); each wheel takes the soil of the node nearest to it at every physics step, `soil` then sets only the start's static sinkage and the traction margin; every soil of the map must carry the rover; None: `soil` everywhere |
 
 ### task
 
@@ -163,6 +165,7 @@ from .action_scaling import (
     ActionScaling,
 )
 from .deformable_terrain import check_grid_size, grid_bounds_m
+from .height_map import HeightMapTerrain
 from .rovers import DEFAULT_ROVER, ROVERS, RoverSpec
 from .sensing import SENSOR_PRESETS, SensorNoise
 from .sim import (
@@ -172,7 +175,10 @@ from .sim import (
     max_stable_physics_dt_s,
     physics_steps_per_period,
 )
+from .soil_map import SOIL_MAP_RECIPES, SoilMap, SoilMapRecipe
 from .terrain import DEFAULT_HALF_EXTENT_M, MAX_SLOPE_RAD
+from .terrain_generators import TERRAIN_RECIPES, TerrainRecipe
+from .terrain_grid import TerrainGrid
 from .terramechanics import SOIL_PRESETS, SoilParameters, WheelGeometry, static_sinkage
 from .terramechanics.contact_model import CONTACT_MODELS, ContactModel, resolve_contact_model
 from .undulating_terrain import MAX_UNDULATION_DEG, combined_slope_ok, undulation_ok
@@ -499,17 +505,34 @@ class RoverConfig(_Section):
 
 @dataclasses.dataclass(frozen=True)
 class TerrainConfig(_Section):
-    """The ground's shape (a uniform or undulating slope; with ``randomize`` the slope is drawn
-    from ``slope_deg_range``) and whether the soil keeps the wheels' ruts (keyword
-    ``deformable_terrain``)."""
+    """The ground's shape (a uniform or undulating slope, with ``randomize`` drawn from
+    ``slope_deg_range``, or a ``height_map``: fixed, or a recipe built per episode on the
+    episode's slope; ``height_map_name`` the recipe's preset name) and whether the soil keeps
+    the wheels' ruts (keyword ``deformable_terrain``)."""
 
     slope_deg: float = 10.0
     slope_deg_range: tuple[float, float] | None = (5.0, 20.0)
     slope_undulation_deg: float = 0.0
     slope_undulation_wavelength_m: float = 1.5
     deformable: bool = _keyword(False, "deformable_terrain")
+    height_map: HeightMapTerrain | TerrainRecipe | str | None = None
+    height_map_name: str | None = _label()
 
     def __post_init__(self) -> None:
+        height_map = self.height_map
+        if isinstance(height_map, str):
+            if height_map not in TERRAIN_RECIPES:
+                raise invalid("height_map", height_map, "must be a HeightMapTerrain, a "
+                              f"TerrainRecipe, None or one of {sorted(TERRAIN_RECIPES)}")
+            self._put("height_map_name", height_map)
+            self._put("height_map", TERRAIN_RECIPES[height_map])
+        elif height_map is None or isinstance(height_map, (HeightMapTerrain, TerrainRecipe)):
+            self._put("height_map_name", self.height_map_name if self.height_map_name
+                      is not None and TERRAIN_RECIPES.get(self.height_map_name) == height_map
+                      else None)
+        else:
+            raise invalid("height_map", height_map, "must be a HeightMapTerrain, a "
+                          f"TerrainRecipe, None or one of {sorted(TERRAIN_RECIPES)}")
         self._put("slope_deg", _slope_deg("slope_deg", self.slope_deg))
         slope_deg_range = self.slope_deg_range
         if slope_deg_range is not None:
@@ -531,30 +554,64 @@ class TerrainConfig(_Section):
         self._put("slope_undulation_wavelength_m", positive(
             "slope_undulation_wavelength_m", self.slope_undulation_wavelength_m))
         self._put("deformable", _bool("deformable_terrain", self.deformable))
+        if self.height_map is not None and self.slope_undulation_deg > 0.0:
+            raise invalid("slope_undulation_deg", self.slope_undulation_deg,
+                          "must be 0 with a height_map (the map is the ground's shape)")
+
+    @property
+    def map_grid(self) -> TerrainGrid | None:
+        """The grid of the height map (fixed or of its recipe), else None."""
+        if self.height_map is None:
+            return None
+        return self.height_map.grid
 
     def steepest_slope(self, randomize: bool) -> tuple[str, float]:
-        """(keyword, deg) of the steepest mean slope an episode can have: the top of the range
-        when randomizing with one, else ``slope_deg``."""
+        """(keyword, deg) of the steepest mean slope an episode can have: a fixed height
+        map's own slope along y, else the top of the range when randomizing with one, else
+        ``slope_deg``."""
+        if isinstance(self.height_map, HeightMapTerrain):
+            return "height_map", abs(math.degrees(self.height_map.slope_along_y_rad))
         if randomize and self.slope_deg_range is not None:
             return "slope_deg_range[1]", self.slope_deg_range[1]
         return "slope_deg", self.slope_deg
+
+    def keyword_value(self, name: str) -> Any:
+        if name == "height_map" and self.height_map_name is not None:
+            return self.height_map_name
+        return super().keyword_value(name)
 
 
 @dataclasses.dataclass(frozen=True)
 class SoilConfig(_Section):
     """The soil: the nominal one (keyword ``soil``), how a randomized episode varies it
-    (``ranges``, keyword ``soil_ranges``; ``n1_range``) and the wheel-soil model
-    (``contact_model``). ``name`` and ``contact_model_name`` are the preset names of values
-    given by name (labels, module docstring)."""
+    (``ranges``, keyword ``soil_ranges``; ``n1_range``), the wheel-soil model
+    (``contact_model``) and which soil lies where (``soil_map``: fixed, or a recipe drawn per
+    episode). ``name``, ``contact_model_name`` and ``soil_map_name`` are the preset names of
+    values given by name (labels, module docstring)."""
 
     nominal: SoilParameters | str = _keyword("ishigami_lunar_simulant", "soil")
     ranges: Mapping[str, tuple[float, float]] | None = _keyword(None, "soil_ranges")
     n1_range: tuple[float, float] | None = None
     contact_model: ContactModel | str = "paper"
+    soil_map: SoilMap | SoilMapRecipe | str | None = None
     name: str | None = _label()
     contact_model_name: str | None = _label()
+    soil_map_name: str | None = _label()
 
     def __post_init__(self) -> None:
+        soil_map = self.soil_map
+        if isinstance(soil_map, str):
+            if soil_map not in SOIL_MAP_RECIPES:
+                raise invalid("soil_map", soil_map, "must be a SoilMap, a SoilMapRecipe, None "
+                              f"or one of {sorted(SOIL_MAP_RECIPES)}")
+            self._put("soil_map_name", soil_map)
+            self._put("soil_map", SOIL_MAP_RECIPES[soil_map])
+        elif soil_map is None or isinstance(soil_map, (SoilMap, SoilMapRecipe)):
+            self._put("soil_map_name", self.soil_map_name if self.soil_map_name is not None
+                      and SOIL_MAP_RECIPES.get(self.soil_map_name) == soil_map else None)
+        else:
+            raise invalid("soil_map", soil_map, "must be a SoilMap, a SoilMapRecipe, None or "
+                          f"one of {sorted(SOIL_MAP_RECIPES)}")
         soil = self.nominal
         if isinstance(soil, str):
             if soil not in SOIL_PRESETS:
@@ -604,7 +661,14 @@ class SoilConfig(_Section):
             return self.name or self.nominal
         if name == "contact_model":
             return self.contact_model_name or self.contact_model
+        if name == "soil_map" and self.soil_map_name is not None:
+            return self.soil_map_name
         return super().keyword_value(name)
+
+    @property
+    def map_soils(self) -> tuple[SoilParameters, ...]:
+        """The soils of the soil map (fixed or of its recipe); () without one."""
+        return () if self.soil_map is None else tuple(self.soil_map.soils)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -788,6 +852,20 @@ def _sim_of_kwargs(sim_config: Any, physics_dt_s: Any, rover: RoverSpec) -> SimC
         raise ValueError(f"sim_config={dict(sim_config)!r} is invalid: {e}") from None
 
 
+#: Margin of the course around the start, goal and corridor that a map must hold [m]: more
+#: than half a rover's length.
+COURSE_MARGIN_M = 0.5
+
+
+def _course_box_m(task: TaskConfig) -> tuple[float, float, float, float]:
+    """(x_min, x_max, y_min, y_max) of world positions the slope task's course can reach
+    before it ends: from behind the start to past the goal, the corridor around any goal
+    offset, with :data:`COURSE_MARGIN_M` (y along the surface, which bounds the world y)."""
+    y_half = task.goal_offset_range_m + task.corridor_half_width_m + COURSE_MARGIN_M
+    return (-task.start_pose_noise[0] - COURSE_MARGIN_M,
+            task.goal_distance_m + COURSE_MARGIN_M, -y_half, y_half)
+
+
 # ---------------------------------------------------------------------- the config
 @dataclasses.dataclass(frozen=True)
 class EnvConfig:
@@ -829,6 +907,23 @@ class EnvConfig:
                 _check_bearing("soil_ranges", ranges, scaled, wheel, gravity_m_s2, model, rover)
                 _check_stable_step("soil_ranges", ranges, scaled, wheel, gravity_m_s2,
                                    physics_dt_s, model, rover)
+        for mapped in soil.map_soils:  # every soil a wheel can meet on the soil map
+            _check_bearing("soil_map", soil.soil_map_name or soil.soil_map, mapped, wheel,
+                           gravity_m_s2, model, rover)
+            _check_stable_step("soil_map", soil.soil_map_name or soil.soil_map, mapped, wheel,
+                               gravity_m_s2, physics_dt_s, model, rover)
+        course = _course_box_m(task)
+        maps = (("height_map", terrain.height_map_name or terrain.height_map, terrain.map_grid),
+                ("soil_map", soil.soil_map_name or soil.soil_map,
+                 None if soil.soil_map is None else soil.soil_map.grid))
+        for keyword, value, grid in maps:
+            if grid is not None and not grid.contains(course[:2], course[2:]).all():
+                x_min, x_max, y_min, y_max = grid.extent_m
+                raise ValueError(
+                    f"{keyword}={value!r} is invalid: its map, x in [{x_min:g}, {x_max:g}] m and y in [{y_min:g}, "
+                    f"{y_max:g}] m, must hold the course, x in [{course[0]:g}, {course[1]:g}] m "
+                    f"and y in [{course[2]:g}, {course[3]:g}] m (the start, the goal and the "
+                    "corridor with a 0.5 m margin)")
         # the physics steps of a control step (an integer number, else a ValueError)
         physics_steps_per_period(task.control_period_s, physics_dt_s, "control_period_s")
         steepest_name, steepest_deg = terrain.steepest_slope(task.randomize)

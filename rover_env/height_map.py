@@ -39,8 +39,10 @@ __all__ = ["HeightMapTerrain", "MAX_COLLISION_NODES", "PNG_LEVELS", "HAVE_NUMBA"
 #: coarser collision grid (a whole multiple of its cell). The body only serves chassis and
 #: rocker contacts and rendering, and it is costly: PyBullet keeps about 650 bytes a node for
 #: the collision shape and about 900 more for the mesh its renderer makes of it (measured in a
-#: DIRECT client: a 401 x 401 body adds about 300 MB of RSS, the 2001 x 2001 one 3.5 GB).
-MAX_COLLISION_NODES = 250_000
+#: DIRECT client: a 401 x 401 body adds about 300 MB of RSS, the 2001 x 2001 one 3.5 GB). At
+#: 30,000 nodes the body stays near 45 MB: a 100 m x 100 m map collides on a 0.6 m grid, the
+#: built-in 10 m x 6 m recipes (24,321 nodes) on their own 5 cm one.
+MAX_COLLISION_NODES = 30_000
 #: Levels of a 16-bit PNG height map: z = z_min + value / PNG_LEVELS * (z_max - z_min).
 PNG_LEVELS = 65535
 
@@ -204,7 +206,7 @@ class HeightMapTerrain(Terrain):
         self._x0, self._y0 = self.origin_m
         self._inv_c = 1.0 / self.cell_size_m
         self.collision_cell_size_m = self._collision_cell(collision_cell_size_m)
-        self._slope_rad: float | None = None
+        self._gradient: tuple[float, float] | None = None
 
     def _collision_cell(self, requested) -> float:
         c = self.cell_size_m
@@ -296,19 +298,43 @@ class HeightMapTerrain(Terrain):
         shape (a task can end an episode when the rover leaves the map)."""
         return self.grid.contains(x_m, y_m)
 
-    @property
-    def slope_rad(self) -> float:
-        """Inclination of the least-squares plane through the nodes [rad]. On a full grid x
-        and y are uncorrelated, so the plane's gradient is the regression of the column means
-        on x and of the row means on y (no (ny nx, 3) design matrix)."""
-        if self._slope_rad is None:
+    def _plane_gradient(self) -> tuple[float, float]:
+        """(dz/dx, dz/dy) of the least-squares plane through the nodes. On a full grid x and y
+        are uncorrelated, so the plane's gradient is the regression of the column means on x
+        and of the row means on y (no (ny nx, 3) design matrix)."""
+        if self._gradient is None:
             h = self.heights_m
             xs = np.arange(self.grid.nx) - (self.grid.nx - 1) / 2
             ys = np.arange(self.grid.ny) - (self.grid.ny - 1) / 2
             gx = float(xs @ h.mean(axis=0, dtype=np.float64)) / float(xs @ xs)
             gy = float(ys @ h.mean(axis=1, dtype=np.float64)) / float(ys @ ys)
-            self._slope_rad = math.atan(math.hypot(gx, gy) / self.cell_size_m)
-        return self._slope_rad
+            self._gradient = (gx / self.cell_size_m, gy / self.cell_size_m)
+        return self._gradient
+
+    @property
+    def slope_rad(self) -> float:
+        """Inclination of the least-squares plane through the nodes [rad], in whatever
+        direction it tilts."""
+        return math.atan(math.hypot(*self._plane_gradient()))
+
+    @property
+    def slope_along_y_rad(self) -> float:
+        """The least-squares plane's inclination along +y [rad] (negative where it descends
+        towards +y): the slope task's slope, its contours along x as on a
+        :class:`~rover_env.terrain.SlopeTerrain`."""
+        return math.atan(self._plane_gradient()[1])
+
+    @property
+    def uphill(self) -> np.ndarray:
+        """The slope frame's y: (0, cos a, sin a) with a = :attr:`slope_along_y_rad`."""
+        a = self.slope_along_y_rad
+        return np.array([0.0, math.cos(a), math.sin(a)])
+
+    @property
+    def surface_normal(self) -> np.ndarray:
+        """The slope frame's z: (0, -sin a, cos a) with a = :attr:`slope_along_y_rad`."""
+        a = self.slope_along_y_rad
+        return np.array([0.0, -math.sin(a), math.cos(a)])
 
     def _query(self, x_m, y_m):
         x = np.asarray(x_m, dtype=float)

@@ -55,6 +55,7 @@ import pybullet as p
 from . import rover as rover_mod
 from .rover import Rover
 from .rovers import DEFAULT_ROVER, RoverSpec
+from .soil_map import SoilMap
 from .terrain import SlopeTerrain, Terrain
 from .terramechanics import (
     PAPER_MODEL,
@@ -422,6 +423,16 @@ class RoverSim:
     def soil(self, soil: SoilParameters) -> None:
         self.contact.soil = soil
 
+    @property
+    def soil_map(self) -> SoilMap | None:
+        """Which soil lies where (the contact's :attr:`~WheelSoilContact.soil_map`), or None:
+        :attr:`soil` everywhere."""
+        return self.contact.soil_map
+
+    @soil_map.setter
+    def soil_map(self, soil_map: SoilMap | None) -> None:
+        self.contact.soil_map = soil_map
+
     def static_sinkage_m(self, load_n: float | None = None) -> float:
         """Sinkage at which one wheel carries ``load_n`` (default: a quarter of the weight)."""
         load = self.wheel_mass_share_n if load_n is None else load_n
@@ -584,14 +595,12 @@ class RoverSim:
 
     def slope_frame(self, pose: RoverPose | None = None) -> dict:
         """Position and heading in the slope frame: x along the contour, y uphill along the
-        surface (for flat ground and for terrains other than a uniform slope, the world x, y),
+        surface (the terrain's mean ``uphill`` and ``surface_normal``; world y and z for a
+        terrain without a mean slope),
         yaw of the body x axis in the tangent plane
         (0 = along +x, positive = turned uphill/left), roll and pitch relative to the surface."""
         pose = pose or self.pose()
-        if isinstance(self.terrain, SlopeTerrain):
-            e_up, n = self.terrain.uphill, self.terrain.surface_normal
-        else:  # no global slope frame: world x, y, z
-            e_up, n = np.array([0.0, 1.0, 0.0]), np.array([0.0, 0.0, 1.0])
+        e_up, n = self.terrain.uphill, self.terrain.surface_normal
         rot = quat_to_matrix(pose.orientation_xyzw)
         bx, by = rot[:, 0], rot[:, 1]
         yaw = math.atan2(bx.dot(e_up), bx[0])
@@ -684,6 +693,7 @@ class SimBatch:
         self._tan_rows = np.zeros(rows)
         self._normal_rows = np.zeros((rows, 3))
         self._slow_terrain: list[int] = []
+        self._mapped_soil: list[int] = []
         self._deformable: list[int] = []
         self._keys: list[tuple | None] = [None] * n
         self._cache: dict[tuple[int, ...], tuple] = {}
@@ -710,7 +720,8 @@ class SimBatch:
         for i, sim in enumerate(self.sims):
             contact = sim.contact
             # the objects themselves (not their ids, which a freed object's successor may reuse)
-            key = (contact.soil_rows, contact.sim_rows, sim.terrain, sim.deformation)
+            key = (contact.soil_rows, contact.sim_rows, sim.terrain, sim.deformation,
+                   contact.soil_map)
             seen = self._keys[i]
             if seen is not None and all(a is b for a, b in zip(key, seen)):
                 continue
@@ -729,6 +740,8 @@ class SimBatch:
                                   if not _is_uniform_slope(sim.terrain)]
             self._deformable = [i for i, sim in enumerate(self.sims)
                                 if sim.deformation is not None]
+            self._mapped_soil = [i for i, sim in enumerate(self.sims)
+                                 if sim.contact.soil_map is not None]
             self._cache = {}
 
     def _rows(self, i: int) -> slice:
@@ -738,7 +751,8 @@ class SimBatch:
     def _rows_of(self, active: tuple[int, ...]) -> tuple:
         """(row index or None for all, sim rows, soil rows, tan rows, normal rows, each active
         simulation's first row in them, slow terrains as (first row in the active rows, sim
-        index), deformable terrains likewise) of a set of active simulations."""
+        index), deformable terrains likewise, soil maps likewise) of a set of active
+        simulations."""
         cached = self._cache.get(active)
         if cached is None:
             if len(active) == len(self.sims):
@@ -746,7 +760,8 @@ class SimBatch:
                 cached = (None, self._sim_rows, self._soil_rows, self._tan_rows,
                           self._normal_rows, starts,
                           [(starts[i], i) for i in self._slow_terrain],
-                          [(starts[i], i) for i in self._deformable])
+                          [(starts[i], i) for i in self._deformable],
+                          [(starts[i], i) for i in self._mapped_soil])
             else:
                 idx = np.concatenate([np.arange(self._rows(i).start, self._rows(i).stop)
                                       for i in active])
@@ -754,8 +769,9 @@ class SimBatch:
                 starts = np.concatenate(([0], np.cumsum(counts)[:-1])).tolist()
                 slow = [(starts[k], i) for k, i in enumerate(active) if i in self._slow_terrain]
                 deform = [(starts[k], i) for k, i in enumerate(active) if i in self._deformable]
+                mapped = [(starts[k], i) for k, i in enumerate(active) if i in self._mapped_soil]
                 cached = (idx, self._sim_rows[idx], self._soil_rows[idx], self._tan_rows[idx],
-                          self._normal_rows[idx], starts, slow, deform)
+                          self._normal_rows[idx], starts, slow, deform, mapped)
             self._cache[active] = cached
         return cached
 
@@ -783,7 +799,7 @@ class SimBatch:
             if not active:
                 break
             (idx, sim_rows, soil_rows, tan_rows, normal_rows, starts, slow,
-             deform) = self._rows_of(active)
+             deform, mapped) = self._rows_of(active)
             state = np.array([s[0] + s[1] + s[6] + s[7]
                               for i in active
                               for s in get_links(handles[i][1], handles[i][2],
@@ -803,6 +819,10 @@ class SimBatch:
                 s_prev, tb_prev = slip, tan_beta
             else:
                 s_prev, tb_prev = slip[idx], tan_beta[idx]
+            for start, i in mapped:  # the soil under each wheel: its kernel row's soil columns
+                r = slice(start, start + self.wheel_counts[i])
+                soil_rows[r, :N_KERNEL_PARAMETERS] = sims[i].contact.mapped_soil_rows(
+                    state[r, 0], state[r, 1])
             for start, i in deform:  # the rut under each wheel: its kernel row's rut columns
                 sims[i].deformation.read(state, normal, ground, soil_rows, start)
             force, torque, tel = wheel_contact(state, normal, ground, s_prev, tb_prev, sim_rows,

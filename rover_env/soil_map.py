@@ -9,15 +9,17 @@ ground that traps rovers on Mars (Spirit at Troy, Opportunity at Purgatory rippl
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
 
-from .terrain_grid import TerrainGrid
+from .terrain_grid import COURSE_GRID, TerrainGrid
 from .terramechanics.soil import SOIL_PRESETS, SoilParameters
 from .validation import bounded, invalid, is_int, positive
 
-__all__ = ["SoilMap", "drifts", "drift_soil_map", "FIRM_CRUST", "DRIFT_SAND", "MAX_SOILS"]
+__all__ = ["SoilMap", "SoilMapRecipe", "SOIL_MAP_RECIPES", "drifts", "drift_soil_map", "FIRM_CRUST",
+           "DRIFT_SAND", "MAX_SOILS"]
 
 #: Most soils of a map (the indices are uint8).
 MAX_SOILS = 256
@@ -169,3 +171,56 @@ def drift_soil_map(rng: np.random.Generator, grid: TerrainGrid, cover_fraction: 
     """A SoilMap of ``drift`` patches (index 1) in ``crust`` (index 0) (:func:`drifts`)."""
     indices = drifts(rng, grid, 0, 1, cover_fraction, patch_scale_m)
     return SoilMap(indices, (crust, drift), grid.cell_size_m, grid.origin_m)
+
+
+@dataclasses.dataclass(frozen=True)
+class SoilMapRecipe:
+    """Drift patches of ``drift`` soil in a ``crust`` (:func:`drift_soil_map`), drawn per
+    episode: frozen and hashable, a field of a frozen config.
+
+    Attributes:
+        grid: the map's :class:`~rover_env.terrain_grid.TerrainGrid`.
+        cover_fraction: share of the map under drift, in [0, 1].
+        patch_scale_m: smoothing scale of the patches [m] (> 0; :func:`drifts`).
+        crust, drift: the two soils (SoilParameters or names in ``SOIL_PRESETS``).
+    """
+
+    grid: TerrainGrid
+    cover_fraction: float = 0.3
+    patch_scale_m: float = 0.5
+    crust: SoilParameters | str = FIRM_CRUST
+    drift: SoilParameters | str = DRIFT_SAND
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.grid, TerrainGrid):
+            raise invalid("grid", self.grid, "must be a TerrainGrid")
+        object.__setattr__(self, "cover_fraction",
+                           bounded("cover_fraction", self.cover_fraction, 0.0, 1.0))
+        object.__setattr__(self, "patch_scale_m", positive("patch_scale_m", self.patch_scale_m))
+        for name in ("crust", "drift"):
+            value = getattr(self, name)
+            if isinstance(value, str):
+                if value not in SOIL_PRESETS:
+                    raise invalid(name, value, f"must be SoilParameters or one of "
+                                  f"{sorted(SOIL_PRESETS)}")
+                object.__setattr__(self, name, SOIL_PRESETS[value])
+            elif not isinstance(value, SoilParameters):
+                raise invalid(name, value, "must be SoilParameters or a preset name")
+
+    @property
+    def soils(self) -> tuple[SoilParameters, SoilParameters]:
+        """(crust, drift): index 0 and 1 of the maps this recipe builds."""
+        return self.crust, self.drift
+
+    def build(self, rng: np.random.Generator) -> SoilMap:
+        """The soil map of this recipe for the generator state ``rng``."""
+        return drift_soil_map(rng, self.grid, self.cover_fraction, self.patch_scale_m,
+                              self.crust, self.drift)
+
+
+#: Built-in soil-map recipes by name (``gym.make(..., soil_map=name)``), on the grid of the
+#: built-in height-map recipes: a third of the course under drift sand in patches about 1-2 m
+#: across, in the firm crust.
+SOIL_MAP_RECIPES: dict[str, SoilMapRecipe] = {
+    "drifts": SoilMapRecipe(COURSE_GRID),
+}

@@ -74,6 +74,17 @@ class Terrain(abc.ABC):
         """Nominal inclination of the terrain (0 for flat)."""
         return 0.0
 
+    @property
+    def uphill(self) -> np.ndarray:
+        """Unit vector of the slope frame's y (uphill along the mean surface, its contours
+        along +x); here the world's y, for a terrain without a mean slope."""
+        return np.array([0.0, 1.0, 0.0])
+
+    @property
+    def surface_normal(self) -> np.ndarray:
+        """Unit normal of the mean surface, the slope frame's z; here the world's z."""
+        return np.array([0.0, 0.0, 1.0])
+
     @staticmethod
     def _finish_body(body_id: int, client_id: int) -> int:
         """Give a new terrain body its friction and sandy colour."""

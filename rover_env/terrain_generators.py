@@ -18,12 +18,12 @@ import numpy as np
 
 from .height_map import HeightMapTerrain
 from .terrain import MAX_SLOPE_RAD
-from .terrain_grid import TerrainGrid
+from .terrain_grid import COURSE_GRID, TerrainGrid
 from .validation import bounded, finite, invalid, non_negative, pair, positive
 
 __all__ = ["plane", "craters", "sample_craters", "dunes", "rocks", "sample_rocks",
            "CraterField", "DuneField", "RockField", "TerrainRecipe",
-           "sample_power_law", "MAX_DUNE_LEE_SLOPE_DEG"]
+           "sample_power_law", "MAX_DUNE_LEE_SLOPE_DEG", "TERRAIN_RECIPES"]
 
 #: Steepest lee face a dune profile may have [deg]: the angle of repose of dry sand (30-35 deg;
 #: a slip face steeper than that avalanches).
@@ -372,3 +372,18 @@ class TerrainRecipe:
         """The terrain of this recipe for the generator state ``rng``."""
         return HeightMapTerrain(self.heights_m(rng), self.grid.cell_size_m, self.grid.origin_m,
                                 self.collision_cell_size_m)
+
+
+#: Built-in recipes by name (``gym.make(..., height_map=name)``). Their base slope is the
+#: episode's (the slope task replaces ``slope_deg``). Sized for the paper's rover (0.09 m
+#: wheels, 0.5 m wheelbase): craters 0.4 per m^2 up to 1.2 m across (0.24 m deep), dunes 5 cm high, 2 rocks per m^2
+#: up to 12 cm across (6 cm high, two thirds of a wheel radius); the dunes' crests run across
+#: the traverse (wind along +x).
+TERRAIN_RECIPES: dict[str, TerrainRecipe] = {
+    "cratered": TerrainRecipe(COURSE_GRID, craters=CraterField(0.4, (0.3, 1.2))),
+    "dunes": TerrainRecipe(COURSE_GRID, dunes=DuneField(1.5, 0.025)),
+    "rocky": TerrainRecipe(COURSE_GRID, rocks=RockField(2.0, (0.04, 0.12))),
+    "mixed": TerrainRecipe(COURSE_GRID, craters=CraterField(0.2, (0.3, 1.0)),
+                           dunes=DuneField(2.0, 0.015, direction_deg=60.0),
+                           rocks=RockField(1.0, (0.04, 0.10))),
+}

@@ -16,7 +16,7 @@ import numpy as np
 
 from .validation import finite, invalid, is_int, positive
 
-__all__ = ["TerrainGrid", "as_point"]
+__all__ = ["TerrainGrid", "as_point", "COURSE_GRID"]
 
 
 def as_point(name: str, value) -> tuple[float, float]:
@@ -130,3 +130,10 @@ class TerrainGrid:
         j0 = max(0, math.floor((centre_y_m - radius_m - y0) / c))
         j1 = min(self.ny, math.ceil((centre_y_m + radius_m - y0) / c) + 1)
         return slice(j0, max(j0, j1)), slice(i0, max(i0, i1))
+
+
+#: The grid of the built-in height-map and soil-map recipes: 10 m x 6 m at 5 cm, x in
+#: [-2.5, 7.5], y in [-3, 3] m, which holds the slope task's default course (3 m traverse,
+#: goal offset +- 0.5 m, corridor +- 1 m) with a margin on every side. At 5 cm a wheel of
+#: 0.065-0.09 m radius spans 3-4 cells.
+COURSE_GRID = TerrainGrid.from_size((10.0, 6.0), 0.05, origin_m=(-2.5, -3.0))

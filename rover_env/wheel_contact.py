@@ -37,6 +37,7 @@ from typing import NamedTuple
 import numpy as np
 
 from .rovers import DEFAULT_ROVER
+from .soil_map import SoilMap
 from .terramechanics.contact_model import PAPER_MODEL, ContactModel, resolve_contact_model
 from .terramechanics.forces import (
     N_KERNEL_PARAMETERS,
@@ -393,6 +394,7 @@ class WheelSoilContact:
             row += [SLIP_DAMPING_SCHEMES[slip_damping_scheme], slip_damping_mass_kg]
         self._sim_rows = np.tile(np.array(row, dtype=float), (self.n_wheels, 1))
         self.soil = soil
+        self.soil_map = None
         self.reset()
 
     @property
@@ -417,6 +419,30 @@ class WheelSoilContact:
         #: Each wheel's soil parameters, a row of the contact step's ``soil_rows``.
         self._soil_rows = np.tile(kernel_parameters(soil, self._wheel, self.gravity_m_s2,
                                                     self._model), (self.n_wheels, 1))
+
+    @property
+    def soil_map(self) -> SoilMap | None:
+        """Which soil lies where (:class:`~rover_env.soil_map.SoilMap`), or None: :attr:`soil`
+        under every wheel. With a map each wheel takes, at every step, the soil of the map's
+        node nearest to its centre (:meth:`mapped_soil_rows`); :attr:`soil` is then only the
+        nominal one (static sinkage at a reset)."""
+        return self._soil_map
+
+    @soil_map.setter
+    def soil_map(self, soil_map: SoilMap | None) -> None:
+        if soil_map is not None and not isinstance(soil_map, SoilMap):
+            raise ValueError(f"soil_map must be a SoilMap or None, got {soil_map!r}")
+        self._soil_map = soil_map
+        self._map_rows = None if soil_map is None else np.stack(
+            [kernel_parameters(soil, self._wheel, self.gravity_m_s2, self._model)
+             for soil in soil_map.soils])
+
+    def mapped_soil_rows(self, x_m: np.ndarray, y_m: np.ndarray) -> np.ndarray | None:
+        """The soil rows (len(x_m), ``N_KERNEL_PARAMETERS``) of the soil map's soils under
+        wheel centres at world (x, y); None without a soil map."""
+        if self._soil_map is None:
+            return None
+        return self._map_rows[self._soil_map.index_at(x_m, y_m)]
 
     def reset(self) -> None:
         """Zero the slip states (wheels at rest, soil undeformed sideways) and the telemetry."""
@@ -484,8 +510,10 @@ class WheelSoilContact:
         of each wheel in the world frame; ``normal`` (N, 3) and ``ground_m`` (N,): the terrain
         under each wheel centre. The contact state is in :attr:`telemetry` afterwards.
         """
+        mapped = self.mapped_soil_rows(link_states[:, 0], link_states[:, 1])
         force, torque, tel = wheel_contact(link_states, normal, ground_m, self._slip,
-                                           self._tan_beta, self._sim_rows, self._soil_rows,
+                                           self._tan_beta, self._sim_rows,
+                                           self._soil_rows if mapped is None else mapped,
                                            QUADRATURE_TABLE)
         self.set_step_result(tel[N_TELEMETRY], tel[N_TELEMETRY + 1], tel[:N_TELEMETRY])
         return force, torque

@@ -243,7 +243,7 @@ def test_a_coarser_collision_grid_spans_the_map():
     # the coarse body follows the 1.5 m / 2 m sinusoids to a few mm
     assert np.abs(_ray_heights(coarse, x, y) - t.height_m(x, y)).max() < 0.01
     big = HeightMapTerrain(np.zeros((1001, 1001), dtype=np.float32), 0.05)
-    assert big.collision_cell_size_m == pytest.approx(0.15)
+    assert big.collision_cell_size_m == pytest.approx(0.30)  # stride 6: 167 x 167 nodes
     nyc, nxc = big.collision_grid()[0].shape
     assert nxc * nyc <= MAX_COLLISION_NODES
 

@@ -145,8 +145,8 @@ def test_export_a_checkpoint_with_its_statistics(tmp_path):
 def test_benchmark_reports_the_env_step_ratio_of_case_c_at_12_rpm():
     import math
 
-    from train.benchmarks import env_step as benchmark
     from rover_env.action_scaling import PAPER_WHEEL_SPEED_RAD_S, ActionScaling
+    from train.benchmarks import env_step as benchmark
 
     steer, wheels = ActionScaling().commands(benchmark.CASE_C_ACTION)
     np.testing.assert_allclose(np.degrees(steer), 15.0, rtol=1e-6)
@@ -170,10 +170,10 @@ def test_benchmark_reports_the_env_step_ratio_of_case_c_at_12_rpm():
 def test_benchmark_pybullet_io_leaves_the_simulation_untouched():
     import math
 
-    from train.benchmarks import env_step as benchmark
     from rover_env.sim import RoverSim
     from rover_env.terrain import SlopeTerrain
     from rover_env.terramechanics import SOIL_PRESETS
+    from train.benchmarks import env_step as benchmark
 
     sim = RoverSim(SlopeTerrain(math.radians(10.0)), SOIL_PRESETS["ishigami_lunar_simulant"])
     try:
@@ -204,10 +204,10 @@ def test_benchmark_shared_world_steps_each_rover_as_its_own_world_would():
 
     import pybullet as p
 
-    from train.benchmarks import env_step as benchmark
     from rover_env.sim import RoverSim
     from rover_env.terrain import SlopeTerrain
     from rover_env.terramechanics import SOIL_PRESETS
+    from train.benchmarks import env_step as benchmark
 
     sim = RoverSim(SlopeTerrain(math.radians(10.0)), SOIL_PRESETS["ishigami_lunar_simulant"])
     try:

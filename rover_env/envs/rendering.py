@@ -17,6 +17,7 @@ import numpy as np
 from ..camera import CourseMarkings, chase_camera, point_gui_camera, render_rgb
 from ..config import RenderConfig, TaskConfig
 from ..sim import RoverSim, quat_to_matrix
+from ..terrain import SlopeTerrain
 from .task import Episode
 
 __all__ = ["EnvRenderer", "display_available"]
@@ -49,8 +50,10 @@ class EnvRenderer:
 
     def draw_course(self, sim: RoverSim, episode: Episode, task: TaskConfig) -> None:
         """Draw the episode's course (grid, corridor, goal line and disc) on the sim's ground,
-        once the rover is placed; nothing without a render mode."""
-        if self.config.mode is None:
+        once the rover is placed; nothing without a render mode, nor on a height map (the
+        markings are flat patches on the plane: the map's own heightfield body shows)."""
+        if self.config.mode is None or not isinstance(sim.terrain, SlopeTerrain):
+            self.markings = None
             return
         self.markings = CourseMarkings(
             sim.client_id, sim.terrain, sim.terrain_id, start_x_m=episode.start_x_m,

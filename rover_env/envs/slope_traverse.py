@@ -360,6 +360,7 @@ class RoverSlopeTraverseEnv(gym.Env, EzPickle):
             # the terrain object
             self.sim.rebuild(episode.terrain)
         self.sim.soil = episode.soil  # RoverSim reads .soil at every physics step (and in reset)
+        self.sim.soil_map = episode.soil_map  # with a map, the soil under each wheel instead
         self.sim.deformation = self.rut_grid  # (cleared by sim.reset)
         # The slope frame's y is measured along the surface; the sim places the rover at world
         # (x, y) with y horizontal, hence the cosine.

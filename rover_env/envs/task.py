@@ -82,7 +82,10 @@ import math
 import numpy as np
 
 from ..config import EnvConfig, TaskConfig, scaled_soil
-from ..terrain import SlopeTerrain
+from ..height_map import HeightMapTerrain
+from ..soil_map import SoilMap, SoilMapRecipe
+from ..terrain import SlopeTerrain, Terrain
+from ..terrain_generators import TerrainRecipe
 from ..terramechanics import SoilParameters
 from ..traction import traction_margin
 from ..undulating_terrain import UndulatingSlopeTerrain
@@ -133,7 +136,16 @@ class Episode:
     #: Phase of the rough slope's undulation (0 on a uniform slope).
     undulation_phase_rad: float
     #: The ground the wheels' soil contact reads.
-    terrain: SlopeTerrain = dataclasses.field(compare=False, repr=False)
+    terrain: Terrain = dataclasses.field(compare=False, repr=False)
+    #: Which soil lies where (the config's soil map, or the episode's draw of its recipe);
+    #: None: ``soil`` everywhere.
+    soil_map: SoilMap | None = dataclasses.field(default=None, compare=False, repr=False)
+
+
+def _child(rng: np.random.Generator) -> np.random.Generator:
+    """A generator seeded by one draw of ``rng`` (a map's own stream: its size does not shift
+    the draws after it)."""
+    return np.random.default_rng(int(rng.integers(2**63)))
 
 
 class BogDownDetector:
@@ -218,20 +230,28 @@ class SlopeTraverseTask:
 
     def nominal_episode(self) -> Episode:
         """The episode of ``randomize=False``: nominal slope and soil, goal straight ahead,
-        start at the origin heading +x."""
-        slope_deg, soil = self.config.terrain.slope_deg, self.config.soil.nominal
-        return Episode(slope_deg, soil, self.traction_margin(slope_deg, soil),
-                       self.config.task.goal_distance_m, 0.0, 0.0, 0.0, 0.0, 0.0,
-                       self._terrain(slope_deg, 0.0))
+        start at the origin heading +x; a height-map or soil-map recipe drawn from a
+        generator of seed 0 (a reset draws them from the env's)."""
+        slope_deg, soil = self._fixed_slope_deg(), self.config.soil.nominal
+        return self._with_maps(Episode(slope_deg, soil, self.traction_margin(slope_deg, soil),
+                                       self.config.task.goal_distance_m, 0.0, 0.0, 0.0, 0.0,
+                                       0.0, self._terrain(slope_deg, 0.0)),
+                               np.random.default_rng(0))
 
     def draw_episode(self, rng: np.random.Generator) -> Episode:
         """The episode of the next reset. Without ``randomize`` the nominal one (no draw);
         with it, in this fixed order (so that a seed always gives the same episode): slope and
         soil, redrawn until their traction margin is in ``traction_margin_range``; goal y;
-        start x, y; start yaw; the undulation phase (rough slopes only)."""
+        start x, y; start yaw; the undulation phase (rough slopes only). Then, randomizing or
+        not, a height-map recipe's map and a soil-map recipe's map, each from one draw of a
+        seed for its own generator (none for the default flat-slope config)."""
         task = self.config.task
         if not task.randomize:
-            return self.nominal_episode()
+            slope_deg, soil = self._fixed_slope_deg(), self.config.soil.nominal
+            return self._with_maps(
+                Episode(slope_deg, soil, self.traction_margin(slope_deg, soil),
+                        task.goal_distance_m, 0.0, 0.0, 0.0, 0.0, 0.0,
+                        self._terrain(slope_deg, 0.0)), rng)
         slope_deg, soil, margin = self._draw_slope_and_soil_in_margin(rng)
         goal_y = float(rng.uniform(-task.goal_offset_range_m, task.goal_offset_range_m))
         xy_noise_m, yaw_noise_deg = task.start_pose_noise
@@ -239,8 +259,26 @@ class SlopeTraverseTask:
         yaw0 = math.radians(float(rng.uniform(-yaw_noise_deg, yaw_noise_deg)))
         rough = self.config.terrain.slope_undulation_deg > 0.0
         phase = float(rng.uniform(0.0, 2.0 * math.pi)) if rough else 0.0
-        return Episode(slope_deg, soil, margin, task.goal_distance_m, goal_y, x0, y0, yaw0, phase,
-                       self._terrain(slope_deg, phase))
+        return self._with_maps(Episode(slope_deg, soil, margin, task.goal_distance_m, goal_y, x0,
+                                       y0, yaw0, phase, self._terrain(slope_deg, phase)), rng)
+
+    def _fixed_slope_deg(self) -> float:
+        """The slope without a draw: a fixed height map's own (along y), else ``slope_deg``."""
+        height_map = self.config.terrain.height_map
+        if isinstance(height_map, HeightMapTerrain):
+            return abs(math.degrees(height_map.slope_along_y_rad))
+        return self.config.terrain.slope_deg
+
+    def _with_maps(self, episode: Episode, rng: np.random.Generator) -> Episode:
+        """``episode`` on the config's maps: a height-map recipe built at the episode's slope
+        and a soil-map recipe, each from a generator seeded by one draw of ``rng``."""
+        height_map, soil_map = self.config.terrain.height_map, self.config.soil.soil_map
+        if isinstance(height_map, TerrainRecipe):
+            recipe = dataclasses.replace(height_map, slope_deg=episode.slope_deg)
+            episode = dataclasses.replace(episode, terrain=recipe.build(_child(rng)))
+        if isinstance(soil_map, SoilMapRecipe):
+            soil_map = soil_map.build(_child(rng))
+        return episode if soil_map is None else dataclasses.replace(episode, soil_map=soil_map)
 
     def _draw_slope_and_soil_in_margin(self, rng: np.random.Generator
                                        ) -> tuple[float, SoilParameters, float]:
@@ -260,10 +298,11 @@ class SlopeTraverseTask:
 
     def _draw_slope_and_soil(self, rng: np.random.Generator) -> tuple[float, SoilParameters]:
         """One draw of the slope [deg] and soil (uniform, in a fixed order: slope, each soil
-        factor, n1)."""
+        factor, n1); a fixed height map keeps its own slope."""
         terrain, soil_config = self.config.terrain, self.config.soil
-        slope_deg = terrain.slope_deg
-        if terrain.slope_deg_range is not None:
+        slope_deg = self._fixed_slope_deg()
+        if terrain.slope_deg_range is not None and not isinstance(terrain.height_map,
+                                                                  HeightMapTerrain):
             slope_deg = float(rng.uniform(*terrain.slope_deg_range))
         ranges = soil_config.effective_ranges
         factors = {k: float(rng.uniform(lo, hi)) for k, (lo, hi) in ranges.items()}
@@ -275,8 +314,12 @@ class SlopeTraverseTask:
             soil = dataclasses.replace(soil, n1=float(rng.uniform(*soil_config.n1_range)))
         return slope_deg, soil
 
-    def _terrain(self, slope_deg: float, phase_rad: float) -> SlopeTerrain:
+    def _terrain(self, slope_deg: float, phase_rad: float) -> Terrain:
+        """The ground of an episode: a fixed height map, else the (undulating) slope (a
+        height-map recipe replaces it in :meth:`_with_maps`)."""
         terrain = self.config.terrain
+        if isinstance(terrain.height_map, HeightMapTerrain):
+            return terrain.height_map
         if terrain.slope_undulation_deg > 0.0:
             return UndulatingSlopeTerrain(math.radians(slope_deg),
                                           math.radians(terrain.slope_undulation_deg),
