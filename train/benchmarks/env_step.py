@@ -19,6 +19,8 @@ of the native vector env (:mod:`rover_env.vector`) at 16 sub-envs,
 ``vector_env_step_to_bare_step_ratio`` (the median vector step over 16, same bare step); and
 the env step with ``deformable_terrain=True`` (``deformable_env_step_ms``) with its ratio to
 the same env without it, the two stepped alternately (``deformable_to_plain_env_step_ratio``);
+the env step on the same slope as a featureless height map against the plane, stepped
+alternately (``height_map_to_plane_env_step_ratio``: the wheels' height and normal lookup);
 ``decomposition_in_bare_steps``: both env steps split into ``stepSimulation``, the other
 PyBullet calls, the compiled wheel-soil step (batched over the 16 rovers' wheels in the vector
 env, ``batched_contact_kernel_us_per_rover``) and the Python rest (:func:`decomposition`);
@@ -281,12 +283,11 @@ def env_step_ms(steps: int = 1000, physics_dt_s: float = DEFAULT_PHYSICS_DT_S) -
         env.close()
 
 
-def deformable_env_step_ms(steps: int = 1000, physics_dt_s: float = DEFAULT_PHYSICS_DT_S
-                           ) -> tuple[float, float]:
-    """Median wall time [ms] of one env step as :func:`env_step_ms` measures it, without and
-    with ``deformable_terrain=True`` (rover_env.deformable_terrain), the two envs stepped
-    alternately in the same run so that both see the same machine load."""
-    envs = [_case_c_env(physics_dt_s), _case_c_env(physics_dt_s, deformable_terrain=True)]
+def paired_env_step_ms(steps: int, physics_dt_s: float, **kwargs) -> tuple[float, float]:
+    """Median wall time [ms] of one env step as :func:`env_step_ms` measures it, of the
+    default env and of the env with ``kwargs``, the two stepped alternately in the same run so
+    that both see the same machine load."""
+    envs = [_case_c_env(physics_dt_s), _case_c_env(physics_dt_s, **kwargs)]
     try:
         for env in envs:
             env.reset(seed=0)
@@ -298,11 +299,29 @@ def deformable_env_step_ms(steps: int = 1000, physics_dt_s: float = DEFAULT_PHYS
                 times[k, i] = time.perf_counter() - t0
                 if terminated or truncated:
                     env.reset()
-        plain, deformable = np.median(times, axis=1) * 1e3
-        return float(plain), float(deformable)
+        plain, other = np.median(times, axis=1) * 1e3
+        return float(plain), float(other)
     finally:
         for env in envs:
             env.close()
+
+
+def deformable_env_step_ms(steps: int = 1000, physics_dt_s: float = DEFAULT_PHYSICS_DT_S
+                           ) -> tuple[float, float]:
+    """:func:`paired_env_step_ms` of ``deformable_terrain=True`` (rover_env.deformable_terrain):
+    (plain, deformable) [ms]."""
+    return paired_env_step_ms(steps, physics_dt_s, deformable_terrain=True)
+
+
+def height_map_env_step_ms(steps: int = 1000, physics_dt_s: float = DEFAULT_PHYSICS_DT_S
+                           ) -> tuple[float, float]:
+    """:func:`paired_env_step_ms` of the same 10 deg slope as a featureless height map (the
+    built-in recipes' 10 m x 6 m grid at 5 cm): (plane, height map) [ms], the cost of the
+    height and normal lookup under the wheels against the plane's."""
+    from rover_env.terrain_generators import TerrainRecipe
+    from rover_env.terrain_grid import COURSE_GRID
+
+    return paired_env_step_ms(steps, physics_dt_s, height_map=TerrainRecipe(COURSE_GRID))
 
 
 #: Sub-envs of the vector env measured for ``vector_env_step_to_bare_step_ratio``.
@@ -383,6 +402,10 @@ def main(argv=None) -> dict:
     plain_ms, deformable_ms = deformable_env_step_ms(args.env_steps, args.physics_dt)
     result["deformable_env_step_ms"] = deformable_ms
     result["deformable_to_plain_env_step_ratio"] = deformable_ms / plain_ms
+    # the height-map lookup against the plane's, stepped alternately
+    plane_ms, map_ms = height_map_env_step_ms(args.env_steps, args.physics_dt)
+    result["height_map_env_step_ms"] = map_ms
+    result["height_map_to_plane_env_step_ratio"] = map_ms / plane_ms
     if args.profile:
         result["profile"] = profile_env_step(args.profile_steps, args.physics_dt)
     print(json.dumps(result, indent=2))
