@@ -12,7 +12,7 @@ and quoting the value):
 | `terrain` | :class:`TerrainConfig` | the ground's shape and memory: ``slope_deg``, ``slope_deg_range``, ``slope_undulation_deg``, ``slope_undulation_wavelength_m``, ``deformable_terrain`` (``deformable``), ``height_map`` |
 | `soil`    | :class:`SoilConfig`    | the soil and the wheel-soil model: ``soil`` (``nominal``), ``soil_ranges`` (``ranges``), ``n1_range``, ``contact_model``, ``soil_map`` |
 | `task`    | :class:`TaskConfig`    | the episode: ``randomize``, ``start_pose_noise``, ``goal_offset_range_m``, ``goal_distance_m``, ``goal_tolerance_m``, ``corridor_half_width_m``, ``max_tilt_deg``, the ``bog_*`` rule, ``control_period_s``, ``traction_margin_range``, ``reward_weights`` |
-| `sensing` | :class:`SensingConfig` | the sensor noise: ``sensing`` (``noise``) |
+| `sensing` | :class:`SensingConfig` | the sensor noise and the height scan: ``sensing`` (``noise``), ``height_scan`` |
 | `sim`     | :class:`~rover_env.sim.SimConfig` | the simulation's numerical settings (by default the rover's, ``SimConfig.for_rover``): ``physics_dt_s`` (``sim.physics_dt_s``, stored there only) and ``sim_config`` (its other fields) |
 | `render`  | :class:`RenderConfig`  | ``render_mode`` (``mode``), ``render_width`` (``width``), ``render_height`` (``height``) |
 
@@ -130,6 +130,7 @@ ranges keep the env from hanging (``physics_dt_s``, ``control_period_s``), overf
 | Parameter               | Type                      | Default                     | Description |
 |-------------------------|---------------------------|-----------------------------|-------------|
 | `sensing`               | str or SensorNoise        | "ideal"                     | Sensor noise and visual-odometry delay on the observation: "ideal", "realistic", "strong" (`SENSOR_PRESETS`) or a `SensorNoise` |
+| `height_scan`           | HeightScan, bool or None  | None                        | Append an egocentric height scan to the observation (`rover_env.height_scan.HeightScan`; True: 9 x 9 points 0.15 m apart centred 0.4 m ahead), heights relative to the ground under the base, with the sensing's `height_scan_std_m` noise |
 
 ### sim
 
@@ -166,6 +167,7 @@ from .action_scaling import (
 )
 from .deformable_terrain import check_grid_size, grid_bounds_m
 from .height_map import HeightMapTerrain
+from .height_scan import HeightScan
 from .rovers import DEFAULT_ROVER, ROVERS, RoverSpec
 from .sensing import SENSOR_PRESETS, SensorNoise
 from .sim import (
@@ -777,12 +779,22 @@ class TaskConfig(_Section):
 class SensingConfig(_Section):
     """What the observation's sensors add to the exact values (:mod:`rover_env.sensing`): the
     :class:`~rover_env.sensing.SensorNoise` ``noise`` (keyword ``sensing``); ``name`` is its
-    preset name when given by name (a label)."""
+    preset name when given by name (a label). ``height_scan``: the egocentric height scan
+    appended to the observation (:class:`~rover_env.height_scan.HeightScan`), or None."""
 
     noise: SensorNoise | str = _keyword("ideal", "sensing")
+    height_scan: HeightScan | bool | None = None
     name: str | None = _label()
 
     def __post_init__(self) -> None:
+        scan = self.height_scan
+        if scan is True:
+            self._put("height_scan", HeightScan())
+        elif scan is False or scan is None:
+            self._put("height_scan", None)
+        elif not isinstance(scan, HeightScan):
+            raise invalid("height_scan", scan, "must be a HeightScan, True (the default "
+                          "scan), False or None")
         noise = self.noise
         if isinstance(noise, SensorNoise):
             self._put("name", self.name if self.name is not None

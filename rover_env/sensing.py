@@ -43,6 +43,8 @@ class SensorNoise:
         odometry_delay_s: age of the VO quantities [s], at most ``MAX_ODOMETRY_DELAY_S``.
         gravity_std: IMU gravity direction, each component of the unit vector [-].
         angular_rate_std_rad_s: gyro, each axis [rad/s].
+        height_scan_std_m: each point of the height scan, when the env has one
+            (:mod:`rover_env.height_scan`) [m].
     """
 
     velocity_std_m_s: float = 0.0
@@ -51,6 +53,7 @@ class SensorNoise:
     odometry_delay_s: float = 0.0
     gravity_std: float = 0.0
     angular_rate_std_rad_s: float = 0.0
+    height_scan_std_m: float = 0.0
 
     def __post_init__(self) -> None:
         for f in dataclasses.fields(self):
@@ -77,15 +80,18 @@ class SensorNoise:
 #: ``ideal``: the simulator's exact values. ``realistic``: a VO rover of this size at 0.1 m/s
 #: (VO velocity good to about 5% of the travel speed, updated at about 3 Hz, i.e. 0.3 s old; slip
 #: ratio to +-0.05 and slip angle to +-2 deg; a MEMS IMU). ``strong``: twice the noise and the
-#: delay (poor texture, fewer features), for the held-out condition.
+#: delay (poor texture, fewer features), for the held-out condition. The height scan's noise:
+#: 1 cm (strong: 2 cm) per point, a stereo elevation map's error at 1-2 m range.
 SENSOR_PRESETS: dict[str, SensorNoise] = {
     "ideal": SensorNoise(),
     "realistic": SensorNoise(velocity_std_m_s=0.005, slip_ratio_std=0.05,
                              slip_angle_std_rad=math.radians(2.0), odometry_delay_s=0.3,
-                             gravity_std=0.005, angular_rate_std_rad_s=0.002),
+                             gravity_std=0.005, angular_rate_std_rad_s=0.002,
+                             height_scan_std_m=0.01),
     "strong": SensorNoise(velocity_std_m_s=0.01, slip_ratio_std=0.1,
                           slip_angle_std_rad=math.radians(4.0), odometry_delay_s=0.6,
-                          gravity_std=0.01, angular_rate_std_rad_s=0.004),
+                          gravity_std=0.01, angular_rate_std_rad_s=0.004,
+                          height_scan_std_m=0.02),
 }
 
 

@@ -154,3 +154,54 @@ def test_check_env_passes_on_maps():
     env = gym.make(ENV_ID, height_map="mixed", soil_map="drifts")
     check_env(env.unwrapped, skip_render_check=True)
     env.close()
+
+
+# ---------------------------------------------------------------------- the height scan
+def test_the_height_scan_reads_the_plane_in_the_heading_frame():
+    """On a uniform 10 deg slope heading +x the scan rises to the left (uphill, +y) by
+    tan(10 deg) per metre and is level along the heading; turned to heading +y it rises
+    ahead instead."""
+    from rover_env.height_scan import HeightScan
+
+    scan = HeightScan(rows=3, cols=5, spacing_m=0.2, ahead_m=0.5)
+    slope = SlopeTerrain(math.radians(10.0))
+    x, y = scan.points_heading_frame_m()
+    assert x[0] == pytest.approx(0.7) and x[-1] == pytest.approx(0.3)  # farthest row first
+    assert y[0] == pytest.approx(0.4) and y[4] == pytest.approx(-0.4)  # each row left to right
+    np.testing.assert_allclose(scan.read(slope, (1.0, 0.5), 0.0), y * math.tan(math.radians(10)),
+                               atol=1e-12)
+    np.testing.assert_allclose(scan.read(slope, (1.0, 0.5), math.pi / 2),
+                               x * math.tan(math.radians(10)), atol=1e-12)
+    with pytest.raises(ValueError, match="rows"):
+        HeightScan(rows=0)
+    with pytest.raises(ValueError, match="spacing_m"):
+        HeightScan(spacing_m=-0.1)
+
+
+def test_the_height_scan_joins_the_observation_with_the_sensing_noise():
+    from rover_env.envs.observation import observation_layout, observation_table
+    from rover_env.height_scan import HeightScan
+
+    plain = gym.make(ENV_ID)
+    env = gym.make(ENV_ID, height_scan=True, height_map="rocky")
+    assert env.observation_space.shape == (plain.observation_space.shape[0] + 81,)
+    spec = env.unwrapped.config.rover.spec
+    start, stop = observation_layout(observation_table(spec, HeightScan()))["height_scan_m"]
+    obs, _ = env.reset(seed=2)
+    pose = env.unwrapped.sim.pose()
+    heading = env.unwrapped.sim.slope_frame(pose)["yaw_rad"]
+    exact = HeightScan().read(env.unwrapped.sim.terrain, pose.position_m[:2], heading)
+    np.testing.assert_allclose(obs[start:stop], exact, atol=5e-3)  # the rover's yaw ~ 0
+    # the rest is the observation of the same env without the scan, exactly
+    no_scan = gym.make(ENV_ID, height_map="rocky")
+    np.testing.assert_array_equal(obs[:start], no_scan.reset(seed=2)[0])
+    no_scan.close()
+    noisy = gym.make(ENV_ID, height_scan=True, sensing="realistic")
+    a, b = noisy.reset(seed=5)[0], noisy.reset(seed=5)[0]
+    np.testing.assert_array_equal(a, b)
+    ideal_scan = gym.make(ENV_ID, height_scan=True).reset(seed=5)[0][start:stop]
+    err = a[start:stop] - ideal_scan
+    assert 0.003 < float(np.std(err)) < 0.03  # 1 cm per point
+    check_env(env.unwrapped, skip_render_check=True)
+    for e in (plain, env, noisy):
+        e.close()

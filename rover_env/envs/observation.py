@@ -37,6 +37,10 @@ tests check the rows below against it).
 | 20-23 | slip ratio estimate FL, FR, RL, RR                      | -1    | 1    | -     |
 | 24-27 | slip angle estimate FL, FR, RL, RR                      | -pi/2 | pi/2 | rad   |
 
+With ``height_scan`` (:class:`~rover_env.height_scan.HeightScan`, off by default) the
+``height_scan_m`` block follows: ``rows x cols`` ground heights around the rover in its
+heading frame relative to the ground under it (m, +-inf; 81 values for the default scan).
+
 The gravity direction and body rates are what an IMU gives; the goal comes from the
 rover's localization. Slip ratio and slip angle are the per-wheel slip states the soil
 model sees (relaxed versions of ``s = (r w - v_x) / max(r w, v_x)`` and
@@ -70,9 +74,11 @@ from typing import NamedTuple
 import numpy as np
 from gymnasium import spaces
 
+from ..height_scan import HeightScan
 from ..rovers import DEFAULT_ROVER, RoverSpec
 from ..sensing import Sensors
 from ..sim import RoverPose, RoverSim, WheelTelemetry, quat_to_matrix
+from ..terrain import Terrain
 from .task import Episode
 
 __all__ = [
@@ -102,11 +108,14 @@ class ObservationBlock(NamedTuple):
 
 _INF = math.inf
 
-def observation_table(rover: RoverSpec = DEFAULT_ROVER) -> tuple[ObservationBlock, ...]:
+def observation_table(rover: RoverSpec = DEFAULT_ROVER, height_scan: HeightScan | None = None
+                      ) -> tuple[ObservationBlock, ...]:
     """The observation of a rover, block by block, in vector order (the module docstring's
     table describes each): the steering angles of its steering wheels, then per wheel its spin
-    rate, slip ratio and slip angle."""
+    rate, slip ratio and slip angle; with a ``height_scan``, its points last."""
     steered, wheels = rover.n_steered, rover.n_wheels
+    scan = () if height_scan is None else (
+        ObservationBlock("height_scan_m", height_scan.size, -_INF, _INF),)
     return (
         ObservationBlock("gravity_body", 3, -1.0, 1.0),
         ObservationBlock("linear_velocity_body_m_s", 3, -_INF, _INF),
@@ -117,7 +126,7 @@ def observation_table(rover: RoverSpec = DEFAULT_ROVER) -> tuple[ObservationBloc
         ObservationBlock("goal_distance_m", 1, 0.0, _INF),
         ObservationBlock("slip_ratio", wheels, -1.0, 1.0),
         ObservationBlock("slip_angle_rad", wheels, -math.pi / 2, math.pi / 2),
-    )
+    ) + scan
 
 
 #: The default rover's observation, block by block, in vector order.
@@ -142,9 +151,10 @@ OBSERVATION_INDEX: Mapping[str, slice] = MappingProxyType(
 OBSERVATION_SIZE: int = sum(block.size for block in OBSERVATION_TABLE)
 
 
-def observation_space(rover: RoverSpec = DEFAULT_ROVER) -> spaces.Box:
-    """The float32 Box of the bounds of the rover's table."""
-    table = observation_table(rover)
+def observation_space(rover: RoverSpec = DEFAULT_ROVER, height_scan: HeightScan | None = None
+                      ) -> spaces.Box:
+    """The float32 Box of the bounds of the rover's table (with the height scan's block)."""
+    table = observation_table(rover, height_scan)
     low = np.concatenate([np.full(b.size, b.low) for b in table])
     high = np.concatenate([np.full(b.size, b.high) for b in table])
     return spaces.Box(low.astype(np.float32), high.astype(np.float32), dtype=np.float32)
@@ -223,12 +233,14 @@ def step_info(state: StepState, sim: RoverSim, episode: Episode, reward_info: di
 
 def observe(rng: np.random.Generator, sensors: Sensors, body: BodyKinematics, frame: dict,
             telemetry: WheelTelemetry, steering_angle_rad: np.ndarray, goal_x_m: float,
-            goal_y_m: float) -> np.ndarray:
+            goal_y_m: float, scan: tuple[HeightScan, Terrain, RoverPose] | None = None
+            ) -> np.ndarray:
     """The observation vector (float32, table order) of one control step.
 
     ``sensors`` turns the exact gravity, body rates and slip states into estimates (noise from
     ``rng``, the visual-odometry delay line advanced by one step); ``frame`` is the sim's slope
-    frame (x, y, yaw of the rover); the goal vector is in the body heading frame.
+    frame (x, y, yaw of the rover); the goal vector is in the body heading frame. ``scan``:
+    the height scan, the terrain and the pose it reads, its noise drawn last.
     """
     gravity, velocity, angular_velocity, slip_ratio, slip_angle = sensors.read(
         rng, body.gravity_body, body.velocity_body_m_s, body.angular_velocity_body_rad_s,
@@ -247,4 +259,11 @@ def observe(rng: np.random.Generator, sensors: Sensors, body: BodyKinematics, fr
         "slip_ratio": np.clip(slip_ratio, -1.0, 1.0),
         "slip_angle_rad": slip_angle,
     }
-    return np.concatenate([blocks[b.name] for b in OBSERVATION_TABLE]).astype(np.float32)
+    parts = [blocks[b.name] for b in OBSERVATION_TABLE]
+    if scan is not None:
+        height_scan, terrain, pose = scan
+        heading = quat_to_matrix(pose.orientation_xyzw)[:, 0]
+        parts.append(height_scan.read(terrain, pose.position_m[:2],
+                                      math.atan2(heading[1], heading[0]), rng,
+                                      sensors.noise.height_scan_std_m))
+    return np.concatenate(parts).astype(np.float32)

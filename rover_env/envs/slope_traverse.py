@@ -108,8 +108,8 @@ class RoverSlopeTraverseEnv(gym.Env, EzPickle):
 
     ``Box(low, high, (28,), float32)`` for the paper's rover, ``(34,)`` for the six-wheeler:
     gravity and velocities in the body frame, steering angles, wheel speeds, the goal in the
-    rover's frame, per-wheel slip ratio and slip angle; the table (units, bounds, ``sensing``)
-    is the Observation Space of :mod:`rover_env.envs.observation`, which builds the space.
+    rover's frame, per-wheel slip ratio and slip angle (then an optional ``height_scan``); the
+    table is the Observation Space of :mod:`rover_env.envs.observation`, which builds it.
 
     ## Rewards, Starting State, Episode End
 
@@ -134,18 +134,18 @@ class RoverSlopeTraverseEnv(gym.Env, EzPickle):
 
     Keyword arguments and ``config`` are the same settings (``EnvConfig.from_kwargs(**kwargs)``,
     ``cfg.to_kwargs()``); ``config`` beside either of the others is a ``ValueError``. Settings:
-    ``env.unwrapped.config``, by section (``config.terrain.slope_deg``, ...). With a ``condition`` (:mod:`rover_env.envs.families`),
-    ``reset(seed=s)`` plays exactly the episode ``reset(seed=s)`` of an env made from
-    ``condition.env_kwargs(s)``, whatever the env played before; ``env.unwrapped.condition`` is
-    the :class:`~rover_env.conditions.Condition` (else None), ``env.unwrapped.episode_family``
-    and ``info["condition_family"]`` the episode's family, ``env.unwrapped.config`` its config.
+    ``env.unwrapped.config``, by section (``config.terrain.slope_deg``, ...). With a
+    ``condition`` (:mod:`rover_env.envs.families`), ``reset(seed=s)`` plays exactly the episode
+    ``reset(seed=s)`` of an env made from ``condition.env_kwargs(s)``, whatever the env played
+    before; ``env.unwrapped.condition`` is the :class:`~rover_env.conditions.Condition` (else
+    None), ``env.unwrapped.episode_family`` and ``info["condition_family"]`` the episode's
+    family, ``env.unwrapped.config`` its config.
 
     ## Copies
 
-    ``pickle``, ``copy.copy`` and ``copy.deepcopy`` give a new env built from the same
-    arguments (``config.to_kwargs()``, or the condition name and its overriding keyword
-    arguments, through ``gymnasium.utils.EzPickle``) and spec, with its own PyBullet client,
-    before its first ``reset()``: a PyBullet client cannot be shared or serialized.
+    ``pickle``, ``copy.copy`` and ``copy.deepcopy`` give a new env of the same arguments
+    (``config.to_kwargs()`` or the condition and its overrides, by ``gymnasium.utils.EzPickle``)
+    and spec, with its own PyBullet client, before its first ``reset()``.
 
     ## Version History
 
@@ -153,13 +153,12 @@ class RoverSlopeTraverseEnv(gym.Env, EzPickle):
       speed (``nominal_wheel_speed_rad_s``, the paper's 12 rpm; in v0 action 0 was 0 rad/s),
       and each wheel gets the full wrench of the soil stresses (the lateral stresses' aligning
       and overturning moments and the resisting torque about the ground-plane lateral axis;
-      the aligning moment faded at rest). Added
-      ``condition=`` (the benchmark conditions of :mod:`rover_env.conditions` through the
-      registry). The default physics step is 1/120 s (earlier 1/240 s; the
-      paper's cases move by at most 0.18 mm / 0.004 deg, ``physics_dt_s=1/240`` gives the
-      earlier step). The "rgb_array" frame draws the course (slope grid, corridor, goal line,
-      ruts) with the camera's up the world's vertical; the dynamics are the same. Added
-      ``contact_model=`` (the paper's wheel-soil model by default, its episodes unchanged).
+      the aligning moment faded at rest). Added ``condition=`` (the benchmark conditions of
+      :mod:`rover_env.conditions`). The default physics step is 1/120 s (earlier 1/240 s; the
+      paper's cases move by at most 0.18 mm / 0.004 deg). The "rgb_array" frame draws the
+      course (slope grid, corridor, goal line, ruts). Added ``contact_model=``, ``rover=``,
+      ``height_map=``, ``soil_map=`` and ``height_scan=``, each off by default (the default
+      episodes unchanged).
     - v0: initial version.
     """
 
@@ -199,7 +198,8 @@ class RoverSlopeTraverseEnv(gym.Env, EzPickle):
                           if m != "human" or display_available()])
         self.action_space = spaces.Box(-1.0, 1.0, shape=(self.action_scaling.action_dim,),
                                        dtype=np.float32)
-        self.observation_space = observation_space(self.config.rover.spec)
+        self.observation_space = observation_space(self.config.rover.spec,
+                                                   self.config.sensing.height_scan)
         self.sim: RoverSim | None = None
         #: Each family's deformation grid (built at its first deformable episode).
         self._grids: dict[int, DeformationGrid] = {}
@@ -354,16 +354,13 @@ class RoverSlopeTraverseEnv(gym.Env, EzPickle):
                                 contact_model=self._config.soil.contact_model,
                                 rover=self._config.rover.spec)
         else:
-            # same PyBullet client (and GUI window), its world rebuilt: every episode is played
-            # in the state of a fresh simulation (same seed, same trajectory, whatever the env
-            # played before); the ground body is the mean plane, the wheels' soil contact reads
-            # the terrain object
+            # same PyBullet client (and GUI window), its world rebuilt: every episode starts
+            # from a fresh simulation (same seed, same trajectory, whatever ran before)
             self.sim.rebuild(episode.terrain)
         self.sim.soil = episode.soil  # RoverSim reads .soil at every physics step (and in reset)
         self.sim.soil_map = episode.soil_map  # with a map, the soil under each wheel instead
         self.sim.deformation = self.rut_grid  # (cleared by sim.reset)
-        # The slope frame's y is measured along the surface; the sim places the rover at world
-        # (x, y) with y horizontal, hence the cosine.
+        # the slope frame's y is along the surface, the sim's world y horizontal: the cosine
         self.sim.reset(episode.start_x_m,
                        episode.start_y_m * math.cos(math.radians(episode.slope_deg)),
                        episode.start_yaw_rad)
@@ -371,8 +368,10 @@ class RoverSlopeTraverseEnv(gym.Env, EzPickle):
 
     def _observation(self, state: StepState) -> np.ndarray:
         episode = self.task.episode
+        scan = self._config.sensing.height_scan
         return observe(self.np_random, self.sensors, state.body, state.frame, state.telemetry,
-                       self.sim.rover.steering_angles_rad(), episode.goal_x_m, episode.goal_y_m)
+                       self.sim.rover.steering_angles_rad(), episode.goal_x_m, episode.goal_y_m,
+                       scan and (scan, self.sim.terrain, state.pose))
 
 
 def _checked_action(action: np.ndarray, size: int) -> np.ndarray:
