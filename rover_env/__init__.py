@@ -1,4 +1,5 @@
-"""rover_env: Gymnasium environments for a four-wheel planetary rover on loose soil.
+"""rover_env: Gymnasium environments for planetary rovers on loose soil: the slope traverse
+(``RoverSlopeTraverse-v1``) and the start-to-goal traverse of a height map (``RoverTraverse-v1``).
 
 Importing the package only registers the environments with Gymnasium, so that
 ``gym.make("rover_env:RoverSlopeTraverse-v1", condition="hard")`` works in any process
@@ -25,4 +26,17 @@ gymnasium.register(
     entry_point="rover_env.envs.slope_traverse:RoverSlopeTraverseEnv",
     vector_entry_point="rover_env.vector:RoverSlopeTraverseVectorEnv",
     max_episode_steps=SLOPE_TRAVERSE_MAX_EPISODE_STEPS,
+)
+
+#: The traverse task's registered name and id (rover_env.envs.traverse).
+TRAVERSE_ENV_NAME = "RoverTraverse-v1"
+TRAVERSE_ENV_ID = f"rover_env:{TRAVERSE_ENV_NAME}"
+
+#: Control steps of the traverse's time limit: 150 s at 0.1 s (5 m at 0.05 m/s, with detours).
+TRAVERSE_MAX_EPISODE_STEPS = 1500
+
+gymnasium.register(
+    id=TRAVERSE_ENV_NAME,
+    entry_point="rover_env.envs.traverse:RoverTraverseEnv",
+    max_episode_steps=TRAVERSE_MAX_EPISODE_STEPS,
 )

@@ -45,6 +45,7 @@ __all__ = [
     "CONDITIONS",
     "CONDITION_NAMES",
     "EXTRA_CONDITIONS",
+    "TRAVERSE_CONDITIONS",
     "FEASIBLE_MARGIN",
     "HARD_MARGIN_BAND",
     "HELD_OUT_FAMILIES",
@@ -151,11 +152,30 @@ EXTRA_CONDITIONS: Mapping[str, Condition] = MappingProxyType({c.name: c for c in
 )})
 
 
+_TRAVERSE = {"randomize": True, "soil_ranges": {}, "goal_distance_m": 5.0,
+             "goal_tolerance_m": 0.3}
+
+#: The traverse's conditions (``rover_env:RoverTraverse-v1``, :mod:`rover_env.envs.traverse`),
+#: easiest first: every goal 5 m away at a bearing of +-30 deg, half the episodes with a
+#: crater across the straight line.
+TRAVERSE_CONDITIONS: Mapping[str, Condition] = MappingProxyType({c.name: c for c in (
+    _condition("traverse-easy", "scattered rocks on a 3-8 deg slope, the Table-1 soil, ideal "
+               "sensing",
+               {"rocky": {**_TRAVERSE, "height_map": "traverse_rocky",
+                          "slope_deg_range": (3.0, 8.0)}}),
+    _condition("traverse-hard", "craters and rocks on a 5-15 deg slope, a quarter of the map "
+               "under drift sand in a firm crust, realistic sensing",
+               {"cratered_drifts": {**_TRAVERSE, "height_map": "traverse_cratered",
+                                    "soil_map": "traverse_drifts",
+                                    "slope_deg_range": (5.0, 15.0), "sensing": "realistic"}}),
+)})
+
+
 def get_condition(name: str) -> Condition:
-    """The condition called ``name`` (:data:`CONDITIONS` or :data:`EXTRA_CONDITIONS`);
-    ValueError listing the names if there is none."""
-    try:
-        return CONDITIONS[name] if name in CONDITIONS else EXTRA_CONDITIONS[name]
-    except (KeyError, TypeError):
-        raise ValueError(f"condition={name!r} is invalid: must be one of "
-                         f"{[*CONDITION_NAMES, *EXTRA_CONDITIONS]}") from None
+    """The condition called ``name`` (:data:`CONDITIONS`, :data:`EXTRA_CONDITIONS` or
+    :data:`TRAVERSE_CONDITIONS`); ValueError listing the names if there is none."""
+    for table in (CONDITIONS, EXTRA_CONDITIONS, TRAVERSE_CONDITIONS):
+        if isinstance(name, str) and name in table:
+            return table[name]
+    raise ValueError(f"condition={name!r} is invalid: must be one of "
+                     f"{[*CONDITION_NAMES, *EXTRA_CONDITIONS, *TRAVERSE_CONDITIONS]}")

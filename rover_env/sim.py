@@ -598,7 +598,8 @@ class RoverSim:
         surface (the terrain's mean ``uphill`` and ``surface_normal``; world y and z for a
         terrain without a mean slope),
         yaw of the body x axis in the tangent plane
-        (0 = along +x, positive = turned uphill/left), roll and pitch relative to the surface."""
+        (0 = along +x, positive = turned uphill/left), roll and pitch relative to the surface;
+        and the world y (``world_y_m``, horizontal: where the base is on a map)."""
         pose = pose or self.pose()
         e_up, n = self.terrain.uphill, self.terrain.surface_normal
         rot = quat_to_matrix(pose.orientation_xyzw)
@@ -614,6 +615,7 @@ class RoverSim:
             "roll_rad": roll,
             "pitch_rad": pitch,
             "speed_m_s": float(np.linalg.norm(pose.linear_velocity_m_s)),
+            "world_y_m": float(pose.position_m[1]),
         }
 
     def close(self) -> None:

@@ -14,7 +14,7 @@ import math
 
 import numpy as np
 
-from .terrain_grid import COURSE_GRID, TerrainGrid
+from .terrain_grid import COURSE_GRID, TRAVERSE_GRID, TerrainGrid
 from .terramechanics.soil import SOIL_PRESETS, SoilParameters
 from .validation import bounded, invalid, is_int, positive
 
@@ -219,8 +219,9 @@ class SoilMapRecipe:
 
 
 #: Built-in soil-map recipes by name (``gym.make(..., soil_map=name)``), on the grid of the
-#: built-in height-map recipes: a third of the course under drift sand in patches about 1-2 m
-#: across, in the firm crust.
+#: built-in height-map recipes: a third of the course (a quarter of the traverse's map) under
+#: drift sand in patches about 1-2 m across, in the firm crust.
 SOIL_MAP_RECIPES: dict[str, SoilMapRecipe] = {
     "drifts": SoilMapRecipe(COURSE_GRID),
+    "traverse_drifts": SoilMapRecipe(TRAVERSE_GRID, cover_fraction=0.25),
 }

@@ -18,7 +18,7 @@ import numpy as np
 
 from .height_map import HeightMapTerrain
 from .terrain import MAX_SLOPE_RAD
-from .terrain_grid import COURSE_GRID, TerrainGrid
+from .terrain_grid import COURSE_GRID, TRAVERSE_GRID, TerrainGrid
 from .validation import bounded, finite, invalid, non_negative, pair, positive
 
 __all__ = ["plane", "craters", "sample_craters", "dunes", "rocks", "sample_rocks",
@@ -386,4 +386,8 @@ TERRAIN_RECIPES: dict[str, TerrainRecipe] = {
     "mixed": TerrainRecipe(COURSE_GRID, craters=CraterField(0.2, (0.3, 1.0)),
                            dunes=DuneField(2.0, 0.015, direction_deg=60.0),
                            rocks=RockField(1.0, (0.04, 0.10))),
+    # the traverse's (TRAVERSE_GRID): scattered rocks; craters with rocks between them
+    "traverse_rocky": TerrainRecipe(TRAVERSE_GRID, rocks=RockField(1.0, (0.04, 0.10))),
+    "traverse_cratered": TerrainRecipe(TRAVERSE_GRID, craters=CraterField(0.3, (0.3, 1.2)),
+                                       rocks=RockField(0.5, (0.04, 0.10))),
 }

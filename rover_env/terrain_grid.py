@@ -16,7 +16,7 @@ import numpy as np
 
 from .validation import finite, invalid, is_int, positive
 
-__all__ = ["TerrainGrid", "as_point", "COURSE_GRID"]
+__all__ = ["TerrainGrid", "as_point", "COURSE_GRID", "TRAVERSE_GRID"]
 
 
 def as_point(name: str, value) -> tuple[float, float]:
@@ -137,3 +137,7 @@ class TerrainGrid:
 #: goal offset +- 0.5 m, corridor +- 1 m) with a margin on every side. At 5 cm a wheel of
 #: 0.065-0.09 m radius spans 3-4 cells.
 COURSE_GRID = TerrainGrid.from_size((10.0, 6.0), 0.05, origin_m=(-2.5, -3.0))
+
+#: The grid of the built-in traverse recipes: 12 m x 10 m at 5 cm, x in [-2, 10], y in
+#: [-5, 5] m: goals 5 m from the start at bearings up to +-30 deg, with room for detours.
+TRAVERSE_GRID = TerrainGrid.from_size((12.0, 10.0), 0.05, origin_m=(-2.0, -5.0))

@@ -196,11 +196,12 @@ class StepState(NamedTuple):
 
 def step_info(state: StepState, sim: RoverSim, episode: Episode, reward_info: dict[str, float],
               reason: str | None, goal_tolerance_m: float,
-              condition_family: str | None) -> dict:
+              condition_family: str | None, cross_track_error_m: float) -> dict:
     """The env's ``info`` of a control step (or a reset): the exact pose, velocities and
     per-wheel states, the drive energy, the goal and the cross-track error, the end, the
     episode's soil, slope and traction margin, the condition's family, then the reward terms
-    ``reward_info``. Arrays are copies."""
+    ``reward_info``; ``cross_track_error_m`` is the task's (how far off its course). Arrays
+    are copies."""
     frame, tel = state.frame, state.telemetry
     info: dict = {
         "x_m": frame["x_m"],
@@ -218,7 +219,7 @@ def step_info(state: StepState, sim: RoverSim, episode: Episode, reward_info: di
         "energy_j": sim.energy_j,
         "goal_x_m": episode.goal_x_m,
         "goal_y_m": episode.goal_y_m,
-        "cross_track_error_m": abs(frame["y_m"] - episode.goal_y_m),
+        "cross_track_error_m": cross_track_error_m,
         "is_success": reason == "goal_reached",
         "termination_reason": reason,
         "soil": episode.soil,

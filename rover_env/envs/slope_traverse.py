@@ -163,6 +163,8 @@ class RoverSlopeTraverseEnv(gym.Env, EzPickle):
     """
 
     metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 10}
+    #: The task of each family's config (episode draw, reward, termination).
+    task_class: type[SlopeTraverseTask] = SlopeTraverseTask
 
     def __init__(self, config: EnvConfig | None = None, *, condition: str | None = None,
                  **kwargs: Any) -> None:
@@ -170,28 +172,24 @@ class RoverSlopeTraverseEnv(gym.Env, EzPickle):
         cond, configs = family_configs(config, condition, kwargs)
         #: The benchmark condition (rover_env.conditions.Condition), or None.
         self.condition = cond
-        self._family_names: tuple[str | None, ...] = (
-            (None,) if cond is None else cond.family_names)
-        #: One task (episode draw, reward, termination) and sensor model per family.
-        self._tasks = tuple(SlopeTraverseTask(c) for c in configs)
+        self._family_names: tuple = (None,) if cond is None else cond.family_names
+        #: Each family's task and sensor model.
+        self._tasks = tuple(self.task_class(c) for c in configs)
         self._family_sensors = tuple(Sensors(c.sensing.noise, c.task.control_period_s)
                                      for c in configs)
         self._select_family(0)
         super().__init__()
         #: Gymnasium's render mode (``config.render.mode``, one for all families).
         self.render_mode = self.config.render.mode
-        #: The action <-> command mapping (``config.rover.action_scaling``, one for all
-        #: families), shared with the agents (``ActionScaling.from_env``).
+        #: The action <-> command mapping, shared with the agents (``ActionScaling.from_env``).
         self.action_scaling: ActionScaling = self.config.rover.action_scaling
-        # the arguments, so that a pickled or copied env is rebuilt with its own PyBullet client
-        # (after super().__init__(), which reaches EzPickle.__init__ without them)
+        # what a pickled or copied env is rebuilt from (after super().__init__(): EzPickle's)
         constructor = (configs[0].to_kwargs() if cond is None
                        else {"condition": cond.name, **kwargs})
         EzPickle.__init__(self, **constructor)
         self._constructor_kwargs = constructor
         self._renderer = EnvRenderer(self.config.render, self.config.task.control_period_s)
-        # the modes this env can open here: without a display "human" is not one of them, so
-        # that tools trying every advertised mode (Gymnasium's check_env) run headless
+        # "human" only with a display, so that check_env (which tries every mode) runs headless
         self.metadata = dict(
             self.metadata, render_fps=round(1.0 / self.config.task.control_period_s),
             render_modes=[m for m in self.metadata["render_modes"]
@@ -212,8 +210,7 @@ class RoverSlopeTraverseEnv(gym.Env, EzPickle):
         self.task = self._tasks[index]
         #: The sensor model (noise and visual-odometry delay line; state of the episode).
         self.sensors = self._family_sensors[index]
-        #: Name of the episode's family of ``condition`` (before the first reset: the first
-        #: family's), or None without a condition.
+        #: Name of the episode's family of ``condition`` (first family's before a reset) or None.
         self.episode_family = self._family_names[index]
 
     # ------------------------------------------------------------------ copies
@@ -283,8 +280,7 @@ class RoverSlopeTraverseEnv(gym.Env, EzPickle):
                            state.telemetry.slip_angle_rad)
         self.task.start_episode(episode, state.frame["x_m"], self.sim.energy_j)
         obs = self._observation(state)
-        info = step_info(state, self.sim, episode, self.task.zero_reward_info(), None,
-                         self._config.task.goal_tolerance_m, self.episode_family)
+        info = self._info(state, self.task.zero_reward_info(), None)
         if self.render_mode == "human":
             self._renderer.start_clock()
             self.render()
@@ -316,8 +312,7 @@ class RoverSlopeTraverseEnv(gym.Env, EzPickle):
         reward, reward_info, reason = self.task.after_step(state.frame, self.sim.energy_j,
                                                            state.telemetry.slip_ratio)
         obs = self._observation(state)
-        info = step_info(state, self.sim, self.task.episode, reward_info, reason,
-                         self._config.task.goal_tolerance_m, self.episode_family)
+        info = self._info(state, reward_info, reason)
         if self.render_mode == "human":
             self.render()
         return obs, reward, reason is not None, False, info
@@ -365,6 +360,11 @@ class RoverSlopeTraverseEnv(gym.Env, EzPickle):
                        episode.start_y_m * math.cos(math.radians(episode.slope_deg)),
                        episode.start_yaw_rad)
         self._renderer.draw_course(self.sim, episode, self._config.task)
+
+    def _info(self, state: StepState, reward_info: dict[str, float], reason: str | None) -> dict:
+        return step_info(state, self.sim, self.task.episode, reward_info, reason,
+                         self._config.task.goal_tolerance_m, self.episode_family,
+                         self.task.cross_track_error_m(state.frame))
 
     def _observation(self, state: StepState) -> np.ndarray:
         episode = self.task.episode

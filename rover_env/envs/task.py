@@ -142,7 +142,7 @@ class Episode:
     soil_map: SoilMap | None = dataclasses.field(default=None, compare=False, repr=False)
 
 
-def _child(rng: np.random.Generator) -> np.random.Generator:
+def child_generator(rng: np.random.Generator) -> np.random.Generator:
     """A generator seeded by one draw of ``rng`` (a map's own stream: its size does not shift
     the draws after it)."""
     return np.random.default_rng(int(rng.integers(2**63)))
@@ -275,9 +275,9 @@ class SlopeTraverseTask:
         height_map, soil_map = self.config.terrain.height_map, self.config.soil.soil_map
         if isinstance(height_map, TerrainRecipe):
             recipe = dataclasses.replace(height_map, slope_deg=episode.slope_deg)
-            episode = dataclasses.replace(episode, terrain=recipe.build(_child(rng)))
+            episode = dataclasses.replace(episode, terrain=recipe.build(child_generator(rng)))
         if isinstance(soil_map, SoilMapRecipe):
-            soil_map = soil_map.build(_child(rng))
+            soil_map = soil_map.build(child_generator(rng))
         return episode if soil_map is None else dataclasses.replace(episode, soil_map=soil_map)
 
     def _draw_slope_and_soil_in_margin(self, rng: np.random.Generator
@@ -343,11 +343,15 @@ class SlopeTraverseTask:
         x_m = frame["x_m"]
         self.bog_down.record(x_m, float(np.mean(slip_ratio)))
         reason = self.termination_reason(episode, frame)
-        reward, reward_info = self.reward(x_m - self._x_prev_m, abs(frame["y_m"] - episode.goal_y_m),
+        reward, reward_info = self.reward(x_m - self._x_prev_m, self.cross_track_error_m(frame),
                                           energy_j - self._energy_prev_j, reason)
         self._x_prev_m = x_m
         self._energy_prev_j = energy_j
         return reward, reward_info, reason
+
+    def cross_track_error_m(self, frame: dict) -> float:
+        """How far the rover at slope frame ``frame`` is off its course: |y - y_g|."""
+        return abs(frame["y_m"] - self.episode.goal_y_m)
 
     # ------------------------------------------------------------------ a control step
     def termination_reason(self, episode: Episode, frame: dict) -> str | None:
