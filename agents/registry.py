@@ -19,6 +19,9 @@ evaluation path. The names:
 * ``privileged_cem``: the stronger privileged teacher, :class:`agents.cem_planner.CEMPlanner`
   (continuous crab, heading offset and wheel speed optimised by the cross-entropy method; it
   also needs the env);
+* ``path_planner``: the traverse's classical baseline, :class:`agents.path_planner.
+  PathFollowingController` (A* over a cost map of the privileged map, followed by the
+  controller; it needs the env);
 * ``shipped``: the shipped policy, the package data ``rover_env.assets/policies/
   ppo_rover_slope_traverse.zip`` with its VecNormalize statistics and run config;
 * a path ending in ``.zip``: a trained model (:func:`agents.sb3_policy.load_policy`), or a
@@ -44,6 +47,7 @@ __all__ = [
     "BASELINES",
     "CEM_PLANNER",
     "PLANNER",
+    "PATH_PLANNER",
     "SHIPPED",
     "best_fixed_table",
     "check_policy_spec",
@@ -55,12 +59,14 @@ __all__ = [
 
 PLANNER = "privileged_planner"
 CEM_PLANNER = "privileged_cem"
+#: The traverse's classical baseline: A* on the privileged map + the controller.
+PATH_PLANNER = "path_planner"
 SHIPPED = "shipped"
 #: The baselines: neither learned nor privileged (the report pairs policies with the best one).
 BASELINES: tuple[str, ...] = ("closed_loop", "best_fixed_12rpm", "best_fixed_max",
                               *(f"paper_{c}_{s}" for s in ("12rpm", "max") for c in "ABC"))
 #: Every name :func:`make_agent` takes besides a model path.
-AGENT_NAMES: tuple[str, ...] = (*BASELINES, PLANNER, CEM_PLANNER, SHIPPED)
+AGENT_NAMES: tuple[str, ...] = (*BASELINES, PLANNER, CEM_PLANNER, PATH_PLANNER, SHIPPED)
 
 _POLICIES = "policies"
 _SHIPPED_STEM = "ppo_rover_slope_traverse"
@@ -128,6 +134,14 @@ def _cem_planner(env):
     return CEMPlanner(env, name=CEM_PLANNER)
 
 
+def _path_planner(env):
+    from .path_planner import PathFollowingController
+
+    if env is None:
+        raise ValueError(f"policy={PATH_PLANNER!r} needs the env it plans in")
+    return PathFollowingController(env, name=PATH_PLANNER)
+
+
 def _load_zip(path, name: str, scaling: ActionScaling | None = None):
     """A model ``.zip``: a distilled student or an SB3 model with its statistics."""
     from .student import is_student_file
@@ -150,6 +164,7 @@ def _factories() -> dict[str, Callable[[Any, ActionScaling | None], Any]]:
         "closed_loop": _closed_loop,
         PLANNER: lambda env, scaling: _planner(env),
         CEM_PLANNER: lambda env, scaling: _cem_planner(env),
+        PATH_PLANNER: lambda env, scaling: _path_planner(env),
         SHIPPED: lambda env, scaling: _shipped(scaling),
     }
     for speed in ("12rpm", "max"):
