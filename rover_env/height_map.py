@@ -23,6 +23,7 @@ compiled loop over the wheels when numba is installed (the "fast" extra), else n
 
 from __future__ import annotations
 
+import functools
 import math
 from pathlib import Path
 
@@ -324,17 +325,21 @@ class HeightMapTerrain(Terrain):
         :class:`~rover_env.terrain.SlopeTerrain`."""
         return math.atan(self._plane_gradient()[1])
 
+    @functools.cached_property
+    def _frame_axes(self) -> tuple[np.ndarray, np.ndarray]:
+        a = self.slope_along_y_rad
+        return (np.array([0.0, math.cos(a), math.sin(a)]),
+                np.array([0.0, -math.sin(a), math.cos(a)]))
+
     @property
     def uphill(self) -> np.ndarray:
         """The slope frame's y: (0, cos a, sin a) with a = :attr:`slope_along_y_rad`."""
-        a = self.slope_along_y_rad
-        return np.array([0.0, math.cos(a), math.sin(a)])
+        return self._frame_axes[0].copy()
 
     @property
     def surface_normal(self) -> np.ndarray:
         """The slope frame's z: (0, -sin a, cos a) with a = :attr:`slope_along_y_rad`."""
-        a = self.slope_along_y_rad
-        return np.array([0.0, -math.sin(a), math.cos(a)])
+        return self._frame_axes[1].copy()
 
     def _query(self, x_m, y_m):
         x = np.asarray(x_m, dtype=float)
@@ -358,6 +363,15 @@ class HeightMapTerrain(Terrain):
             height, normal = _height_and_normal_numpy(x, y, self.heights_m, self._x0,
                                                       self._y0, self._inv_c)
         return height.reshape(shape), normal.reshape(shape + (3,))
+
+    def write_height_and_normal(self, x_m: np.ndarray, y_m: np.ndarray, height_out: np.ndarray,
+                                normal_out: np.ndarray) -> None:
+        """The compiled loop straight into the simulation's arrays (no temporaries)."""
+        if HAVE_NUMBA:
+            _height_and_normal_fast(x_m, y_m, self.heights_m, self._x0, self._y0, self._inv_c,
+                                    height_out, normal_out)
+        else:  # pragma: no cover - only without the "fast" extra
+            super().write_height_and_normal(x_m, y_m, height_out, normal_out)
 
     def height_m(self, x_m, y_m) -> np.ndarray:
         return self.height_and_normal(x_m, y_m)[0]

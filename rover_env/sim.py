@@ -814,9 +814,8 @@ class SimBatch:
                 normal = normal_rows.copy()
                 for start, i in slow:
                     r = slice(start, start + self.wheel_counts[i])
-                    g, n = sims[i].terrain.height_and_normal(state[r, 0], state[r, 1])
-                    ground[r] = g
-                    normal[r] = n
+                    sims[i].terrain.write_height_and_normal(state[r, 0], state[r, 1], ground[r],
+                                                            normal[r])
             if idx is None:
                 s_prev, tb_prev = slip, tan_beta
             else:

@@ -69,6 +69,13 @@ class Terrain(abc.ABC):
         subclasses may override it with a faster path)."""
         return self.height_m(x_m, y_m), self.normal(x_m, y_m)
 
+    def write_height_and_normal(self, x_m: np.ndarray, y_m: np.ndarray, height_out: np.ndarray,
+                                normal_out: np.ndarray) -> None:
+        """:meth:`height_and_normal` at the points of the 1-D arrays ``x_m``, ``y_m``, written
+        into ``height_out`` (N,) and ``normal_out`` (N, 3): the simulation's per-physics-step
+        query, which keeps its arrays (subclasses may skip the temporaries)."""
+        height_out[:], normal_out[:] = self.height_and_normal(x_m, y_m)
+
     @property
     def slope_rad(self) -> float:
         """Nominal inclination of the terrain (0 for flat)."""

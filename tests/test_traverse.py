@@ -116,3 +116,23 @@ def test_check_env_and_info():
         obs, reward, terminated, truncated, info = env.step(env.action_space.sample() * 0)
     assert np.isfinite(reward) and info["cross_track_error_m"] >= 0.0
     env.close()
+
+
+def test_evaluate_scores_the_traverse_by_env_and_refuses_the_other_tasks_conditions(tmp_path,
+                                                                                 capsys):
+    import csv
+
+    from train import evaluate
+
+    out = tmp_path / "t"
+    evaluate.main(["--env", TRAVERSE_ENV_ID, "--policy", "closed_loop", "--episodes", "1",
+                   "--conditions", "traverse-easy", "--workers", "1", "--no-progress-bar",
+                   "--out", str(out)])
+    with open(out / "episodes.csv") as fh:
+        rows = list(csv.DictReader(fh))
+    assert [r["condition"] for r in rows] == ["traverse-easy"]
+    assert rows[0]["termination_reason"] in (*TRAVERSE_TERMINATION_REASONS, "time_limit")
+    with pytest.raises(SystemExit):
+        evaluate.main(["--env", TRAVERSE_ENV_ID, "--conditions", "nominal", "--out",
+                       str(tmp_path / "x")])
+    assert "not a condition of --env" in capsys.readouterr().err

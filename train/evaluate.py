@@ -51,14 +51,21 @@ import numpy as np
 from agents.registry import (
     BASELINES,
     CEM_PLANNER,
+    PATH_PLANNER,
     PLANNER,
     SHIPPED,
     check_policy_spec,
     policy_label,
 )
-from rover_env import ENV_ID
+from rover_env import ENV_ID, TRAVERSE_ENV_ID
 from rover_env.cli import command_prog, counted, int_at_least
-from rover_env.conditions import CONDITION_NAMES, EXTRA_CONDITIONS, MARGIN_BANDS, get_condition
+from rover_env.conditions import (
+    CONDITION_NAMES,
+    EXTRA_CONDITIONS,
+    MARGIN_BANDS,
+    TRAVERSE_CONDITIONS,
+    get_condition,
+)
 from rover_env.config import EnvConfig
 from rover_env.progress import ProgressBars, add_progress_bar_flag, progress_enabled
 from rover_env.rovers import ROVERS
@@ -81,7 +88,7 @@ DEFAULT_LOCKSTEP = 8
 
 def _evaluate_one(job: tuple) -> list[dict]:
     """Worker: one policy on one condition for the given seeds; ``job`` is (policy spec,
-    condition, seeds, label, recorded, env_overrides[, lockstep]): the trajectories of the first
+    condition, seeds, label, recorded, env_overrides[, lockstep[, env id]]): the trajectories of the first
     ``recorded`` seeds are kept (nominal condition only); ``env_overrides`` (e.g.
     ``{"physics_dt_s": 1/120}``, or ``{}``) are applied to every env of the condition;
     ``lockstep`` (default 1) envs, each with its own agent, play the seeds together
@@ -100,11 +107,12 @@ def _evaluate_one(job: tuple) -> list[dict]:
 
     torch.set_num_threads(1)
     spec, condition, seeds, label, recorded, overrides, *rest = job
+    env_id = rest[1] if len(rest) > 1 else ENV_ID
     # the privileged planners play in turn: their cost is their candidates', which run in
     # clones of their env (agents.candidates), 16 or 17 per planner
     lockstep = 1 if spec in (PLANNER, CEM_PLANNER) else min(int(rest[0]) if rest else 1,
                                                             len(seeds))
-    envs = [gym.make(ENV_ID, condition=condition, **overrides) for _ in range(max(lockstep, 1))]
+    envs = [gym.make(env_id, condition=condition, **overrides) for _ in range(max(lockstep, 1))]
     agents: list = []
     try:
         agents.extend(make_agent(spec, env) for env in envs)
@@ -204,7 +212,8 @@ def _success_by_family(condition: str, rows: list[dict]) -> dict[str, tuple[floa
 def best_baseline(summary, condition: str, policies: list[str]) -> str | None:
     """The baseline (not learned, not privileged) with the highest success rate on
     ``condition``, ties broken by the lower error over successes."""
-    candidates = [p for p in policies if p in BASELINES and (p, condition) in summary]
+    candidates = [p for p in policies if (p in BASELINES or p == PATH_PLANNER)
+                  and (p, condition) in summary]
     if not candidates:
         return None
 
@@ -445,11 +454,11 @@ def plot_success_and_error(summary, policies: list[str], conditions: list[str],
 
 def make_jobs(specs: list[str], conditions: list[str], seeds: list[int],
               chunk_episodes: int, env_overrides: dict | None = None,
-              lockstep: int = 1) -> list[tuple]:
+              lockstep: int = 1, env_id: str = ENV_ID) -> list[tuple]:
     """The worker jobs: each (policy, condition) split into runs of at most ``chunk_episodes``
     consecutive seeds, in (policy, condition, seed) order, so that the concatenated rows are
     the same whatever the chunk size (and a slow policy, the planner, spreads over the workers);
-    each job played by ``lockstep`` envs together (:func:`_evaluate_one`).
+    each job played by ``lockstep`` envs together (:func:`_evaluate_one`) of ``env_id``.
     """
     jobs = []
     for spec in specs:
@@ -458,7 +467,7 @@ def make_jobs(specs: list[str], conditions: list[str], seeds: list[int],
             for start in range(0, len(seeds), chunk_episodes):
                 jobs.append((path, condition, seeds[start:start + chunk_episodes],
                              policy_label(spec), max(0, TRAJECTORIES_PER_POLICY - start),
-                             dict(env_overrides or {}), int(lockstep)))
+                             dict(env_overrides or {}), int(lockstep), env_id))
     return jobs
 
 
@@ -505,10 +514,14 @@ def build_parser() -> argparse.ArgumentParser:
                              "baselines; privileged_planner and privileged_cem only by name)")
     parser.add_argument("--episodes", type=int_at_least(1), default=100,
                         help="episodes per condition")
-    parser.add_argument("--conditions", nargs="+", default=list(CONDITION_NAMES),
-                        choices=[*CONDITION_NAMES, *EXTRA_CONDITIONS],
-                        help="default: the report's four; also the extra conditions by name "
-                             "(rover_env.conditions.EXTRA_CONDITIONS, e.g. held-out-deformable)")
+    parser.add_argument("--env", choices=(ENV_ID, TRAVERSE_ENV_ID), default=ENV_ID,
+                        help="the task (default %(default)s); the traverse plays its own "
+                             "conditions (rover_env.conditions.TRAVERSE_CONDITIONS)")
+    parser.add_argument("--conditions", nargs="+", default=None,
+                        choices=[*CONDITION_NAMES, *EXTRA_CONDITIONS, *TRAVERSE_CONDITIONS],
+                        help="default: the report's four (the traverse: its two); also the "
+                             "extra conditions by name (rover_env.conditions.EXTRA_CONDITIONS, "
+                             "e.g. held-out-deformable)")
     parser.add_argument("--workers", type=int_at_least(1), default=2,
                         help="parallel processes of the local backend")
     parser.add_argument("--backend", choices=("local", "ray"), default="local",
@@ -564,7 +577,15 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv=None) -> dict:
     parser = build_parser()
     args = parser.parse_args(argv)
-    specs = args.policy if args.policy is not None else [SHIPPED, *BASELINES]
+    traverse = args.env == TRAVERSE_ENV_ID
+    if args.conditions is None:
+        args.conditions = list(TRAVERSE_CONDITIONS if traverse else CONDITION_NAMES)
+    wrong = [c for c in args.conditions if (c in TRAVERSE_CONDITIONS) != traverse]
+    if wrong:
+        parser.error(f"argument --conditions: {', '.join(wrong)} not a condition of "
+                     f"--env {args.env}")
+    default_specs = [PATH_PLANNER, "closed_loop"] if traverse else [SHIPPED, *BASELINES]
+    specs = args.policy if args.policy is not None else default_specs
     for flag, values in (("--policy", [policy_label(s) for s in specs]),
                          ("--conditions", args.conditions)):
         repeated = sorted({v for v in values if values.count(v) > 1})
@@ -606,7 +627,7 @@ def main(argv=None) -> dict:
     args.out.mkdir(parents=True, exist_ok=True)
     seeds = list(range(args.first_seed, args.first_seed + args.episodes))
     jobs = make_jobs(specs, args.conditions, seeds, args.chunk_episodes, overrides,
-                     args.lockstep)
+                     args.lockstep, args.env)
     t0 = time.perf_counter()
     totals = {c: len(specs) * len(seeds) for c in args.conditions}
     with ProgressBars(totals, unit="episode", enabled=progress_enabled(args.progress_bar),
