@@ -31,6 +31,7 @@ lint: $(VENV)/.installed
 bench: $(VENV)/.installed
 	$(PY) -m train.benchmarks.contact_forces
 	$(PY) -m train.benchmarks.env_step
+	$(PY) -m train.benchmarks.terrain_lookup
 
 # 1,000,000 env steps over slopes, soils, action modes and randomize on/off (~35 min, one core),
 # then 1,000,000 sub-env steps of the same matrix through the native vector env (16 sub-envs)
