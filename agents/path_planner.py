@@ -33,6 +33,8 @@ from .closed_loop import SlipCompensatingController
 
 __all__ = ["CostMapSettings", "cost_map", "astar", "shortcut", "PathFollowingController"]
 
+#: The share of the crab angle the follower's controller takes by its heading.
+HEADING_SHARE = 0.5
 #: The 8 moves of the grid search: (d_row, d_col, length in cells).
 _MOVES = tuple((dr, dc, math.hypot(dr, dc)) for dr in (-1, 0, 1) for dc in (-1, 0, 1)
                if dr or dc)
@@ -180,9 +182,11 @@ class PathFollowingController:
         self.settings = settings
         self.name = name
         rover = self.env.config.rover.spec
-        # heading share 1: the body turns to the target (a path turns further than a crab)
+        # half the crab angle by heading: a path turns further than a crab reaches (share 0
+        # overshot every turn), and on a slope the wheels still crab against the slide (share
+        # 1 slid downhill on 10-15 deg): docs/experiments/terrain_maps.md
         self.controller = SlipCompensatingController(
-            scaling=self.env.action_scaling, rover=rover, heading_share=1.0)
+            scaling=self.env.action_scaling, rover=rover, heading_share=HEADING_SHARE)
         layout = observation_layout(observation_table(rover))
         self._goal_block = slice(*layout["goal_body_m"])
         self._distance_block = slice(*layout["goal_distance_m"])

@@ -26,8 +26,8 @@ to the goal and the cross-track error the distance from the straight start-goal 
 
 In this order: ``"tipped_over"`` (as the slope task), ``"goal_reached"`` (the base within
 ``goal_tolerance_m`` of the goal), ``"left_map"`` (the base within :data:`MAP_EDGE_MARGIN_M`
-of the map's edge or beyond), ``"bogged_down"`` (the slope task's rule on the progress towards
-the goal). ``truncated`` by the registered time limit
+of the map's edge or beyond), ``"bogged_down"`` (the slope task's rule on the distance travelled,
+whatever the direction: a detour is no bog). ``truncated`` by the registered time limit
 (``rover_env.TRAVERSE_MAX_EPISODE_STEPS``, 150 s).
 """
 
@@ -98,7 +98,10 @@ class TraverseTask(SlopeTraverseTask):
                 f"[{need[2]:g}, {need[3]:g}] m")
         self._start_xy_m = np.zeros(2)
         self._goal_xy_m = np.array([d, 0.0])
-        self._distance_prev_m = self._distance_start_m = d
+        self._distance_prev_m = d
+        self._last_xy_m = np.zeros(2)
+        #: Distance the base has travelled this episode [m] (what the bog-down rule watches).
+        self._odometer_m = 0.0
         super().__init__(config)
 
     # ------------------------------------------------------------------ the episode
@@ -151,7 +154,8 @@ class TraverseTask(SlopeTraverseTask):
         self._start_xy_m = np.array([episode.start_x_m, episode.start_y_m])
         self._goal_xy_m = np.array([episode.goal_x_m, episode.goal_y_m])
         self._distance_prev_m = float(np.linalg.norm(self._goal_xy_m - self._start_xy_m))
-        self._distance_start_m = self._distance_prev_m
+        self._last_xy_m = self._start_xy_m.copy()
+        self._odometer_m = 0.0
         self.bog_down.reset(0.0)
 
     # ------------------------------------------------------------------ a control step
@@ -171,7 +175,10 @@ class TraverseTask(SlopeTraverseTask):
         """``(reward, reward_info, termination_reason)`` of the control step that ended at
         ``frame`` (module docstring)."""
         distance = self.distance_to_goal_m(frame)
-        self.bog_down.record(self._distance_start_m - distance, float(np.mean(slip_ratio)))
+        here = np.array([frame["x_m"], frame["y_m"]])
+        self._odometer_m += float(np.linalg.norm(here - self._last_xy_m))
+        self._last_xy_m = here
+        self.bog_down.record(self._odometer_m, float(np.mean(slip_ratio)))
         reason = self._reason(frame, distance)
         reward, reward_info = self.reward(self._distance_prev_m - distance,
                                           self.cross_track_error_m(frame),
@@ -192,6 +199,6 @@ class TraverseTask(SlopeTraverseTask):
         m = MAP_EDGE_MARGIN_M
         if not (x_min + m <= wx <= x_max - m and y_min + m <= wy <= y_max - m):
             return "left_map"
-        if self.bog_down.bogged_down(self._distance_start_m - distance_m):
+        if self.bog_down.bogged_down(self._odometer_m):
             return "bogged_down"
         return None
