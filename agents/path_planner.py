@@ -33,8 +33,10 @@ from .closed_loop import SlipCompensatingController
 
 __all__ = ["CostMapSettings", "cost_map", "astar", "shortcut", "PathFollowingController"]
 
-#: The share of the crab angle the follower's controller takes by its heading.
-HEADING_SHARE = 0.5
+#: The share of the crab angle the follower's controller takes by its heading: all of it, the
+#: body turns to the path (selected on traverse seeds 320000-320049,
+#: ``python -m train.studies.tune_path_follower``; docs/experiments/terrain_maps.md).
+HEADING_SHARE = 1.0
 #: The 8 moves of the grid search: (d_row, d_col, length in cells).
 _MOVES = tuple((dr, dc, math.hypot(dr, dc)) for dr in (-1, 0, 1) for dc in (-1, 0, 1)
                if dr or dc)
@@ -182,9 +184,7 @@ class PathFollowingController:
         self.settings = settings
         self.name = name
         rover = self.env.config.rover.spec
-        # half the crab angle by heading: a path turns further than a crab reaches (share 0
-        # overshot every turn), and on a slope the wheels still crab against the slide (share
-        # 1 slid downhill on 10-15 deg): docs/experiments/terrain_maps.md
+        # the crab angle by heading: a path turns further than a crab reaches
         self.controller = SlipCompensatingController(
             scaling=self.env.action_scaling, rover=rover, heading_share=HEADING_SHARE)
         layout = observation_layout(observation_table(rover))
