@@ -399,6 +399,19 @@ class FrozenMapping(Mapping):
         return (type(self), (self._data,))
 
 
+def _map_or_preset(keyword: str, value: Any, name: str | None, presets: Mapping[str, Any],
+                   kinds: tuple[type, ...]) -> tuple[Any, str | None]:
+    """``(value, preset name)`` of a map field given as a preset name, an instance of
+    ``kinds`` or None; a name kept by ``dataclasses.replace`` stays only while it still names
+    the value. ValueError naming ``keyword`` otherwise."""
+    if isinstance(value, str) and value in presets:
+        return presets[value], value
+    if value is None or isinstance(value, kinds):
+        return value, name if name is not None and presets.get(name) == value else None
+    raise invalid(keyword, value, f"must be a {', a '.join(k.__name__ for k in kinds)}, None "
+                  f"or one of {sorted(presets)}")
+
+
 # ---------------------------------------------------------------------- the sections
 def _keyword(default: Any, keyword: str) -> Any:
     """A section field whose ``gym.make`` keyword is ``keyword`` rather than its name."""
@@ -521,20 +534,10 @@ class TerrainConfig(_Section):
     height_map_name: str | None = _label()
 
     def __post_init__(self) -> None:
-        height_map = self.height_map
-        if isinstance(height_map, str):
-            if height_map not in TERRAIN_RECIPES:
-                raise invalid("height_map", height_map, "must be a HeightMapTerrain, a "
-                              f"TerrainRecipe, None or one of {sorted(TERRAIN_RECIPES)}")
-            self._put("height_map_name", height_map)
-            self._put("height_map", TERRAIN_RECIPES[height_map])
-        elif height_map is None or isinstance(height_map, (HeightMapTerrain, TerrainRecipe)):
-            self._put("height_map_name", self.height_map_name if self.height_map_name
-                      is not None and TERRAIN_RECIPES.get(self.height_map_name) == height_map
-                      else None)
-        else:
-            raise invalid("height_map", height_map, "must be a HeightMapTerrain, a "
-                          f"TerrainRecipe, None or one of {sorted(TERRAIN_RECIPES)}")
+        value, name = _map_or_preset("height_map", self.height_map, self.height_map_name,
+                                     TERRAIN_RECIPES, (HeightMapTerrain, TerrainRecipe))
+        self._put("height_map", value)
+        self._put("height_map_name", name)
         self._put("slope_deg", _slope_deg("slope_deg", self.slope_deg))
         slope_deg_range = self.slope_deg_range
         if slope_deg_range is not None:
@@ -601,19 +604,10 @@ class SoilConfig(_Section):
     soil_map_name: str | None = _label()
 
     def __post_init__(self) -> None:
-        soil_map = self.soil_map
-        if isinstance(soil_map, str):
-            if soil_map not in SOIL_MAP_RECIPES:
-                raise invalid("soil_map", soil_map, "must be a SoilMap, a SoilMapRecipe, None "
-                              f"or one of {sorted(SOIL_MAP_RECIPES)}")
-            self._put("soil_map_name", soil_map)
-            self._put("soil_map", SOIL_MAP_RECIPES[soil_map])
-        elif soil_map is None or isinstance(soil_map, (SoilMap, SoilMapRecipe)):
-            self._put("soil_map_name", self.soil_map_name if self.soil_map_name is not None
-                      and SOIL_MAP_RECIPES.get(self.soil_map_name) == soil_map else None)
-        else:
-            raise invalid("soil_map", soil_map, "must be a SoilMap, a SoilMapRecipe, None or "
-                          f"one of {sorted(SOIL_MAP_RECIPES)}")
+        value, name = _map_or_preset("soil_map", self.soil_map, self.soil_map_name,
+                                     SOIL_MAP_RECIPES, (SoilMap, SoilMapRecipe))
+        self._put("soil_map", value)
+        self._put("soil_map_name", name)
         soil = self.nominal
         if isinstance(soil, str):
             if soil not in SOIL_PRESETS:

@@ -30,6 +30,8 @@ from pathlib import Path
 import numpy as np
 import pybullet as p
 
+from .compiled import HAVE_NUMBA
+from .compiled import jit as _jit
 from .terrain import Terrain
 from .terrain_grid import TerrainGrid
 from .validation import invalid, pair, positive
@@ -46,19 +48,6 @@ __all__ = ["HeightMapTerrain", "MAX_COLLISION_NODES", "PNG_LEVELS", "HAVE_NUMBA"
 MAX_COLLISION_NODES = 30_000
 #: Levels of a 16-bit PNG height map: z = z_min + value / PNG_LEVELS * (z_max - z_min).
 PNG_LEVELS = 65535
-
-try:
-    import numba as _numba
-
-    HAVE_NUMBA = True
-
-    def _jit(fn):
-        return _numba.njit(cache=True)(fn)
-except ImportError:  # pragma: no cover - only without the "fast" extra
-    HAVE_NUMBA = False
-
-    def _jit(fn):
-        return fn
 
 
 def _height_and_normal_loops(x, y, h, x0, y0, inv_c, out_h, out_n):

@@ -36,6 +36,8 @@ from typing import NamedTuple
 
 import numpy as np
 
+from .compiled import HAVE_NUMBA
+from .compiled import jit as _jit
 from .rovers import DEFAULT_ROVER
 from .soil_map import SoilMap
 from .terramechanics.contact_model import PAPER_MODEL, ContactModel, resolve_contact_model
@@ -51,19 +53,6 @@ from .terramechanics.soil import SoilParameters, WheelGeometry
 
 __all__ = ["WheelSoilContact", "ContactTelemetry", "wheel_contact", "wheel_contact_numpy",
            "HAVE_NUMBA", "VERTICAL_SCHEMES", "SLIP_DAMPING_SCHEMES", "N_TELEMETRY"]
-
-try:
-    import numba as _numba
-
-    HAVE_NUMBA = True
-
-    def _jit(fn):
-        return _numba.njit(cache=True)(fn)
-except ImportError:  # pragma: no cover - only without the "fast" extra
-    HAVE_NUMBA = False
-
-    def _jit(fn):
-        return fn
 
 
 class ContactTelemetry(NamedTuple):
