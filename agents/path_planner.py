@@ -12,7 +12,8 @@ path follower).
   its corners cut where a straight leg crosses nothing costlier (:func:`shortcut`).
 * :class:`PathFollowingController`: at each control step, the point ``lookahead_m`` ahead along
   the path replaces the goal the :class:`~agents.closed_loop.SlipCompensatingController`
-  steers to; the last ``lookahead_m`` aims at the goal itself.
+  steers to; the last ``lookahead_m`` aims at the goal itself. On a terrain without a map
+  (the slope task's plane) the cost map spans the start and the goal.
 
 Privileged: it reads the episode's map, soil map and the rover's pose from the env (what a
 rover's stereo map and localization give, without their errors).
@@ -37,6 +38,9 @@ __all__ = ["CostMapSettings", "cost_map", "astar", "shortcut", "PathFollowingCon
 #: body turns to the path (selected on traverse seeds 320000-320049,
 #: ``python -m train.studies.tune_path_follower``; docs/experiments/terrain_maps.md).
 HEADING_SHARE = 1.0
+#: On a terrain without a map (the plane slope), the cost map spans the start and the goal
+#: with this margin [m].
+PLANE_MARGIN_M = 1.0
 #: The 8 moves of the grid search: (d_row, d_col, length in cells).
 _MOVES = tuple((dr, dc, math.hypot(dr, dc)) for dr in (-1, 0, 1) for dc in (-1, 0, 1)
                if dr or dc)
@@ -73,12 +77,13 @@ class CostMapSettings:
     max_climb_deg: float = 12.0
 
 
-def cost_map(terrain, slope_deg: float, soil_map=None, settings: CostMapSettings = CostMapSettings()
+def cost_map(terrain, slope_deg: float, soil_map=None, settings: CostMapSettings = CostMapSettings(),
+             extent_m: tuple[float, float, float, float] | None = None
              ) -> tuple[np.ndarray, np.ndarray, tuple[float, float]]:
-    """The cost of every cell of a coarse grid over ``terrain``'s map (module docstring):
-    ``(cost (ny, nx), height (ny, nx) [m], (x0, y0))``, world coordinates of cell [0, 0]'s
-    centre, ``inf`` where impassable."""
-    x_min, x_max, y_min, y_max = terrain.grid.extent_m
+    """The cost of every cell of a coarse grid over ``extent_m`` (x_min, x_max, y_min, y_max;
+    default: ``terrain``'s map) (module docstring): ``(cost (ny, nx), height (ny, nx) [m],
+    (x0, y0))``, world coordinates of cell [0, 0]'s centre, ``inf`` where impassable."""
+    x_min, x_max, y_min, y_max = terrain.grid.extent_m if extent_m is None else extent_m
     c = settings.cell_m
     xs = np.arange(x_min + c / 2, x_max, c)
     ys = np.arange(y_min + c / 2, y_max, c)
@@ -198,8 +203,15 @@ class PathFollowingController:
         """Plan the current episode's path (slope-frame points, start to goal)."""
         episode = self.env.task.episode
         cos_a = math.cos(math.radians(episode.slope_deg))
+        frame = self.env.sim.slope_frame()
+        extent = None
+        if not hasattr(episode.terrain, "grid"):  # a plane: the box around start and goal
+            xs = (frame["x_m"], episode.goal_x_m)
+            ys = (frame["world_y_m"], episode.goal_y_m * cos_a)
+            extent = (min(xs) - PLANE_MARGIN_M, max(xs) + PLANE_MARGIN_M,
+                      min(ys) - PLANE_MARGIN_M, max(ys) + PLANE_MARGIN_M)
         cost, height, (x0, y0) = cost_map(episode.terrain, episode.slope_deg, episode.soil_map,
-                                          self.settings)
+                                          self.settings, extent)
         c = self.settings.cell_m
         ny, nx = cost.shape
 
@@ -207,7 +219,6 @@ class PathFollowingController:
             return (min(max(int(round((y_world_m - y0) / c)), 0), ny - 1),
                     min(max(int(round((x_m - x0) / c)), 0), nx - 1))
 
-        frame = self.env.sim.slope_frame()
         cells = shortcut(cost, astar(cost, cell(frame["x_m"], frame["world_y_m"]),
                                      cell(episode.goal_x_m, episode.goal_y_m * cos_a), height,
                                      self.settings))
