@@ -205,3 +205,17 @@ def test_the_height_scan_joins_the_observation_with_the_sensing_noise():
     check_env(env.unwrapped, skip_render_check=True)
     for e in (plain, env, noisy):
         e.close()
+
+
+def test_info_on_maps_has_the_soil_and_the_slope_under_each_wheel():
+    plain = gym.make(ENV_ID)
+    _, info = plain.reset(seed=0)
+    assert "wheel_soil_index" not in info  # the plane slope: the info as before
+    plain.close()
+    env = gym.make(ENV_ID, height_map=TerrainRecipe(COURSE_GRID), soil_map="drifts")
+    _, info = env.reset(seed=0)
+    assert info["wheel_soil_index"].shape == (4,)
+    assert set(info["wheel_soil_index"].tolist()) <= {0, 1}
+    # a featureless 10 deg map: 10 deg under every wheel
+    np.testing.assert_allclose(info["wheel_ground_slope_deg"], 10.0, atol=0.01)
+    env.close()

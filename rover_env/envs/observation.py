@@ -78,7 +78,7 @@ from ..height_scan import HeightScan
 from ..rovers import DEFAULT_ROVER, RoverSpec
 from ..sensing import Sensors
 from ..sim import RoverPose, RoverSim, WheelTelemetry, quat_to_matrix
-from ..terrain import Terrain
+from ..terrain import SlopeTerrain, Terrain
 from .task import Episode
 
 __all__ = [
@@ -200,8 +200,9 @@ def step_info(state: StepState, sim: RoverSim, episode: Episode, reward_info: di
     """The env's ``info`` of a control step (or a reset): the exact pose, velocities and
     per-wheel states, the drive energy, the goal and the cross-track error, the end, the
     episode's soil, slope and traction margin, the condition's family, then the reward terms
-    ``reward_info``; ``cross_track_error_m`` is the task's (how far off its course). Arrays
-    are copies."""
+    ``reward_info``; ``cross_track_error_m`` is the task's (how far off its course). On a height
+    or soil map also ``wheel_soil_index`` and ``wheel_ground_slope_deg`` (the ground's
+    inclination under each wheel). Arrays are copies."""
     frame, tel = state.frame, state.telemetry
     info: dict = {
         "x_m": frame["x_m"],
@@ -228,6 +229,13 @@ def step_info(state: StepState, sim: RoverSim, episode: Episode, reward_info: di
         "goal_tolerance_m": goal_tolerance_m,
         "condition_family": condition_family,
     }
+    if episode.soil_map is not None or not isinstance(episode.terrain, SlopeTerrain):
+        # on a map, what lies under each wheel: its soil (index into the map's soils) and the
+        # local inclination of the ground
+        wheels, normal, _ = sim.wheel_contact_inputs()
+        info["wheel_soil_index"] = (np.zeros(len(wheels), dtype=int) if episode.soil_map is None
+                                    else episode.soil_map.index_at(wheels[:, 0], wheels[:, 1]))
+        info["wheel_ground_slope_deg"] = np.degrees(np.arccos(np.clip(normal[:, 2], -1.0, 1.0)))
     info.update(reward_info)
     return info
 
