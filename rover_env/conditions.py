@@ -157,14 +157,19 @@ _TRAVERSE = {"randomize": True, "soil_ranges": {}, "goal_distance_m": 5.0,
 
 #: The traverse's conditions (``rover_env:RoverTraverse-v1``, :mod:`rover_env.envs.traverse`),
 #: easiest first: every goal 5 m away at a bearing of +-30 deg, half the episodes with a
-#: crater across the straight line.
+#: crater across the straight line. ``traverse-hard`` is where the classical baseline
+#: succeeds on about half (docs/experiments/terrain_maps.md).
 TRAVERSE_CONDITIONS: Mapping[str, Condition] = MappingProxyType({c.name: c for c in (
     _condition("traverse-easy", "scattered rocks on a 3-8 deg slope, the Table-1 soil, ideal "
                "sensing",
                {"rocky": {**_TRAVERSE, "height_map": "traverse_rocky",
                           "slope_deg_range": (3.0, 8.0)}}),
-    _condition("traverse-hard", "craters and rocks on a 5-15 deg slope, a quarter of the map "
-               "under drift sand in a firm crust, realistic sensing",
+    _condition("traverse-hard", "craters and rocks on a 5-15 deg slope, the Table-1 soil, "
+               "realistic sensing",
+               {"cratered": {**_TRAVERSE, "height_map": "traverse_cratered",
+                             "slope_deg_range": (5.0, 15.0), "sensing": "realistic"}}),
+    _condition("traverse-drifts", "traverse-hard with a quarter of the map under drift sand in "
+               "a firm crust (not yet calibrated: both baselines fail on about nine in ten)",
                {"cratered_drifts": {**_TRAVERSE, "height_map": "traverse_cratered",
                                     "soil_map": "traverse_drifts",
                                     "slope_deg_range": (5.0, 15.0), "sensing": "realistic"}}),

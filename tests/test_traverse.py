@@ -28,8 +28,8 @@ def test_registered_with_its_time_limit_and_conditions():
     assert env.spec.max_episode_steps == TRAVERSE_MAX_EPISODE_STEPS
     assert env.unwrapped.config.terrain.height_map_name == "traverse_cratered"
     env.close()
-    assert set(TRAVERSE_CONDITIONS) == {"traverse-easy", "traverse-hard"}
-    env = gym.make(TRAVERSE_ENV_ID, condition="traverse-hard")
+    assert set(TRAVERSE_CONDITIONS) == {"traverse-easy", "traverse-hard", "traverse-drifts"}
+    env = gym.make(TRAVERSE_ENV_ID, condition="traverse-drifts")
     assert env.unwrapped.config.soil.soil_map_name == "traverse_drifts"
     assert get_condition("traverse-easy") is TRAVERSE_CONDITIONS["traverse-easy"]
     env.close()
@@ -108,7 +108,7 @@ def test_rewards_and_ends_on_the_distance_to_the_goal():
 
 
 def test_check_env_and_info():
-    env = gym.make(TRAVERSE_ENV_ID, condition="traverse-hard", height_scan=True)
+    env = gym.make(TRAVERSE_ENV_ID, condition="traverse-drifts", height_scan=True)
     check_env(env.unwrapped, skip_render_check=True)
     obs, info = env.reset(seed=0)
     assert np.all(np.isfinite(obs))
