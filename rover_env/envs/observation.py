@@ -242,14 +242,15 @@ def step_info(state: StepState, sim: RoverSim, episode: Episode, reward_info: di
 
 def observe(rng: np.random.Generator, sensors: Sensors, body: BodyKinematics, frame: dict,
             telemetry: WheelTelemetry, steering_angle_rad: np.ndarray, goal_x_m: float,
-            goal_y_m: float, scan: tuple[HeightScan, Terrain, RoverPose] | None = None
+            goal_y_m: float, scan: tuple[HeightScan, Terrain, np.ndarray] | None = None
             ) -> np.ndarray:
     """The observation vector (float32, table order) of one control step.
 
     ``sensors`` turns the exact gravity, body rates and slip states into estimates (noise from
     ``rng``, the visual-odometry delay line advanced by one step); ``frame`` is the sim's slope
     frame (x, y, yaw of the rover); the goal vector is in the body heading frame. ``scan``:
-    the height scan, the terrain and the pose it reads, its noise drawn last.
+    the height scan, the terrain and the base's world position it reads (heading from
+    ``body``), its noise drawn last.
     """
     gravity, velocity, angular_velocity, slip_ratio, slip_angle = sensors.read(
         rng, body.gravity_body, body.velocity_body_m_s, body.angular_velocity_body_rad_s,
@@ -270,9 +271,9 @@ def observe(rng: np.random.Generator, sensors: Sensors, body: BodyKinematics, fr
     }
     parts = [blocks[b.name] for b in OBSERVATION_TABLE]
     if scan is not None:
-        height_scan, terrain, pose = scan
-        heading = quat_to_matrix(pose.orientation_xyzw)[:, 0]
-        parts.append(height_scan.read(terrain, pose.position_m[:2],
+        height_scan, terrain, position_m = scan
+        heading = body.rotation[:, 0]
+        parts.append(height_scan.read(terrain, position_m[:2],
                                       math.atan2(heading[1], heading[0]), rng,
                                       sensors.noise.height_scan_std_m))
     return np.concatenate(parts).astype(np.float32)

@@ -371,7 +371,7 @@ class RoverSlopeTraverseEnv(gym.Env, EzPickle):
         scan = self._config.sensing.height_scan
         return observe(self.np_random, self.sensors, state.body, state.frame, state.telemetry,
                        self.sim.rover.steering_angles_rad(), episode.goal_x_m, episode.goal_y_m,
-                       scan and (scan, self.sim.terrain, state.pose))
+                       scan and (scan, self.sim.terrain, state.pose.position_m))
 
 
 def _checked_action(action: np.ndarray, size: int) -> np.ndarray:

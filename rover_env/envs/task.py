@@ -232,11 +232,14 @@ class SlopeTraverseTask:
         """The episode of ``randomize=False``: nominal slope and soil, goal straight ahead,
         start at the origin heading +x; a height-map or soil-map recipe drawn from a
         generator of seed 0 (a reset draws them from the env's)."""
+        return self._nominal_episode(np.random.default_rng(0))
+
+    def _nominal_episode(self, rng: np.random.Generator) -> Episode:
+        """The nominal episode on maps drawn from ``rng`` (no draw without a recipe)."""
         slope_deg, soil = self._fixed_slope_deg(), self.config.soil.nominal
         return self._with_maps(Episode(slope_deg, soil, self.traction_margin(slope_deg, soil),
                                        self.config.task.goal_distance_m, 0.0, 0.0, 0.0, 0.0,
-                                       0.0, self._terrain(slope_deg, 0.0)),
-                               np.random.default_rng(0))
+                                       0.0, self._terrain(slope_deg, 0.0)), rng)
 
     def draw_episode(self, rng: np.random.Generator) -> Episode:
         """The episode of the next reset. Without ``randomize`` the nominal one (no draw);
@@ -247,11 +250,7 @@ class SlopeTraverseTask:
         seed for its own generator (none for the default flat-slope config)."""
         task = self.config.task
         if not task.randomize:
-            slope_deg, soil = self._fixed_slope_deg(), self.config.soil.nominal
-            return self._with_maps(
-                Episode(slope_deg, soil, self.traction_margin(slope_deg, soil),
-                        task.goal_distance_m, 0.0, 0.0, 0.0, 0.0, 0.0,
-                        self._terrain(slope_deg, 0.0)), rng)
+            return self._nominal_episode(rng)
         slope_deg, soil, margin = self._draw_slope_and_soil_in_margin(rng)
         goal_y = float(rng.uniform(-task.goal_offset_range_m, task.goal_offset_range_m))
         xy_noise_m, yaw_noise_deg = task.start_pose_noise
@@ -354,12 +353,16 @@ class SlopeTraverseTask:
         return abs(frame["y_m"] - self.episode.goal_y_m)
 
     # ------------------------------------------------------------------ a control step
+    def tipped_over(self, frame: dict) -> bool:
+        """|roll| or |pitch| relative to the surface above ``max_tilt_deg``."""
+        max_tilt = math.radians(self.config.task.max_tilt_deg)
+        return abs(frame["roll_rad"]) > max_tilt or abs(frame["pitch_rad"]) > max_tilt
+
     def termination_reason(self, episode: Episode, frame: dict) -> str | None:
         """The first end condition that holds (module docstring, "Episode End"), or None.
         ``frame`` is the slope frame after the step, already recorded in ``bog_down``."""
         task = self.config.task
-        max_tilt = math.radians(task.max_tilt_deg)
-        if abs(frame["roll_rad"]) > max_tilt or abs(frame["pitch_rad"]) > max_tilt:
+        if self.tipped_over(frame):
             return "tipped_over"
         dy = frame["y_m"] - episode.goal_y_m
         if frame["x_m"] >= episode.goal_x_m:

@@ -189,8 +189,7 @@ class TraverseTask(SlopeTraverseTask):
 
     def _reason(self, frame: dict, distance_m: float) -> str | None:
         task = self.config.task
-        max_tilt = math.radians(task.max_tilt_deg)
-        if abs(frame["roll_rad"]) > max_tilt or abs(frame["pitch_rad"]) > max_tilt:
+        if self.tipped_over(frame):
             return "tipped_over"
         if distance_m <= task.goal_tolerance_m:
             return "goal_reached"
