@@ -40,11 +40,11 @@ __all__ = ["HeightMapTerrain", "MAX_COLLISION_NODES", "PNG_LEVELS", "HAVE_NUMBA"
 
 #: Most nodes of the PyBullet collision grid made by default: a finer map is sampled onto a
 #: coarser collision grid (a whole multiple of its cell). The body only serves chassis and
-#: rocker contacts and rendering, and it is costly: PyBullet keeps about 650 bytes a node for
-#: the collision shape and about 900 more for the mesh its renderer makes of it (measured in a
-#: DIRECT client: a 401 x 401 body adds about 300 MB of RSS, the 2001 x 2001 one 3.5 GB). At
-#: 30,000 nodes the body stays near 45 MB: a 100 m x 100 m map collides on a 0.6 m grid, the
-#: built-in 10 m x 6 m recipes (24,321 nodes) on their own 5 cm one.
+#: rocker contacts and rendering, and it is costly: a 201 x 201 body adds about 2 kB of RSS a
+#: node in a DIRECT client (the collision shape and the mesh PyBullet's renderer makes of it;
+#: ``python -m train.benchmarks.terrain_lookup``, ``heightfield_bytes_per_node``), so at
+#: 30,000 nodes about 60 MB: a 100 m x 100 m map collides on a 0.6 m grid, the built-in
+#: 10 m x 6 m recipes (24,321 nodes) on their own 5 cm one.
 MAX_COLLISION_NODES = 30_000
 #: Levels of a 16-bit PNG height map: z = z_min + value / PNG_LEVELS * (z_max - z_min).
 PNG_LEVELS = 65535

@@ -6,7 +6,8 @@ Times :meth:`SlopeTerrain.height_and_normal` (a constant normal, the cheapest te
 :meth:`HeightMapTerrain.height_and_normal` on a generated 40 m x 40 m crater map at 5 cm cells,
 on 4 and 6 points (the four- and six-wheeler's wheel centres, moved every call so that no
 cache helps). Each is timed in 5 interleaved blocks (so that machine noise hits both alike);
-prints JSON with the median cost per call [us] of each and their ratio per point count.
+prints JSON with the median cost per call [us] of each and their ratio per point count, and
+the memory one 201 x 201 heightfield body adds to the process (per node).
 """
 
 from __future__ import annotations
@@ -66,13 +67,42 @@ def run(repeats: int = 20000) -> dict:
     return result
 
 
+def _rss_bytes() -> int:
+    """Resident set size of this process [bytes] (Linux ``/proc/self/statm``)."""
+    import os
+
+    with open("/proc/self/statm") as fh:
+        return int(fh.read().split()[1]) * os.sysconf("SC_PAGE_SIZE")
+
+
+def heightfield_memory(nodes_per_side: int = 201) -> dict:
+    """RSS added by one map's PyBullet heightfield body (``add_to_pybullet`` in a DIRECT client,
+    its collision grid at the map's own cell), per node: what ``MAX_COLLISION_NODES`` bounds."""
+    import pybullet as p
+
+    from rover_env.height_map import HeightMapTerrain
+
+    heights = np.random.default_rng(2).normal(0.0, 0.02, (nodes_per_side, nodes_per_side))
+    terrain = HeightMapTerrain(heights, 0.05, collision_cell_size_m=0.05)
+    client = p.connect(p.DIRECT)
+    try:
+        before = _rss_bytes()
+        terrain.add_to_pybullet(client)
+        added = _rss_bytes() - before
+    finally:
+        p.disconnect(client)
+    nodes = nodes_per_side * nodes_per_side
+    return {"heightfield_nodes": nodes, "heightfield_rss_added_mb": added / 1e6,
+            "heightfield_bytes_per_node": added / nodes}
+
+
 def main(argv=None) -> dict:
     parser = argparse.ArgumentParser(prog=command_prog("train.benchmarks.terrain_lookup"),
                                      description="height_and_normal: slope vs height map")
     parser.add_argument("--repeats", type=int_at_least(BLOCKS), default=20000,
                         help="calls timed per terrain and point count")
     args = parser.parse_args(argv)
-    result = run(args.repeats)
+    result = {**run(args.repeats), **heightfield_memory()}
     print(json.dumps(result, indent=2))
     return result
 
