@@ -242,9 +242,19 @@ class PathFollowingController:
         beyond = np.nonzero(rest >= self.lookahead_m)[0]
         return path[self._next + beyond[0]] if beyond.size else path[-1]
 
+    def integrator_state_rad(self) -> np.ndarray:
+        """The follower's controller's integrator states (1, 2) [rad] (what a residual policy
+        on this base observes, :mod:`agents.residual`)."""
+        return self.controller.integrator_state_rad()
+
     def predict(self, observation, state=None, episode_start=None, deterministic=True):
-        """SB3-style predict for the env's single observation: the controller's action with the
-        goal blocks pointing at the lookahead target."""
+        """SB3-style predict for the env's observation ``(obs_size,)`` or a batch of one
+        ``(1, obs_size)``: the controller's action with the goal blocks pointing at the
+        lookahead target."""
+        obs = np.array(observation, dtype=np.float64)
+        if obs.ndim == 2 and obs.shape[0] != 1:
+            raise ValueError(f"observation of shape {obs.shape} is invalid: the path follower "
+                             "drives one env (one observation or a batch of one)")
         if episode_start is not None and bool(np.asarray(episode_start).reshape(-1)[0]) \
                 or self.path_m is None:
             self.plan()
@@ -252,8 +262,9 @@ class PathFollowingController:
         tx, ty = self._target(frame)
         dx, dy = tx - frame["x_m"], ty - frame["y_m"]
         c, s = math.cos(frame["yaw_rad"]), math.sin(frame["yaw_rad"])
-        obs = np.array(observation, dtype=np.float64)
-        obs[self._goal_block] = (c * dx + s * dy, -s * dx + c * dy)
-        obs[self._distance_block] = math.hypot(dx, dy)
-        return self.controller.predict(obs, state=state, episode_start=episode_start,
+        row = obs.reshape(-1)
+        row[self._goal_block] = (c * dx + s * dy, -s * dx + c * dy)
+        row[self._distance_block] = math.hypot(dx, dy)
+        return self.controller.predict(row.reshape(obs.shape), state=state,
+                                       episode_start=episode_start,
                                        deterministic=deterministic)

@@ -142,8 +142,9 @@ def _path_planner(env):
     return PathFollowingController(env, name=PATH_PLANNER)
 
 
-def _load_zip(path, name: str, scaling: ActionScaling | None = None):
-    """A model ``.zip``: a distilled student or an SB3 model with its statistics."""
+def _load_zip(path, name: str, scaling: ActionScaling | None = None, env=None):
+    """A model ``.zip``: a distilled student or an SB3 model with its statistics (``env``: the
+    env it will drive)."""
     from .student import is_student_file
 
     if is_student_file(path):
@@ -152,7 +153,7 @@ def _load_zip(path, name: str, scaling: ActionScaling | None = None):
         return load_student(path, name=name, scaling=scaling)
     from .sb3_policy import load_policy
 
-    return load_policy(path, name=name)
+    return load_policy(path, name=name, env=env)
 
 
 def _shipped(scaling: ActionScaling | None = None):
@@ -234,7 +235,7 @@ def make_agent(spec: str, env=None):
         return factory(env, scaling)
     if Path(spec).suffix == ".zip":
         _check_rover(spec, spec, env)
-        return _load_zip(spec, policy_label(spec), scaling)
+        return _load_zip(spec, policy_label(spec), scaling, env)
     raise ValueError(f"policy={spec!r} is neither a model .zip nor one of {list(AGENT_NAMES)}")
 
 

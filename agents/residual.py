@@ -1,7 +1,10 @@
 """Residual policies: a learned correction on top of the classical controller.
 
 ``action = clip(base(obs) + scale * residual, -1, 1)``, with the base the
-:class:`~agents.closed_loop.SlipCompensatingController`. Training sees the env through
+:class:`~agents.closed_loop.SlipCompensatingController` (``closed_loop``) or, on a traverse,
+the path follower on the privileged map's A* path (``path_planner``,
+:class:`~agents.path_planner.PathFollowingController`; the network itself sees only the env's
+observation, e.g. the height scan and proprioception). Training sees the env through
 :class:`ResidualActionWrapper` (its action is the residual); the trained model is turned back
 into an agent of the plain env by :class:`ResidualAgent`, which adds the same base action.
 Starting from the controller, the policy explores around a behaviour that already crosses most
@@ -39,7 +42,9 @@ from .closed_loop import SlipCompensatingController
 __all__ = ["HISTORY_BLOCKS", "PolicyObservation", "ResidualActionWrapper", "ResidualAgent",
            "combine", "make_base"]
 
-BASES = {"closed_loop": SlipCompensatingController}
+#: The bases a residual can correct: the slip-compensating controller, or the path follower on
+#: the privileged map's A* path (:mod:`agents.path_planner`; it needs the env it drives).
+BASES = ("closed_loop", "path_planner")
 #: Observation blocks kept in the history: the slip and velocity estimates.
 HISTORY_BLOCKS = ("linear_velocity_body_m_s", "angular_velocity_body_rad_s", "slip_ratio",
                   "slip_angle_rad")
@@ -48,12 +53,18 @@ _HISTORY_INDEX = np.concatenate([np.arange(*OBSERVATION_LAYOUT[b]) for b in HIST
 MAX_HISTORY_STEPS = 50
 
 
-def make_base(name: str, scaling: ActionScaling | None = None):
+def make_base(name: str, scaling: ActionScaling | None = None, env=None):
     """The base controller ``name`` for an env of the given action scaling (default: the env's
-    default scaling)."""
+    default scaling); ``path_planner`` plans in ``env`` and needs it."""
     if name not in BASES:
         raise ValueError(f"base={name!r} is invalid: must be one of {sorted(BASES)}")
-    return BASES[name](scaling=scaling)
+    if name == "path_planner":
+        if env is None:
+            raise ValueError("base='path_planner' needs the env it plans in")
+        from .path_planner import PathFollowingController
+
+        return PathFollowingController(env)
+    return SlipCompensatingController(scaling=scaling)
 
 
 def _scale_vector(scale: float | Sequence[float]) -> np.ndarray:
@@ -151,7 +162,7 @@ class ResidualActionWrapper(gym.Wrapper):
             raise ValueError(f"rover={rover.name!r} is invalid: the residual policy's action "
                              f"and history layout are the {DEFAULT_ROVER.name!r} rover's")
         self.base_name = base
-        self.base = make_base(base, ActionScaling.from_env(env))
+        self.base = make_base(base, ActionScaling.from_env(env), env)
         self.scale = _scale_vector(scale)
         self.observation_builder = PolicyObservation(
             self.base, env.observation_space.shape[0], observe_base, history_steps)
@@ -183,10 +194,14 @@ class ResidualAgent:
     def __init__(self, residual_policy, base: str = "closed_loop", scale=0.3,
                  name: str = "residual", scaling: ActionScaling | None = None,
                  observe_base: bool = False, history_steps: int = 0,
-                 obs_size: int = 28) -> None:
+                 obs_size: int | None = None, env=None) -> None:
+        """``env``: the env the agent drives (needed by the ``path_planner`` base; it also
+        gives ``obs_size``, else the slope task's 28)."""
         self.residual_policy = residual_policy
-        self.base = make_base(base, scaling)
+        self.base = make_base(base, scaling, env)
         self.scale = _scale_vector(scale)
+        if obs_size is None:
+            obs_size = env.observation_space.shape[0] if env is not None else 28
         self.observation_builder = PolicyObservation(self.base, obs_size, observe_base,
                                                      history_steps)
         self.name = name

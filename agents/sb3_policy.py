@@ -85,8 +85,10 @@ def vecnormalize_path_for(model_path: str | Path) -> Path | None:
 
 
 def load_policy(model_path: str | Path, vecnormalize_path: str | Path | None = None,
-                name: str | None = None, device: str = "cpu", algo: str | None = None):
-    """Load ``model_path`` (a PPO or SAC ``.zip``) with its VecNormalize statistics.
+                name: str | None = None, device: str = "cpu", algo: str | None = None,
+                env=None):
+    """Load ``model_path`` (a PPO or SAC ``.zip``) with its VecNormalize statistics; ``env``
+    is the env the agent will drive (a residual on the ``path_planner`` base plans in it).
 
     The algorithm is ``algo`` or, by default, the one recorded in the run's ``config.yml``
     (:func:`run_config_path`). The statistics are ``vecnormalize_path`` or the pickle saved with
@@ -128,7 +130,7 @@ def load_policy(model_path: str | Path, vecnormalize_path: str | Path | None = N
         if cls_path == "agents.residual.ResidualActionWrapper":
             from .residual import ResidualAgent
 
-            return ResidualAgent(policy, name=policy.name, **(kwargs or {}))
+            return ResidualAgent(policy, name=policy.name, env=env, **(kwargs or {}))
         if cls_path == "agents.history.HistoryObservationWrapper":
             from .history import HistoryAgent
 

@@ -153,11 +153,11 @@ EXTRA_CONDITIONS: Mapping[str, Condition] = MappingProxyType({c.name: c for c in
 
 
 _TRAVERSE = {"randomize": True, "soil_ranges": {}, "goal_distance_m": 5.0,
-             "goal_tolerance_m": 0.3}
+             "goal_tolerance_m": 0.3, "height_scan": True}
 
 #: The traverse's conditions (``rover_env:RoverTraverse-v1``, :mod:`rover_env.envs.traverse`),
 #: easiest first: every goal 5 m away at a bearing of +-30 deg, half the episodes with a
-#: crater across the straight line. ``traverse-hard`` is where the classical baseline
+#: crater across the straight line, the height scan in the observation. ``traverse-hard`` is where the classical baseline
 #: succeeds on about half (docs/experiments/terrain_maps.md).
 TRAVERSE_CONDITIONS: Mapping[str, Condition] = MappingProxyType({c.name: c for c in (
     _condition("traverse-easy", "scattered rocks on a 3-8 deg slope, the Table-1 soil, ideal "

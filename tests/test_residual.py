@@ -85,3 +85,64 @@ def test_scale_per_dimension_and_bad_options():
             ResidualActionWrapper(env, observe_base="yes")
     finally:
         env.close()
+
+
+class ZeroNetwork:
+    """A stand-in network that never corrects its base."""
+
+    def predict(self, obs, state=None, episode_start=None, deterministic=True):
+        return np.zeros((np.asarray(obs).reshape(-1, np.asarray(obs).shape[-1]).shape[0], 8)), state
+
+
+def test_path_planner_base_on_the_traverse():
+    """A residual on the path follower: the wrapper and the agent (which plans in the env it is
+    given) drive the same trajectory, and a zero residual drives the path follower's own."""
+    from agents.registry import make_agent
+
+    kwargs = dict(condition="traverse-hard")
+    options = dict(base="path_planner", **OPTIONS)
+    wrapped = ResidualActionWrapper(gym.make("rover_env:RoverTraverse-v1", **kwargs), **options)
+    plain = gym.make("rover_env:RoverTraverse-v1", **kwargs)
+    try:
+        n_obs = plain.observation_space.shape[0]
+        assert n_obs == 28 + 81  # the traverse observes its height scan
+        assert wrapped.observation_space.shape == (n_obs + 10 + 4 * 14,)
+        rng = np.random.default_rng(0)
+        obs, _ = wrapped.reset(seed=5)
+        train_obs, x_wrapped = [obs], []
+        for _ in range(25):
+            obs, _, _, _, info = wrapped.step(rng.uniform(-1, 1, 8))
+            train_obs.append(obs)
+            x_wrapped.append(info["x_m"])
+        agent = ResidualAgent(RecordingNetwork(0), env=plain, **options)
+        obs, _ = plain.reset(seed=5)
+        start, x_plain = np.array([True]), []
+        for _ in range(25):
+            action, _ = agent.predict(obs, episode_start=start)
+            start = np.array([False])
+            obs, _, _, _, info = plain.step(action)
+            x_plain.append(info["x_m"])
+        for a, b in zip(train_obs, agent.residual_policy.seen):
+            np.testing.assert_array_equal(a, b)
+        assert x_wrapped == x_plain
+
+        zero = ResidualAgent(ZeroNetwork(), env=plain, **options)
+        follower = make_agent("path_planner", plain)
+        runs = []
+        for driver in (zero, follower):
+            obs, _ = plain.reset(seed=6)
+            start, xs = np.array([True]), []
+            for _ in range(25):
+                action, _ = driver.predict(obs, episode_start=start)
+                start = np.array([False])
+                obs, _, _, _, info = plain.step(action)
+                xs.append((info["x_m"], info["y_m"]))
+            runs.append(xs)
+        assert runs[0] == runs[1]
+        with pytest.raises(ValueError, match="path_planner.*needs the env"):
+            ResidualAgent(ZeroNetwork(), **options)
+        with pytest.raises(ValueError, match="drives one env"):
+            follower.predict(np.zeros((2, n_obs)))
+    finally:
+        wrapped.close()
+        plain.close()

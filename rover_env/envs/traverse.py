@@ -21,9 +21,10 @@ __all__ = ["RoverTraverseEnv", "TRAVERSE_DEFAULTS"]
 
 #: The settings of ``gym.make("rover_env:RoverTraverse-v1")`` without ``config`` or
 #: ``condition`` (keywords given override them): the cratered traverse map, goals 5 m away at
-#: a drawn bearing, reached within 0.3 m.
+#: a drawn bearing, reached within 0.3 m, the height scan in the observation.
 TRAVERSE_DEFAULTS: dict[str, Any] = {"height_map": "traverse_cratered", "randomize": True,
-                                     "goal_distance_m": 5.0, "goal_tolerance_m": 0.3}
+                                     "goal_distance_m": 5.0, "goal_tolerance_m": 0.3,
+                                     "height_scan": True}
 
 
 class RoverTraverseEnv(RoverSlopeTraverseEnv):
