@@ -1,8 +1,9 @@
-"""Soak test of RoverSlopeTraverse-v1: many env steps over a randomized matrix of conditions and
-action modes, counting everything that should never happen.
+"""Soak test of RoverSlopeTraverse-v1 (or RoverTraverse-v1): many env steps over a randomized
+matrix of conditions and action modes, counting everything that should never happen.
 
     python -m rover_env.soak --steps 1000000 --out results/soak.json   # make soak
     python -m rover_env.soak --num-envs 16 --steps 1000000 --out results/soak_vector.json
+    python -m rover_env.soak --env rover_env:RoverTraverse-v1 --steps 500000 --out results/soak_traverse.json
 
 The matrix, drawn from one ``numpy.random.Generator`` seeded by ``--seed`` (default 0), so a run
 is reproducible step for step:
@@ -14,6 +15,12 @@ is reproducible step for step:
 * ``--episodes-per-env`` episodes in each env (default 4), each seeded from the generator and
   driven by one action mode, the modes taken in turn (:data:`ACTION_MODES`): random, full
   reverse, point turns, flip-flop steering, bang-bang, zero (the nominal 12 rpm), max forward.
+
+**The traverse** (``--env rover_env:RoverTraverse-v1``, single env): a condition per env is one
+of ``TRAVERSE_CONDITIONS`` (its generated height map, and soil map for ``traverse-drifts``),
+drawn per reset on a slope range ``(lo, lo + 10)`` deg with ``lo`` uniform in
+[0, :data:`MAX_TRAVERSE_SOAK_SLOPE_DEG`], a soil preset (on the conditions without a soil
+map; ``soil_map`` counts the others) and a contact model; the action modes as above.
 
 The env is built with ``gymnasium.make`` (time limit and passive checker included). Counted:
 
@@ -81,7 +88,9 @@ import gymnasium as gym
 import numpy as np
 
 from . import ENV_NAME as ENV_ID
+from . import TRAVERSE_ENV_ID
 from .cli import command_prog, int_at_least
+from .conditions import TRAVERSE_CONDITIONS
 from .config import EnvConfig
 from .progress import add_progress_bar_flag, progress_bar, progress_enabled
 from .rovers import DEFAULT_ROVER, ROVERS, RoverSpec
@@ -93,6 +102,8 @@ __all__ = ["ACTION_MODES", "MAX_SOAK_SLOPE_DEG", "MEMORY_BLOCK_AUTORESETS", "mai
 
 #: Steepest slope of the matrix [deg] (the env accepts [0, 60)).
 MAX_SOAK_SLOPE_DEG = 59.0
+#: Steepest lower end of a traverse's slope range [deg] (its maps add craters and dunes on top).
+MAX_TRAVERSE_SOAK_SLOPE_DEG = 20.0
 #: Width of the slope range drawn when randomizing [deg].
 RANDOMIZED_SLOPE_SPAN_DEG = 10.0
 #: Action modes, in the order the episodes take them.
@@ -164,6 +175,25 @@ def _condition(rng: np.random.Generator, soils: Sequence[str],
     return kwargs
 
 
+def _traverse_condition(rng: np.random.Generator, soils: Sequence[str],
+                        rover: str | None = None) -> dict[str, Any]:
+    """A traverse condition of the matrix (module docstring)."""
+    names = sorted(TRAVERSE_CONDITIONS)
+    name = names[int(rng.integers(len(names)))]
+    low = float(rng.uniform(0.0, MAX_TRAVERSE_SOAK_SLOPE_DEG))
+    kwargs: dict[str, Any] = {"condition": name, "randomize": True,
+                              "slope_deg_range": (low, low + RANDOMIZED_SLOPE_SPAN_DEG)}
+    soil = soils[int(rng.integers(len(soils)))]
+    has_soil_map = any("soil_map" in family for family in TRAVERSE_CONDITIONS[name].families)
+    if not has_soil_map:
+        kwargs["soil"] = soil
+    models = sorted(CONTACT_MODELS)
+    kwargs["contact_model"] = models[int(rng.integers(len(models)))]
+    if rover is not None:
+        kwargs["rover"] = rover
+    return kwargs
+
+
 class _Tally:
     """What both soaks count: the report's counters, end reasons, steps by mode, soil,
     randomize and slope band, skipped conditions, and samples of exceptions and non-finite
@@ -184,7 +214,7 @@ class _Tally:
 
     def count_step(self, mode: str, condition: dict[str, Any], slope_band: int) -> None:
         self.steps_by_mode[mode] += 1
-        self.steps_by_soil[condition["soil"]] += 1
+        self.steps_by_soil[condition.get("soil", "soil_map")] += 1
         self.steps_by_contact_model[condition["contact_model"]] += 1
         self.steps_by_randomize[condition["randomize"]] += 1
         self.steps_by_slope_band[slope_band] += 1
@@ -225,7 +255,7 @@ class _Tally:
     def skip(self, condition: dict[str, Any], error: Exception, built: int) -> None:
         """A condition the env refuses (not an exception); RuntimeError when nearly every
         condition is refused (``built``: envs built so far)."""
-        key = f"{condition['soil']}|randomize={condition['randomize']}"
+        key = f"{condition.get('soil', 'soil_map')}|randomize={condition['randomize']}"
         entry = self.skipped.setdefault(key, {"count": 0, "error": str(error)[:300]})
         entry["count"] += 1
         if sum(s["count"] for s in self.skipped.values()) > 1000 + 10 * built:
@@ -270,7 +300,7 @@ def run_soak(steps: int, seed: int = 0, *, episodes_per_env: int = 4,
              modes: Sequence[str] = ACTION_MODES, progress=None,
              progress_bar=None, num_envs: int = 1,
              memory_block: int = MEMORY_BLOCK_AUTORESETS,
-             rover: str | None = None) -> dict[str, Any]:
+             rover: str | None = None, env_id: str = ENV_ID) -> dict[str, Any]:
     """Run the soak for ``steps`` env steps and return the report (see the module docstring).
 
     ``max_episode_steps`` overrides the registered time limit (600 steps); ``soils`` defaults to
@@ -279,8 +309,15 @@ def run_soak(steps: int, seed: int = 0, *, episodes_per_env: int = 4,
     ``n``), if given, is moved to the steps done after every episode. ``num_envs`` >= 2 runs
     :func:`run_vector_soak` (``memory_block`` is its argument); 1 is the single env.
     ``rover``: every env with this rover (a name of ``ROVERS``; None: the env's default, and no
-    ``rover`` keyword in the conditions).
+    ``rover`` keyword in the conditions). ``env_id``: the slope task (default) or
+    ``TRAVERSE_ENV_ID`` (single env only: the traverse has no native vector env).
     """
+    if env_id not in (ENV_ID, TRAVERSE_ENV_ID):
+        raise ValueError(f"env_id={env_id!r} is invalid: must be {ENV_ID!r} or "
+                         f"{TRAVERSE_ENV_ID!r}")
+    if env_id == TRAVERSE_ENV_ID and num_envs != 1:
+        raise ValueError(f"num_envs={num_envs!r} is invalid for {TRAVERSE_ENV_ID!r}: its soak "
+                         "runs the single env (the traverse has no native vector env)")
     if not isinstance(num_envs, int) or isinstance(num_envs, bool) or num_envs < 1:
         raise ValueError(f"num_envs={num_envs!r} is invalid: must be an integer >= 1")
     if num_envs > 1:
@@ -293,7 +330,7 @@ def run_soak(steps: int, seed: int = 0, *, episodes_per_env: int = 4,
     soils, modes, rng, make_kwargs = _setup(seed, soils, modes, max_episode_steps)
     spec = DEFAULT_ROVER if rover is None else ROVERS[rover]
     report: dict[str, Any] = {
-        "env_id": ENV_ID, "num_envs": 1, "seed": seed, "rover": spec.name,
+        "env_id": env_id, "num_envs": 1, "seed": seed, "rover": spec.name,
         "requested_steps": steps,
         "episodes_per_env": episodes_per_env, "max_episode_steps": max_episode_steps,
         "steps": 0, "episodes": 0, "envs": 0, "non_finite": 0, "out_of_space": 0,
@@ -303,12 +340,13 @@ def run_soak(steps: int, seed: int = 0, *, episodes_per_env: int = 4,
     mode_index = int(rng.integers(len(modes)))
     last_progress = tally.start
 
+    draw_condition = _traverse_condition if env_id == TRAVERSE_ENV_ID else _condition
     while report["steps"] < steps:
-        condition = _condition(rng, soils, rover)
+        condition = draw_condition(rng, soils, rover)
         try:
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore")  # the passive checker's space warnings
-                env = gym.make(ENV_ID, **condition, **make_kwargs)
+                env = gym.make(env_id, **condition, **make_kwargs)
         except ValueError as e:  # the env refuses the condition: skipped, not an exception
             tally.skip(condition, e, report["envs"])
             continue
@@ -333,7 +371,8 @@ def run_soak(steps: int, seed: int = 0, *, episodes_per_env: int = 4,
                     break
                 tally.check(obs, None, info, "reset", condition, mode, space)
                 report["episodes"] += 1
-                slope_band = min(int(info.get("slope_deg", condition["slope_deg"]) // 10), 5)
+                slope_band = min(int(info.get("slope_deg", condition.get("slope_deg", 0.0))
+                                     // 10), 5)
                 reason, k, failed = "unfinished", 0, False
                 while report["steps"] < steps:
                     action = _action(mode, rng, k, sign, spec)
@@ -588,6 +627,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         "\n\n")[0], formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--steps", type=int_at_least(1), required=True,
                         help="env steps (sub-env steps with --num-envs N >= 2)")
+    parser.add_argument("--env", choices=(ENV_ID, TRAVERSE_ENV_ID), default=ENV_ID,
+                        help=f"the task soaked (default {ENV_ID}; {TRAVERSE_ENV_ID}: single env)")
     parser.add_argument("--num-envs", type=int_at_least(1), default=1,
                         help="1 (default): the single env; N >= 2: the native vector env with "
                              "N sub-envs")
@@ -599,7 +640,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--seed", type=int, default=0, help="seed of the matrix (default 0)")
     parser.add_argument("--episodes-per-env", type=int_at_least(1), default=4)
     parser.add_argument("--max-episode-steps", type=int_at_least(1), default=None,
-                        help="time limit in steps (default: the registered 600)")
+                        help="time limit in steps (default: the registered one, 600 for the "
+                             "slope task, 1500 for the traverse)")
     parser.add_argument("--rover", choices=sorted(ROVERS), default=None,
                         help="every env with this rover (default: the env's, ishigami_4wheel)")
     add_progress_bar_flag(parser)
@@ -617,7 +659,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         report = run_soak(args.steps, args.seed, episodes_per_env=args.episodes_per_env,
                           max_episode_steps=args.max_episode_steps, progress=progress,
                           progress_bar=bar, num_envs=args.num_envs,
-                          memory_block=args.memory_block, rover=args.rover)
+                          memory_block=args.memory_block, rover=args.rover, env_id=args.env)
     finally:
         bar.close()
     _write(args.out, report)

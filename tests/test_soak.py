@@ -206,3 +206,23 @@ def test_vector_soak_from_main(tmp_path):
     r = json.loads(out.read_text())
     assert r["num_envs"] == 4 and r["steps"] == 40 and r["autoresets"] >= 8
     assert r["memory"]["samples"] and "rss_growth_mb" in r["memory"]
+
+
+def test_traverse_soak_covers_its_conditions_and_is_reproducible():
+    from rover_env import TRAVERSE_ENV_ID
+    from rover_env.envs.traverse_task import TRAVERSE_TERMINATION_REASONS
+
+    a = soak.run_soak(240, seed=5, episodes_per_env=2, max_episode_steps=20,
+                      env_id=TRAVERSE_ENV_ID)
+    assert a["env_id"] == TRAVERSE_ENV_ID and a["steps"] == 240
+    assert a["non_finite"] == a["exceptions"] == a["out_of_space"] == 0
+    assert sum(a["steps_by_soil"].values()) == 240
+    ends = set(TRAVERSE_TERMINATION_REASONS) | {"time_limit", "unfinished"}
+    assert set().union(*a["end_reasons"].values()) <= ends
+    b = soak.run_soak(240, seed=5, episodes_per_env=2, max_episode_steps=20,
+                      env_id=TRAVERSE_ENV_ID)
+    assert _fixed(a) == _fixed(b)
+    with pytest.raises(ValueError, match="num_envs=4 is invalid"):
+        soak.run_soak(10, num_envs=4, env_id=TRAVERSE_ENV_ID)
+    with pytest.raises(ValueError, match="env_id='CartPole-v1' is invalid"):
+        soak.run_soak(10, env_id="CartPole-v1")
