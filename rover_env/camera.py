@@ -30,6 +30,7 @@ import numpy as np
 import pybullet as p
 
 __all__ = ["chase_camera", "render_rgb", "point_gui_camera", "CourseMarkings", "GoalMarker",
+           "load_texture", "png_bytes",
            "CAMERA_BACK_M", "CAMERA_UP_M", "CAMERA_AHEAD_M", "CAMERA_FOV_DEG",
            "LIGHT_DIRECTION", "GRID_SPACING_M", "CORRIDOR_RGBA", "GOAL_LINE_RGBA", "RUT_RGBA",
            "RUT_SHOWN_M"]
@@ -197,7 +198,7 @@ class CourseMarkings:
             normals=np.tile(self._normal, (len(vertices), 1)).tolist(),
             physicsClientId=self.client_id)
         body = self._body(visual)
-        texture = _load_texture(self.client_id, _grid_texture_png())
+        texture = load_texture(self.client_id, _grid_texture_png())
         p.changeVisualShape(body, -1, textureUniqueId=texture, rgbaColor=[1, 1, 1, 1],
                             physicsClientId=self.client_id)
         return xs[0] * s, xs[-1] * s, ys[0] * s, ys[-1] * s
@@ -287,7 +288,7 @@ def _runs(mask: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return rows, starts, ends
 
 
-def _png(rgb: np.ndarray) -> bytes:
+def png_bytes(rgb: np.ndarray) -> bytes:
     """An (H, W, 3) uint8 image as PNG bytes (8-bit RGB, no filtering)."""
     height, width, _ = rgb.shape
     raw = b"".join(b"\x00" + row.tobytes() for row in np.ascontiguousarray(rgb, np.uint8))
@@ -312,10 +313,10 @@ def _grid_texture_png() -> bytes:
     for edge in (slice(0, half), slice(n - half, n)):
         cell[edge, :] = GRID_LINE_RGB
         cell[:, edge] = GRID_LINE_RGB
-    return _png(cell)
+    return png_bytes(cell)
 
 
-def _load_texture(client_id: int, png: bytes) -> int:
+def load_texture(client_id: int, png: bytes) -> int:
     """PyBullet's ``loadTexture`` reads a file: the image through a temporary one."""
     fd, path = tempfile.mkstemp(prefix="rover_env_", suffix=".png")
     try:

@@ -140,3 +140,63 @@ def test_runs_of_a_mask():
     rows, starts, ends = _runs(mask)
     assert rows.tolist() == [0, 0, 1] and starts.tolist() == [1, 4, 0]
     assert ends.tolist() == [3, 5, 5]
+
+
+def _top_down(client_id: int, x_m: float, y_m: float, z_m: float, size: int = 16) -> np.ndarray:
+    """A narrow (size x size) view straight down on world (x_m, y_m) from 2 m above z_m."""
+    import pybullet as p
+
+    view = p.computeViewMatrix([x_m, y_m, z_m + 2.0], [x_m, y_m, z_m], [0, 1, 0])
+    proj = p.computeProjectionMatrixFOV(2.0, 1.0, 0.1, 10.0)
+    img = p.getCameraImage(size, size, view, proj, renderer=p.ER_TINY_RENDERER,
+                           physicsClientId=client_id)[2]
+    return np.reshape(img, (size, size, 4))[:, :, :3].astype(int)
+
+
+def test_the_height_map_frame_shows_the_goal_where_it_is_and_the_path_driven():
+    """On a traverse the map's texture lies the right way round (the goal disc is painted where
+    the goal is, not at its mirror images across the map), a goal pole stands on it, the trail
+    grows as the rover drives, and rendering changes no physics."""
+    from rover_env.envs.traverse import RoverTraverseEnv
+    from rover_env.map_markings import GOAL_RGB, TRAIL_SPACING_M
+
+    import pybullet as p
+
+    def play(render_mode):
+        env = RoverTraverseEnv(render_mode=render_mode, render_width=96, render_height=72,
+                               condition="traverse-drifts")
+        obs, _ = env.reset(seed=2)
+        observations, bodies = [obs], []
+        for _ in range(40):
+            obs, *_ = env.step(np.full(8, 0.5))
+            observations.append(obs)
+            if render_mode:
+                env.render()
+                bodies.append(p.getNumBodies(physicsClientId=env.sim.client_id))
+        return env, np.array(observations), bodies
+
+    plain, unrendered, _ = play(None)
+    plain.close()
+    env, rendered, bodies = play("rgb_array")
+    try:
+        np.testing.assert_array_equal(rendered, unrendered)
+        u = env.unwrapped
+        episode, terrain = u.task.episode, u.sim.terrain
+        cos_a = np.cos(np.radians(episode.slope_deg))
+        gx, gy = episode.goal_x_m, episode.goal_y_m * cos_a
+        x_min, x_max, y_min, y_max = terrain.extent_m
+
+        def seen(x, y):  # the texture 0.15 m beside the point (off the goal pole)
+            z = float(terrain.height_m(np.array([x + 0.15]), np.array([y]))[0])
+            return _top_down(u.sim.client_id, x + 0.15, y, z)[8, 8]
+
+        green = np.asarray(GOAL_RGB)
+        assert np.abs(seen(gx, gy) - green).max() < 60  # TinyRenderer's lighting on the disc
+        for mx, my in ((x_min + x_max - gx, gy), (gx, y_min + y_max - gy),
+                       (x_min + x_max - gx, y_min + y_max - gy)):
+            assert np.abs(seen(mx, my) - green).max() > 60
+        dots = bodies[-1] - bodies[0]  # the trail's dots after the first
+        travelled = float(np.hypot(*(u.sim.pose().position_m[:2])))
+        assert travelled > 0.5 and 1 <= dots <= travelled / TRAIL_SPACING_M + 1
+    finally:
+        env.close()

@@ -63,12 +63,29 @@ def test_record_a_still_of_the_last_frame_on_an_extra_condition(tmp_path, capsys
     env.close()
 
 
+def test_record_a_traverse_every_few_steps(tmp_path, capsys):
+    """--env takes the traverse (its condition by default traverse-hard); --frame-every K keeps
+    the reset's frame, one every K steps and the last, and divides the frame rate."""
+    out = tmp_path / "traverse.gif"
+    assert record.main(["--env", "rover_env:RoverTraverse-v1", "--policy", "path_planner",
+                        "--seed", "3", "--max-steps", "10", "--frame-every", "4",
+                        "--speed", "8", "--out", str(out), "--width", "64",
+                        "--height", "48"]) == 0
+    line = capsys.readouterr().out
+    assert "path_planner on traverse-hard (seed 3): 10 steps" in line and "20 fps" in line
+    assert iio.imread(out, index=None).shape == (4, 48, 64, 3)  # reset, 4, 8, 10
+
+
 @pytest.mark.parametrize("argv", [
     ["--policy", "closed_loop", "--out", "x.avi"],
     ["--policy", "closed_loop", "--out", "x.mp4", "--condition", "mars"],
     ["--policy", "no_such_policy", "--out", "x.mp4", "--max-steps", "1"],
     ["--policy", "closed_loop", "--out", "x.mp4", "--speed", "0"],
     ["--policy", "closed_loop", "--out", "x.mp4", "--max-steps", "0"],
+    ["--policy", "closed_loop", "--out", "x.mp4", "--frame-every", "0"],
+    ["--policy", "closed_loop", "--out", "x.mp4", "--condition", "traverse-hard"],
+    ["--env", "rover_env:RoverTraverse-v1", "--policy", "closed_loop", "--out", "x.mp4",
+     "--condition", "nominal"],
 ])
 def test_record_cli_rejects_bad_arguments(argv, tmp_path, monkeypatch, capsys):
     monkeypatch.chdir(tmp_path)

@@ -1,6 +1,8 @@
 """How the slope-traverse env renders (its ``render`` section): an "rgb_array" chase-camera frame,
 or the "human" PyBullet GUI's camera moved behind the rover and the loop paced to real time; the
-course drawn on the ground in both (:mod:`rover_env.camera` draws).
+course drawn on the ground in both (:mod:`rover_env.camera` draws it on a plane,
+:mod:`rover_env.map_markings` on a height map) and a trail of the path driven (a dot every
+:data:`~rover_env.map_markings.TRAIL_SPACING_M` of travel, extended after every control step).
 
 The course is visual-only bodies created after the rover, so the physics, and every seeded
 trajectory, is the same in every render mode.
@@ -8,6 +10,7 @@ trajectory, is the same in every render mode.
 
 from __future__ import annotations
 
+import math
 import os
 import sys
 import time
@@ -16,6 +19,7 @@ import numpy as np
 
 from ..camera import CourseMarkings, chase_camera, point_gui_camera, render_rgb
 from ..config import RenderConfig, TaskConfig
+from ..map_markings import MapMarkings, Trail
 from ..sim import RoverSim, quat_to_matrix
 from ..terrain import SlopeTerrain
 from .task import Episode
@@ -45,25 +49,45 @@ class EnvRenderer:
         self.config = render
         self.control_period_s = control_period_s
         #: The course drawn on the ground (visual-only bodies) of the current episode, else None.
-        self.markings: CourseMarkings | None = None
+        self.markings: CourseMarkings | MapMarkings | None = None
+        #: The path driven in the current episode, else None.
+        self.trail: Trail | None = None
         self._wall_time_s = 0.0
 
     def draw_course(self, sim: RoverSim, episode: Episode, task: TaskConfig) -> None:
-        """Draw the episode's course (grid, corridor, goal line and disc) on the sim's ground,
-        once the rover is placed; nothing without a render mode, nor on a height map (the
-        markings are flat patches on the plane: the map's own heightfield body shows)."""
-        if self.config.mode is None or not isinstance(sim.terrain, SlopeTerrain):
-            self.markings = None
+        """Draw the episode's course on the sim's ground, once the rover is placed: on a plane
+        the grid, corridor, goal line and disc; on a height map its texture (relief, soil,
+        grid, start and goal discs) and the goal pole; on both the trail, empty. Nothing
+        without a render mode."""
+        self.markings = self.trail = None
+        if self.config.mode is None:
             return
-        self.markings = CourseMarkings(
-            sim.client_id, sim.terrain, sim.terrain_id, start_x_m=episode.start_x_m,
-            goal_x_m=episode.goal_x_m, goal_y_m=episode.goal_y_m,
-            goal_tolerance_m=task.goal_tolerance_m,
-            corridor_half_width_m=task.corridor_half_width_m)
+        if isinstance(sim.terrain, SlopeTerrain):
+            self.markings = CourseMarkings(
+                sim.client_id, sim.terrain, sim.terrain_id, start_x_m=episode.start_x_m,
+                goal_x_m=episode.goal_x_m, goal_y_m=episode.goal_y_m,
+                goal_tolerance_m=task.goal_tolerance_m,
+                corridor_half_width_m=task.corridor_half_width_m)
+        elif hasattr(sim.terrain, "grid"):
+            cos_a = math.cos(math.radians(episode.slope_deg))  # slope-frame y -> world y
+            self.markings = MapMarkings(
+                sim.client_id, sim.terrain, sim.terrain_id,
+                start_xy_m=(episode.start_x_m, episode.start_y_m * cos_a),
+                goal_xy_m=(episode.goal_x_m, episode.goal_y_m * cos_a),
+                goal_tolerance_m=task.goal_tolerance_m, soil_map=episode.soil_map)
+        self.trail = Trail(sim.client_id, sim.terrain)
+        self.trail.record(sim.pose().position_m)
 
     def forget_course(self) -> None:
-        """Drop the course (its bodies went with the sim's world)."""
-        self.markings = None
+        """Drop the course and the trail (their bodies went with the sim's world)."""
+        self.markings = self.trail = None
+
+    def after_step(self, sim: RoverSim) -> bool:
+        """After every control step: extend the trail to the rover (so a frame shows the path
+        driven whichever steps were rendered); whether the step is to be rendered ("human")."""
+        if self.trail is not None:
+            self.trail.record(sim.pose().position_m)
+        return self.config.mode == "human"
 
     def start_clock(self) -> None:
         """Restart the real-time pacing (at a reset)."""
@@ -76,7 +100,7 @@ class EnvRenderer:
         pose = sim.pose()
         heading = quat_to_matrix(pose.orientation_xyzw)[:, 0]
         eye, target, up = chase_camera(pose.position_m, heading, sim.terrain.surface_normal)
-        if self.markings is not None and ruts is not None:
+        if isinstance(self.markings, CourseMarkings) and ruts is not None:
             self.markings.show_ruts(*ruts)
         if self.config.mode == "human":
             point_gui_camera(sim.client_id, eye, target)

@@ -313,7 +313,7 @@ class RoverSlopeTraverseEnv(gym.Env, EzPickle):
                                                            state.telemetry.slip_ratio)
         obs = self._observation(state)
         info = self._info(state, reward_info, reason)
-        if self.render_mode == "human":
+        if self._renderer.after_step(self.sim):  # the trail extended; True in "human" mode
             self.render()
         return obs, reward, reason is not None, False, info
 
