@@ -32,7 +32,7 @@ import pybullet as p
 
 from .compiled import HAVE_NUMBA
 from .compiled import jit as _jit
-from .terrain import Terrain
+from .terrain import SAND_RGBA, TERRAIN_LATERAL_FRICTION, Terrain
 from .terrain_grid import TerrainGrid
 from .validation import invalid, pair, positive
 
@@ -40,11 +40,11 @@ __all__ = ["HeightMapTerrain", "MAX_COLLISION_NODES", "PNG_LEVELS", "HAVE_NUMBA"
 
 #: Most nodes of the PyBullet collision grid made by default: a finer map is sampled onto a
 #: coarser collision grid (a whole multiple of its cell). The body only serves chassis and
-#: rocker contacts and rendering, and it is costly: a 201 x 201 body adds about 2 kB of RSS a
-#: node in a DIRECT client (the collision shape and the mesh PyBullet's renderer makes of it;
-#: ``python -m train.benchmarks.terrain_lookup``, ``heightfield_bytes_per_node``), so at
-#: 30,000 nodes about 60 MB: a 100 m x 100 m map collides on a 0.6 m grid, the built-in
-#: 10 m x 6 m recipes (24,321 nodes) on their own 5 cm one.
+#: rocker contacts; its shape holds about 0.6 kB of heap a node in a DIRECT client, and adds
+#: about twice that to the RSS while it is built (``python -m train.benchmarks.terrain_lookup``);
+#: the mesh PyBullet's renderer makes of a drawn heightfield holds 0.6 kB a node more, so the
+#: physics body is not drawn. At 30,000 nodes a 100 m x 100 m map collides on a 0.6 m grid, the
+#: built-in 10 m x 6 m recipes (24,321 nodes) on their own 5 cm one.
 MAX_COLLISION_NODES = 30_000
 #: Levels of a 16-bit PNG height map: z = z_min + value / PNG_LEVELS * (z_max - z_min).
 PNG_LEVELS = 65535
@@ -387,14 +387,11 @@ class HeightMapTerrain(Terrain):
             rows[r] = self.height_m(xs, np.full(nxc, y_min + cy * r))
         return rows, cx, cy
 
-    def add_to_pybullet(self, client_id: int) -> int:
-        """A ``GEOM_HEIGHTFIELD`` body matching the map at the collision grid's nodes (and along
-        its cell edges). Bullet centres a heightfield on the centre of its grid and midway
-        between its lowest and highest height, so the body goes at the map's centre
-        ``(x0 + size_x / 2, y0 + size_y / 2, (min + max) / 2)``. Inside a cell Bullet's two
-        triangles differ from the bilinear surface by at most a quarter of the cell's twist
-        |h00 - h10 - h01 + h11|. Bodies placed touching a heightfield can fall through it:
-        start them slightly above."""
+    def _heightfield_shape(self, client_id: int) -> tuple[int, list[float]]:
+        """The ``GEOM_HEIGHTFIELD`` collision shape of the collision grid, and where a body of
+        it goes: Bullet centres a heightfield on the centre of its grid and midway between its
+        lowest and highest height, so at the map's centre
+        ``(x0 + size_x / 2, y0 + size_y / 2, (min + max) / 2)``."""
         heights, cx, cy = self.collision_grid()
         nyc, nxc = heights.shape
         col = p.createCollisionShape(
@@ -407,10 +404,33 @@ class HeightMapTerrain(Terrain):
         )
         x_min, x_max, y_min, y_max = self.extent_m
         z_mid_m = 0.5 * (float(heights.min()) + float(heights.max()))
-        body = p.createMultiBody(
-            baseMass=0.0,
-            baseCollisionShapeIndex=col,
-            basePosition=[0.5 * (x_min + x_max), 0.5 * (y_min + y_max), z_mid_m],
-            physicsClientId=client_id,
-        )
-        return self._finish_body(body, client_id)
+        return col, [0.5 * (x_min + x_max), 0.5 * (y_min + y_max), z_mid_m]
+
+    def add_to_pybullet(self, client_id: int) -> int:
+        """A ``GEOM_HEIGHTFIELD`` body matching the map at the collision grid's nodes (and along
+        its cell edges), for contacts only: its visual is an invisible speck, because the
+        renderer's mesh of a heightfield costs about as much memory again as the shape
+        (:meth:`add_drawing_to_pybullet` draws the map when rendering). Inside a cell Bullet's
+        two triangles differ from the bilinear surface by at most a quarter of the cell's twist
+        |h00 - h10 - h01 + h11|. Bodies placed touching a heightfield can fall through it:
+        start them slightly above."""
+        col, position = self._heightfield_shape(client_id)
+        speck = p.createVisualShape(p.GEOM_SPHERE, radius=1e-3, rgbaColor=[1, 1, 1, 0],
+                                    physicsClientId=client_id)
+        body = p.createMultiBody(baseMass=0.0, baseCollisionShapeIndex=col,
+                                 baseVisualShapeIndex=speck, basePosition=position,
+                                 physicsClientId=client_id)
+        p.changeDynamics(body, -1, lateralFriction=TERRAIN_LATERAL_FRICTION,
+                         physicsClientId=client_id)
+        return body
+
+    def add_drawing_to_pybullet(self, client_id: int) -> int:
+        """A body that draws the map (the renderer's mesh of the same heightfield) and collides
+        with nothing (collision group and mask 0), for rendering: created after the rover,
+        it leaves every contact, and so every trajectory, as it is."""
+        col, position = self._heightfield_shape(client_id)
+        body = p.createMultiBody(baseMass=0.0, baseCollisionShapeIndex=col,
+                                 basePosition=position, physicsClientId=client_id)
+        p.setCollisionFilterGroupMask(body, -1, 0, 0, physicsClientId=client_id)
+        p.changeVisualShape(body, -1, rgbaColor=list(SAND_RGBA), physicsClientId=client_id)
+        return body

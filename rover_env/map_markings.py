@@ -1,11 +1,11 @@
-"""The traverse drawn on a height map, for rendering: the map's heightfield body gets a texture
-(its relief hill-shaded, drift soil lighter, a 0.5 m grid in world x and y, the start and goal
-discs) and a green pole stands on the goal; :class:`Trail` leaves dots where the rover drove
-(on any terrain).
+"""The traverse drawn on a height map, for rendering: a drawing of the map's heightfield (the
+physics body itself is not drawn) gets a texture (its relief hill-shaded, drift soil lighter,
+a 0.5 m grid in world x and y, the start and goal discs) and a green pole stands on the goal;
+:class:`Trail` leaves dots where the rover drove (on any terrain).
 
-Everything here is visual only (a texture, bodies without collision shape or mass) and created
-only when rendering, after the rover: the physics, and so every seeded trajectory, is the same
-in every render mode.
+Everything here is visual only (a texture, bodies without collision shape or mass, and the
+drawing, whose collision group and mask are 0) and created only when rendering, after the
+rover: the physics, and so every seeded trajectory, is the same in every render mode.
 """
 
 from __future__ import annotations
@@ -82,8 +82,8 @@ class MapMarkings:
     """The traverse on a height map (module docstring): created after every rebuild of the world,
     once the rover exists. ``start_xy_m`` and ``goal_xy_m`` are world (x, y)."""
 
-    def __init__(self, client_id: int, terrain, terrain_body_id: int, *, start_xy_m,
-                 goal_xy_m, goal_tolerance_m: float, soil_map=None) -> None:
+    def __init__(self, client_id: int, terrain, *, start_xy_m, goal_xy_m,
+                 goal_tolerance_m: float, soil_map=None) -> None:
         self.client_id = client_id
         self.terrain = terrain
         texture = map_texture(terrain, soil_map, discs=(
@@ -91,7 +91,9 @@ class MapMarkings:
         # PyBullet maps a heightfield's texture u along x from the high end (checked by a
         # top-down render in the tests): flip the columns
         self.texture_id = load_texture(client_id, png_bytes(texture[:, ::-1]))
-        p.changeVisualShape(terrain_body_id, -1, textureUniqueId=self.texture_id,
+        # the physics body is not drawn (HeightMapTerrain.add_to_pybullet): a drawing of it
+        self.drawing_id = terrain.add_drawing_to_pybullet(client_id)
+        p.changeVisualShape(self.drawing_id, -1, textureUniqueId=self.texture_id,
                             rgbaColor=[1, 1, 1, 1], physicsClientId=client_id)
         gx, gy = goal_xy_m
         ground_m = float(terrain.height_m(np.array([gx]), np.array([gy]))[0])

@@ -71,7 +71,7 @@ class EnvRenderer:
         elif hasattr(sim.terrain, "grid"):
             cos_a = math.cos(math.radians(episode.slope_deg))  # slope-frame y -> world y
             self.markings = MapMarkings(
-                sim.client_id, sim.terrain, sim.terrain_id,
+                sim.client_id, sim.terrain,
                 start_xy_m=(episode.start_x_m, episode.start_y_m * cos_a),
                 goal_xy_m=(episode.goal_x_m, episode.goal_y_m * cos_a),
                 goal_tolerance_m=task.goal_tolerance_m, soil_map=episode.soil_map)
