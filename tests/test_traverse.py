@@ -67,6 +67,25 @@ def test_episodes_replay_per_seed_with_goals_at_a_drawn_bearing_and_level_pads()
     env.close()
 
 
+def test_the_pads_are_firm_ground_on_a_drawn_soil_map():
+    """On traverse-drifts the start and the goal are on the crust (soil 0) within the outer pad
+    radius, while drifts cover the map elsewhere."""
+    env = gym.make(TRAVERSE_ENV_ID, condition="traverse-drifts")
+    try:
+        for seed in range(8):
+            env.reset(seed=seed)
+            ep = env.unwrapped.task.episode
+            cos_a = math.cos(math.radians(ep.slope_deg))
+            assert 0.1 < ep.soil_map.cover_fraction(1) < 0.4
+            ang = np.linspace(0, 2 * np.pi, 16)
+            for px, py in ((0.0, 0.0), (ep.goal_x_m, ep.goal_y_m * cos_a)):
+                for r in (0.0, 0.5, 0.95 * PAD_RADII_M[1]):
+                    index = ep.soil_map.index_at(px + r * np.cos(ang), py + r * np.sin(ang))
+                    assert not index.any()
+    finally:
+        env.close()
+
+
 def test_some_episodes_have_a_crater_across_the_straight_line():
     env = gym.make(TRAVERSE_ENV_ID, condition="traverse-easy")
     lows = []

@@ -14,8 +14,10 @@ The rover starts at slope-frame (0, 0). The goal lies ``goal_distance_m`` away a
 on the episode's slope); then, with probability :data:`BLOCKING_CRATER_PROBABILITY`, a crater
 of :data:`BLOCKING_CRATER_DIAMETER_M` is dug across the straight line, between
 :data:`BLOCKING_CRATER_SPAN` of the way (those episodes need a detour), and the start and the
-goal are levelled to the base plane (:data:`PAD_RADII_M`). Each draw comes after the
-slope task's, from the env's generator.
+goal are levelled to the base plane (:data:`PAD_RADII_M`); on a soil map drawn from a recipe
+the pads are also firm ground (its first soil, the crust, within the outer radius: a rover
+is not landed, nor a goal set, in a drift). Each draw comes after the slope task's, from the
+env's generator.
 
 ## Rewards
 
@@ -40,6 +42,7 @@ import numpy as np
 
 from ..config import EnvConfig
 from ..height_map import HeightMapTerrain
+from ..soil_map import SoilMap, SoilMapRecipe
 from ..terrain_generators import CraterField
 from .task import Episode, SlopeTraverseTask, child_generator
 
@@ -120,7 +123,21 @@ class TraverseTask(SlopeTraverseTask):
         if not isinstance(self.config.terrain.height_map, HeightMapTerrain):  # a recipe's map
             episode = dataclasses.replace(episode, terrain=self._course_map(episode,
                                                                             child_generator(rng)))
+        if isinstance(self.config.soil.soil_map, SoilMapRecipe):
+            episode = dataclasses.replace(episode, soil_map=self._firm_pads(episode))
         return episode
+
+    def _firm_pads(self, episode: Episode) -> SoilMap:
+        """The episode's soil map with its first soil (the crust) within the outer pad radius
+        of the start and the goal."""
+        soil_map = episode.soil_map
+        grid = soil_map.grid
+        xs, ys = grid.node_x_m()[None, :], grid.node_y_m()[:, None]
+        cos_a = math.cos(math.radians(episode.slope_deg))
+        indices = soil_map.indices.copy()
+        for px, py in ((episode.start_x_m, episode.start_y_m), (episode.goal_x_m, episode.goal_y_m)):
+            indices[np.hypot(xs - px, ys - py * cos_a) <= PAD_RADII_M[1]] = 0
+        return SoilMap(indices, soil_map.soils, grid.cell_size_m, grid.origin_m)
 
     def _course_map(self, episode: Episode, rng: np.random.Generator) -> HeightMapTerrain:
         """The episode's map with, drawn from ``rng`` (probability, diameter, place), a crater
