@@ -140,6 +140,13 @@ def test_export_a_checkpoint_with_its_statistics(tmp_path):
     (other / "config.yml").write_text("flags: {algo: ppo}\n")
     with pytest.raises(ValueError, match="is not a model of run"):
         export(other, dest=dest, model=run / "checkpoints" / "model_10_steps.zip")
+    traverse = tmp_path / "traverse"
+    export(run, dest=traverse, model=run / "checkpoints" / "model_10_steps.zip",
+           stem="ppo_rover_traverse")
+    assert (traverse / "ppo_rover_traverse.zip").read_bytes() == b"weights-10"
+    assert (traverse / "ppo_rover_traverse_vecnormalize.pkl").read_bytes() == b"stats-10"
+    with pytest.raises(ValueError, match="stem='a/b' is invalid"):
+        export(run, dest=traverse, model=run / "checkpoints" / "model_10_steps.zip", stem="a/b")
 
 
 def test_benchmark_reports_the_env_step_ratio_of_case_c_at_12_rpm():

@@ -3,13 +3,16 @@
     python -m train.export_policy runs/<run> [--which best|final] [--dest assets/policies]
     python -m train.export_policy runs/<run> --model runs/<run>/checkpoints/model_<N>_steps.zip
     python -m train.export_policy --student runs/<distill run>/student.zip
+    python -m train.export_policy runs/<run> --model ... --dest assets/policies/traverse \
+        --stem ppo_rover_traverse   # the traverse's policy, in a folder of its own
 
 Copies ``best_model.zip`` + ``best_vecnormalize.pkl`` (or ``model.zip`` + ``vecnormalize.pkl``)
 to ``<dest>/ppo_rover_slope_traverse.zip`` + ``ppo_rover_slope_traverse_vecnormalize.pkl``, and
 the run's ``config.yml`` (flags, hyperparameters, the command, versions) and
 ``train_summary.json`` (steps, wall time) beside them, so that ``agents.sb3_policy.load_policy``
 finds everything and the run can be reproduced from the config. ``--model`` ships another model
-of the run (a checkpoint, with the VecNormalize statistics saved with it).
+of the run (a checkpoint, with the VecNormalize statistics saved with it); ``--stem`` names the
+files otherwise (a folder holds one policy: its ``config.yml`` is the run's).
 
 ``--student`` ships a distilled student (``train.distill``; :mod:`agents.student`): its one file
 (weights, input normalisation, config) becomes ``<dest>/ppo_rover_slope_traverse.zip``, its
@@ -29,7 +32,7 @@ STEM = "ppo_rover_slope_traverse"
 
 
 def export(run_dir: Path, which: str = "best", dest: Path = Path("assets/policies"),
-           model: Path | None = None) -> Path:
+           model: Path | None = None, stem: str = STEM) -> Path:
     names = {"best": ("best_model.zip", "best_vecnormalize.pkl"),
              "final": ("model.zip", "vecnormalize.pkl")}
     if which not in names:
@@ -48,12 +51,14 @@ def export(run_dir: Path, which: str = "best", dest: Path = Path("assets/policie
         if not path.is_file():
             raise FileNotFoundError(f"{path} is missing")
     dest.mkdir(parents=True, exist_ok=True)
-    shutil.copy(model, dest / f"{STEM}.zip")
-    shutil.copy(stats, dest / f"{STEM}_vecnormalize.pkl")
+    if not stem or Path(stem).name != stem:
+        raise ValueError(f"stem={stem!r} is invalid: must be a file name without folders")
+    shutil.copy(model, dest / f"{stem}.zip")
+    shutil.copy(stats, dest / f"{stem}_vecnormalize.pkl")
     shutil.copy(run_dir / "config.yml", dest / "config.yml")
     if (run_dir / "train_summary.json").is_file():
         shutil.copy(run_dir / "train_summary.json", dest / "train_summary.json")
-    return dest / f"{STEM}.zip"
+    return dest / f"{stem}.zip"
 
 
 def export_student(student: Path, dest: Path = Path("assets/policies")) -> Path:
@@ -85,13 +90,15 @@ def main(argv=None) -> Path:
     parser.add_argument("--dest", type=Path, default=Path("assets/policies"))
     parser.add_argument("--student", type=Path, default=None,
                         help="ship a distilled student file instead of a run's model")
+    parser.add_argument("--stem", default=STEM,
+                        help=f"name of the shipped files (default {STEM})")
     args = parser.parse_args(argv)
     if (args.run_dir is None) == (args.student is None):
         parser.error("give exactly one of run_dir and --student")
     if args.student is not None:
         path = export_student(args.student, args.dest)
     else:
-        path = export(args.run_dir, args.which, args.dest, args.model)
+        path = export(args.run_dir, args.which, args.dest, args.model, args.stem)
     print(f"shipped policy written to {path}")
     return path
 
