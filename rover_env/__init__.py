@@ -38,5 +38,6 @@ TRAVERSE_MAX_EPISODE_STEPS = 1500
 gymnasium.register(
     id=TRAVERSE_ENV_NAME,
     entry_point="rover_env.envs.traverse:RoverTraverseEnv",
+    vector_entry_point="rover_env.vector:RoverTraverseVectorEnv",
     max_episode_steps=TRAVERSE_MAX_EPISODE_STEPS,
 )

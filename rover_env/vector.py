@@ -2,6 +2,8 @@
 
     envs = gym.make_vec("rover_env:RoverSlopeTraverse-v1", num_envs=16,
                         vectorization_mode="vector_entry_point", condition="randomized")
+    envs = gym.make_vec("rover_env:RoverTraverse-v1", num_envs=8,
+                        vectorization_mode="vector_entry_point", condition="traverse-hard")
 
 :class:`RoverSlopeTraverseVectorEnv` holds N :class:`~rover_env.envs.slope_traverse.
 RoverSlopeTraverseEnv` sub-envs, each with its own headless (DIRECT) PyBullet client, terrain,
@@ -52,12 +54,14 @@ import numpy as np
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
-from . import SLOPE_TRAVERSE_MAX_EPISODE_STEPS
+from . import SLOPE_TRAVERSE_MAX_EPISODE_STEPS, TRAVERSE_MAX_EPISODE_STEPS
 from .envs.slope_traverse import RoverSlopeTraverseEnv
+from .envs.traverse import RoverTraverseEnv
 from .sim import SimBatch
 from .validation import is_int
 
-__all__ = ["BOOKKEEPING_WRAPPERS", "LockStep", "RoverSlopeTraverseVectorEnv", "check_lockstep_envs",
+__all__ = ["BOOKKEEPING_WRAPPERS", "LockStep", "RoverSlopeTraverseVectorEnv",
+           "RoverTraverseVectorEnv", "check_lockstep_envs",
            "per_env_entries", "sub_env_kwargs", "unbatch_info"]
 
 
@@ -230,6 +234,8 @@ class RoverSlopeTraverseVectorEnv(VectorEnv):
 
     metadata = {"autoreset_mode": AutoresetMode.SAME_STEP, "render_modes": ["rgb_array"],
                 "render_fps": 10}
+    #: The sub-envs' class.
+    env_class: type[RoverSlopeTraverseEnv] = RoverSlopeTraverseEnv
 
     def __init__(self, num_envs: int = 1, *,
                  max_episode_steps: int | None = SLOPE_TRAVERSE_MAX_EPISODE_STEPS,
@@ -251,7 +257,7 @@ class RoverSlopeTraverseVectorEnv(VectorEnv):
         try:
             for k, kw in enumerate(kwargs_list):
                 try:
-                    envs.append(RoverSlopeTraverseEnv(**kw))
+                    envs.append(self.env_class(**kw))
                 except ValueError as e:
                     raise ValueError(f"sub-env {k}: {e}") from e
         except Exception:
@@ -419,3 +425,18 @@ class RoverSlopeTraverseVectorEnv(VectorEnv):
         physics loop :meth:`step` runs, for a caller that steps the sub-envs' simulations
         itself (a planner's clones, :mod:`agents.candidates`)."""
         return self._lockstep.sim_batch()
+
+
+class RoverTraverseVectorEnv(RoverSlopeTraverseVectorEnv):
+    """``num_envs`` :class:`~rover_env.envs.traverse.RoverTraverseEnv` sub-envs stepped together,
+    as :class:`RoverSlopeTraverseVectorEnv` (the same arguments; the time limit by default the
+    traverse's registered 1500 control steps)."""
+
+    env_class = RoverTraverseEnv
+
+    def __init__(self, num_envs: int = 1, *,
+                 max_episode_steps: int | None = TRAVERSE_MAX_EPISODE_STEPS,
+                 env_kwargs_per_env: Sequence[Mapping[str, Any] | str] | None = None,
+                 **env_kwargs: Any) -> None:
+        super().__init__(num_envs, max_episode_steps=max_episode_steps,
+                         env_kwargs_per_env=env_kwargs_per_env, **env_kwargs)

@@ -407,3 +407,42 @@ def test_sim_batch_step_equals_each_sims_own_step():
     finally:
         for sim in batched + single:
             sim.close()
+
+
+def test_the_traverse_has_a_native_vector_env_whose_sub_envs_are_its_single_envs():
+    """gym.make_vec of RoverTraverse-v1 builds RoverTraverseVectorEnv (the traverse's time limit);
+    sub-env i follows the single traverse env reset with seed s + i, through an autoreset."""
+    from rover_env import TRAVERSE_ENV_ID, TRAVERSE_MAX_EPISODE_STEPS
+    from rover_env.vector import RoverTraverseVectorEnv
+
+    n, steps, seed = 2, 40, 7
+    kwargs = {"condition": "traverse-hard", "goal_distance_m": 0.3}
+    venv = gym.make_vec(TRAVERSE_ENV_ID, num_envs=n, vectorization_mode="vector_entry_point",
+                        **kwargs)
+    try:
+        assert isinstance(venv, RoverTraverseVectorEnv)
+        assert venv.max_episode_steps == TRAVERSE_MAX_EPISODE_STEPS
+        assert venv.single_observation_space.shape == (28 + 81,)  # the height scan
+        venv.max_episode_steps = 25
+        acts = actions(seed, steps, n)
+        obs, _ = venv.reset(seed=seed)
+        vec, ends = [obs], []
+        for a in acts:
+            obs, _, term, trunc, _ = venv.step(a)
+            vec.append(obs)
+            ends.append(term | trunc)
+    finally:
+        venv.close()
+    assert np.array(ends).any()
+    for i in range(n):
+        env = gym.make(TRAVERSE_ENV_ID, max_episode_steps=25, **kwargs)
+        try:
+            obs, _ = env.reset(seed=seed + i)
+            np.testing.assert_allclose(vec[0][i], obs, rtol=0, atol=1e-6)
+            for t, a in enumerate(acts[:, i]):
+                obs, _, term, trunc, _ = env.step(a)
+                if term or trunc:
+                    obs, _ = env.reset()
+                np.testing.assert_allclose(vec[t + 1][i], obs, rtol=0, atol=1e-6)
+        finally:
+            env.close()
