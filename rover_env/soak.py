@@ -310,14 +310,14 @@ def run_soak(steps: int, seed: int = 0, *, episodes_per_env: int = 4,
     :func:`run_vector_soak` (``memory_block`` is its argument); 1 is the single env.
     ``rover``: every env with this rover (a name of ``ROVERS``; None: the env's default, and no
     ``rover`` keyword in the conditions). ``env_id``: the slope task (default) or
-    ``TRAVERSE_ENV_ID`` (single env only: the traverse has no native vector env).
+    ``TRAVERSE_ENV_ID`` (single env only: the vector soak's matrix is the slope task's).
     """
     if env_id not in (ENV_ID, TRAVERSE_ENV_ID):
         raise ValueError(f"env_id={env_id!r} is invalid: must be {ENV_ID!r} or "
                          f"{TRAVERSE_ENV_ID!r}")
     if env_id == TRAVERSE_ENV_ID and num_envs != 1:
         raise ValueError(f"num_envs={num_envs!r} is invalid for {TRAVERSE_ENV_ID!r}: its soak "
-                         "runs the single env (the traverse has no native vector env)")
+                         "runs the single env (the vector soak's matrix is the slope task's)")
     if not isinstance(num_envs, int) or isinstance(num_envs, bool) or num_envs < 1:
         raise ValueError(f"num_envs={num_envs!r} is invalid: must be an integer >= 1")
     if num_envs > 1:
