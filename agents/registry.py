@@ -24,6 +24,8 @@ evaluation path. The names:
   controller; it needs the env);
 * ``shipped``: the shipped policy, the package data ``rover_env.assets/policies/
   ppo_rover_slope_traverse.zip`` with its VecNormalize statistics and run config;
+* ``shipped_traverse``: the traverse's shipped policy (``RoverTraverse-v1``; it needs the env),
+  a residual on ``path_planner``: ``rover_env.assets/policies/traverse/ppo_rover_traverse.zip``;
 * a path ending in ``.zip``: a trained model (:func:`agents.sb3_policy.load_policy`), or a
   distilled student (:func:`agents.student.load_student`, told apart by its ``student.json``).
 """
@@ -49,11 +51,13 @@ __all__ = [
     "PLANNER",
     "PATH_PLANNER",
     "SHIPPED",
+    "SHIPPED_TRAVERSE",
     "best_fixed_table",
     "check_policy_spec",
     "make_agent",
     "policy_label",
     "shipped_model_path",
+    "shipped_traverse_model_path",
     "trained_rover",
 ]
 
@@ -62,14 +66,18 @@ CEM_PLANNER = "privileged_cem"
 #: The traverse's classical baseline: A* on the privileged map + the controller.
 PATH_PLANNER = "path_planner"
 SHIPPED = "shipped"
+#: The traverse's shipped policy: residual PPO on the path follower (``RoverTraverse-v1`` only).
+SHIPPED_TRAVERSE = "shipped_traverse"
 #: The baselines: neither learned nor privileged (the report pairs policies with the best one).
 BASELINES: tuple[str, ...] = ("closed_loop", "best_fixed_12rpm", "best_fixed_max",
                               *(f"paper_{c}_{s}" for s in ("12rpm", "max") for c in "ABC"))
 #: Every name :func:`make_agent` takes besides a model path.
-AGENT_NAMES: tuple[str, ...] = (*BASELINES, PLANNER, CEM_PLANNER, PATH_PLANNER, SHIPPED)
+AGENT_NAMES: tuple[str, ...] = (*BASELINES, PLANNER, CEM_PLANNER, PATH_PLANNER, SHIPPED,
+                                SHIPPED_TRAVERSE)
 
 _POLICIES = "policies"
 _SHIPPED_STEM = "ppo_rover_slope_traverse"
+_SHIPPED_TRAVERSE_FILE = "traverse/ppo_rover_traverse.zip"
 #: The condition the best fixed angles were searched on (nominal: the paper's soil and slope).
 _BEST_FIXED_SOIL, _BEST_FIXED_SLOPE_DEG = "ishigami_lunar_simulant", 10.0
 
@@ -82,6 +90,11 @@ def _policy_file(name: str) -> Path:
 def shipped_model_path() -> Path:
     """The shipped policy's model ``.zip`` (its statistics and config.yml lie beside it)."""
     return _policy_file(f"{_SHIPPED_STEM}.zip")
+
+
+def shipped_traverse_model_path() -> Path:
+    """The traverse's shipped policy's model ``.zip`` (its statistics and config.yml beside)."""
+    return _policy_file(_SHIPPED_TRAVERSE_FILE)
 
 
 def best_fixed_table(rover: str = DEFAULT_ROVER.name) -> dict[str, dict]:
@@ -160,6 +173,12 @@ def _shipped(scaling: ActionScaling | None = None):
     return _load_zip(shipped_model_path(), SHIPPED, scaling)
 
 
+def _shipped_traverse(env):
+    if env is None:
+        raise ValueError(f"policy={SHIPPED_TRAVERSE!r} needs the env it plans in")
+    return _load_zip(shipped_traverse_model_path(), SHIPPED_TRAVERSE, env=env)
+
+
 def _factories() -> dict[str, Callable[[Any, ActionScaling | None], Any]]:
     out: dict[str, Callable] = {
         "closed_loop": _closed_loop,
@@ -167,6 +186,7 @@ def _factories() -> dict[str, Callable[[Any, ActionScaling | None], Any]]:
         CEM_PLANNER: lambda env, scaling: _cem_planner(env),
         PATH_PLANNER: lambda env, scaling: _path_planner(env),
         SHIPPED: lambda env, scaling: _shipped(scaling),
+        SHIPPED_TRAVERSE: lambda env, scaling: _shipped_traverse(env),
     }
     for speed in ("12rpm", "max"):
         out[f"best_fixed_{speed}"] = (
@@ -182,6 +202,9 @@ def check_policy_spec(spec: str) -> None:
     of :data:`AGENT_NAMES` or an existing model ``.zip``: for command lines, before any work."""
     if spec == SHIPPED and not shipped_model_path().is_file():
         raise FileNotFoundError(f"policy='shipped': {shipped_model_path()} is missing")
+    if spec == SHIPPED_TRAVERSE and not shipped_traverse_model_path().is_file():
+        raise FileNotFoundError(f"policy={SHIPPED_TRAVERSE!r}: {shipped_traverse_model_path()} "
+                                "is missing")
     if spec in AGENT_NAMES:
         return
     if not (Path(spec).suffix == ".zip" and Path(spec).is_file()):
@@ -230,6 +253,8 @@ def make_agent(spec: str, env=None):
     scaling = ActionScaling.from_env(env) if env is not None else None
     if spec == SHIPPED:
         _check_rover(spec, shipped_model_path(), env)
+    if spec == SHIPPED_TRAVERSE:
+        _check_rover(spec, shipped_traverse_model_path(), env)
     factory = _factories().get(spec)
     if factory is not None:
         return factory(env, scaling)

@@ -205,6 +205,14 @@ class ResidualAgent:
         self.observation_builder = PolicyObservation(self.base, obs_size, observe_base,
                                                      history_steps)
         self.name = name
+        model = getattr(residual_policy, "model", None)  # an SB3Policy: its network's input
+        trained = getattr(getattr(model, "observation_space", None), "shape", None)
+        if trained is not None and tuple(trained) != (self.observation_builder.size,):
+            raise ValueError(
+                f"policy {name!r} was trained on observations of size {trained[0]}, but this "
+                f"env's observation ({obs_size}) with the residual's additions makes "
+                f"{self.observation_builder.size}: it was trained on another task or sensing "
+                "(e.g. the traverse, whose observation holds the height scan)")
 
     def predict(self, observation, state=None, episode_start=None, deterministic=True):
         obs = np.asarray(observation, dtype=np.float64)

@@ -143,7 +143,10 @@ def test_wheel_holds_the_package_data(installed):
     assets = installed / "rover_env" / "assets"
     for name in ("rover/rover.urdf", "policies/ppo_rover_slope_traverse.zip",
                  "policies/ppo_rover_slope_traverse_vecnormalize.pkl", "policies/config.yml",
-                 "policies/best_fixed_ishigami_lunar_simulant_10deg.json"):
+                 "policies/best_fixed_ishigami_lunar_simulant_10deg.json",
+                 "policies/traverse/ppo_rover_traverse.zip",
+                 "policies/traverse/ppo_rover_traverse_vecnormalize.pkl",
+                 "policies/traverse/config.yml"):
         assert (assets / name).is_file(), name
     assert (installed / "train" / "hyperparams" / "ppo_residual_v5.yml").is_file()
     data = installed / "rover_env" / "terramechanics" / "data"

@@ -7,7 +7,13 @@ import numpy as np
 import pytest
 
 from agents import AGENT_NAMES, BASELINES, make_agent
-from agents.registry import check_policy_spec, policy_label, shipped_model_path
+from agents.registry import (
+    SHIPPED_TRAVERSE,
+    check_policy_spec,
+    policy_label,
+    shipped_model_path,
+    shipped_traverse_model_path,
+)
 from rover_env import ENV_ID
 
 
@@ -18,7 +24,7 @@ def env():
     e.close()
 
 
-@pytest.mark.parametrize("name", AGENT_NAMES)
+@pytest.mark.parametrize("name", [n for n in AGENT_NAMES if n != SHIPPED_TRAVERSE])
 def test_every_name_acts_within_the_action_space(env, name):
     obs, _ = env.reset(seed=2)
     agent = make_agent(name, env)
@@ -26,6 +32,32 @@ def test_every_name_acts_within_the_action_space(env, name):
     action = np.asarray(action).reshape(-1)
     assert action.shape == (8,) and np.all(np.isfinite(action))
     assert np.all(np.abs(action) <= 1.0)
+
+
+def test_the_traverse_policy_acts_on_the_traverse_and_refuses_the_slope_task(env):
+    """shipped_traverse: a residual on the path follower, package data; on the slope task (no
+    height scan in its observation) a ValueError saying so."""
+    from rover_env import TRAVERSE_ENV_ID
+
+    path = shipped_traverse_model_path()
+    assert path.is_file() and path.parent.name == "traverse"
+    check_policy_spec(SHIPPED_TRAVERSE)
+    with pytest.raises(ValueError, match="trained on observations of size 175"):
+        make_agent(SHIPPED_TRAVERSE, env)
+    with pytest.raises(ValueError, match="needs the env"):
+        make_agent(SHIPPED_TRAVERSE)
+    traverse = gym.make(TRAVERSE_ENV_ID, condition="traverse-hard")
+    try:
+        agent = make_agent(SHIPPED_TRAVERSE, traverse)
+        obs, _ = traverse.reset(seed=1)
+        start = np.array([True])
+        for _ in range(5):
+            action, _ = agent.predict(obs, episode_start=start, deterministic=True)
+            start = np.array([False])
+            assert action.shape == (8,) and np.all(np.abs(action) <= 1.0)
+            obs, *_ = traverse.step(action)
+    finally:
+        traverse.close()
 
 
 def test_paper_cases_and_best_fixed_differ_as_named(env):
