@@ -3,8 +3,10 @@
     python -m train.evaluate --episodes 100 --out DIR                # shipped policy + baselines
     python -m train.evaluate --policy runs/ppo_s1/best_model.zip closed_loop --episodes 20 --out DIR
     python -m train.evaluate ... --backend ray [--address HEAD:6379]  # Ray tasks (train.scaleout.ray_backend)
+    python -m train.evaluate --env rover_env:RoverTraverse-v1 --episodes 100 --out DIR  # the traverse
 
-A policy is a name of ``agents.AGENT_NAMES`` (the baselines, ``shipped``, and the privileged
+A policy is a name of ``agents.AGENT_NAMES`` (the baselines, ``shipped``, ``path_planner`` and
+``shipped_traverse`` for the traverse, and the privileged
 planners ``privileged_planner``, the upper bound, about 30x the cost of an episode, and
 ``privileged_cem``, twice that: both only by name, not in the default set; see
 :mod:`agents.registry`) or a trained model (a ``.zip`` path; its VecNormalize
@@ -54,6 +56,7 @@ from agents.registry import (
     PATH_PLANNER,
     PLANNER,
     SHIPPED,
+    SHIPPED_TRAVERSE,
     check_policy_spec,
     policy_label,
 )
@@ -511,7 +514,8 @@ def build_parser() -> argparse.ArgumentParser:
                                      description=__doc__.split("\n\n")[0])
     parser.add_argument("--policy", nargs="+", default=None,
                         help="model .zip paths and/or agent names (default: shipped + all the "
-                             "baselines; privileged_planner and privileged_cem only by name)")
+                             "baselines; the traverse: shipped_traverse, path_planner, "
+                             "closed_loop; privileged_planner and privileged_cem only by name)")
     parser.add_argument("--episodes", type=int_at_least(1), default=100,
                         help="episodes per condition")
     parser.add_argument("--env", choices=(ENV_ID, TRAVERSE_ENV_ID), default=ENV_ID,
@@ -519,7 +523,7 @@ def build_parser() -> argparse.ArgumentParser:
                              "conditions (rover_env.conditions.TRAVERSE_CONDITIONS)")
     parser.add_argument("--conditions", nargs="+", default=None,
                         choices=[*CONDITION_NAMES, *EXTRA_CONDITIONS, *TRAVERSE_CONDITIONS],
-                        help="default: the report's four (the traverse: its two); also the "
+                        help="default: the report's four (the traverse: its three); also the "
                              "extra conditions by name (rover_env.conditions.EXTRA_CONDITIONS, "
                              "e.g. held-out-deformable)")
     parser.add_argument("--workers", type=int_at_least(1), default=2,
@@ -584,7 +588,8 @@ def main(argv=None) -> dict:
     if wrong:
         parser.error(f"argument --conditions: {', '.join(wrong)} not a condition of "
                      f"--env {args.env}")
-    default_specs = [PATH_PLANNER, "closed_loop"] if traverse else [SHIPPED, *BASELINES]
+    default_specs = ([SHIPPED_TRAVERSE, PATH_PLANNER, "closed_loop"] if traverse
+                     else [SHIPPED, *BASELINES])
     specs = args.policy if args.policy is not None else default_specs
     for flag, values in (("--policy", [policy_label(s) for s in specs]),
                          ("--conditions", args.conditions)):
