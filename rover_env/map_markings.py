@@ -15,8 +15,14 @@ import math
 import numpy as np
 import pybullet as p
 
-from .camera import (GRID_LINE_RGB, GRID_SPACING_M, GROUND_RGB, LIGHT_DIRECTION, load_texture,
-                     png_bytes)
+from .camera import (
+    GRID_LINE_RGB,
+    GRID_SPACING_M,
+    GROUND_RGB,
+    LIGHT_DIRECTION,
+    load_texture,
+    png_bytes,
+)
 
 __all__ = ["MapMarkings", "Trail", "map_texture", "TEXELS_PER_M", "MAX_TEXELS", "DRIFT_RGB",
            "GOAL_RGB", "START_RGB", "TRAIL_RGBA", "TRAIL_SPACING_M", "MAX_TRAIL_DOTS"]

@@ -157,10 +157,10 @@ def test_the_height_map_frame_shows_the_goal_where_it_is_and_the_path_driven():
     """On a traverse the map's texture lies the right way round (the goal disc is painted where
     the goal is, not at its mirror images across the map), a goal pole stands on it, the trail
     grows as the rover drives, and rendering changes no physics."""
+    import pybullet as p
+
     from rover_env.envs.traverse import RoverTraverseEnv
     from rover_env.map_markings import GOAL_RGB, TRAIL_SPACING_M
-
-    import pybullet as p
 
     def play(render_mode):
         env = RoverTraverseEnv(render_mode=render_mode, render_width=96, render_height=72,
