@@ -169,8 +169,8 @@ def _load_zip(path, name: str, scaling: ActionScaling | None = None, env=None):
     return load_policy(path, name=name, env=env)
 
 
-def _shipped(scaling: ActionScaling | None = None):
-    return _load_zip(shipped_model_path(), SHIPPED, scaling)
+def _shipped(scaling: ActionScaling | None = None, env=None):
+    return _load_zip(shipped_model_path(), SHIPPED, scaling, env)
 
 
 def _shipped_traverse(env):
@@ -185,7 +185,7 @@ def _factories() -> dict[str, Callable[[Any, ActionScaling | None], Any]]:
         PLANNER: lambda env, scaling: _planner(env),
         CEM_PLANNER: lambda env, scaling: _cem_planner(env),
         PATH_PLANNER: lambda env, scaling: _path_planner(env),
-        SHIPPED: lambda env, scaling: _shipped(scaling),
+        SHIPPED: lambda env, scaling: _shipped(scaling, env),
         SHIPPED_TRAVERSE: lambda env, scaling: _shipped_traverse(env),
     }
     for speed in ("12rpm", "max"):

@@ -126,7 +126,7 @@ class PolicyObservation:
 
     def __call__(self, obs: np.ndarray, episode_start) -> tuple[np.ndarray, np.ndarray | None]:
         """(network observation (n, size), base action (n, 8), None without a base) of raw env
-        observations (n, 28); ``episode_start`` (n,) bool resets the base and the history of
+        observations (n, obs_size); ``episode_start`` (n,) bool resets the base and the history of
         those envs."""
         obs = np.asarray(obs, dtype=np.float64).reshape(-1, self.obs_size)
         n = obs.shape[0]

@@ -169,7 +169,8 @@ TRAVERSE_CONDITIONS: Mapping[str, Condition] = MappingProxyType({c.name: c for c
                {"cratered": {**_TRAVERSE, "height_map": "traverse_cratered",
                              "slope_deg_range": (5.0, 15.0), "sensing": "realistic"}}),
     _condition("traverse-drifts", "traverse-hard with a quarter of the map under drift sand in "
-               "a firm crust (not yet calibrated: both baselines fail on about nine in ten)",
+               "a firm crust (not yet calibrated: the path planner reaches about a quarter of "
+               "its goals)",
                {"cratered_drifts": {**_TRAVERSE, "height_map": "traverse_cratered",
                                     "soil_map": "traverse_drifts",
                                     "slope_deg_range": (5.0, 15.0), "sensing": "realistic"}}),

@@ -32,7 +32,7 @@ import pybullet as p
 
 from .compiled import HAVE_NUMBA
 from .compiled import jit as _jit
-from .terrain import SAND_RGBA, TERRAIN_LATERAL_FRICTION, Terrain
+from .terrain import TERRAIN_LATERAL_FRICTION, Terrain
 from .terrain_grid import TerrainGrid
 from .validation import invalid, pair, positive
 
@@ -43,7 +43,7 @@ __all__ = ["HeightMapTerrain", "MAX_COLLISION_NODES", "PNG_LEVELS", "HAVE_NUMBA"
 #: rocker contacts; its shape holds about 0.6 kB of heap a node in a DIRECT client, and adds
 #: about twice that to the RSS while it is built (``python -m train.benchmarks.terrain_lookup``);
 #: the mesh PyBullet's renderer makes of a drawn heightfield holds 0.6 kB a node more, so the
-#: physics body is not drawn. At 30,000 nodes a 100 m x 100 m map collides on a 0.6 m grid, the
+#: physics body is not drawn (rendering draws a visual-only mesh of the map). At 30,000 nodes a 100 m x 100 m map collides on a 0.6 m grid, the
 #: built-in 10 m x 6 m recipes (24,321 nodes) on their own 5 cm one.
 MAX_COLLISION_NODES = 30_000
 #: Levels of a 16-bit PNG height map: z = z_min + value / PNG_LEVELS * (z_max - z_min).
@@ -387,9 +387,9 @@ class HeightMapTerrain(Terrain):
             rows[r] = self.height_m(xs, np.full(nxc, y_min + cy * r))
         return rows, cx, cy
 
-    def _heightfield_shape(self, client_id: int) -> tuple[int, list[float]]:
-        """The ``GEOM_HEIGHTFIELD`` collision shape of the collision grid, and where a body of
-        it goes: Bullet centres a heightfield on the centre of its grid and midway between its
+    def heightfield_shape(self, client_id: int) -> tuple[int, list[float]]:
+        """The ``GEOM_HEIGHTFIELD`` collision shape of the collision grid (a new one per call),
+        and where a body of it goes: Bullet centres a heightfield on the centre of its grid and midway between its
         lowest and highest height, so at the map's centre
         ``(x0 + size_x / 2, y0 + size_y / 2, (min + max) / 2)``."""
         heights, cx, cy = self.collision_grid()
@@ -410,11 +410,11 @@ class HeightMapTerrain(Terrain):
         """A ``GEOM_HEIGHTFIELD`` body matching the map at the collision grid's nodes (and along
         its cell edges), for contacts only: its visual is an invisible speck, because the
         renderer's mesh of a heightfield costs about as much memory again as the shape
-        (:meth:`add_drawing_to_pybullet` draws the map when rendering). Inside a cell Bullet's
-        two triangles differ from the bilinear surface by at most a quarter of the cell's twist
-        |h00 - h10 - h01 + h11|. Bodies placed touching a heightfield can fall through it:
-        start them slightly above."""
-        col, position = self._heightfield_shape(client_id)
+        (rendering draws a visual-only mesh of the map instead, :mod:`rover_env.map_markings`).
+        Inside a cell Bullet's two triangles differ from the bilinear surface by at most a
+        quarter of the cell's twist |h00 - h10 - h01 + h11|. Bodies placed touching a
+        heightfield can fall through it: start them slightly above."""
+        col, position = self.heightfield_shape(client_id)
         speck = p.createVisualShape(p.GEOM_SPHERE, radius=1e-3, rgbaColor=[1, 1, 1, 0],
                                     physicsClientId=client_id)
         body = p.createMultiBody(baseMass=0.0, baseCollisionShapeIndex=col,
@@ -422,15 +422,4 @@ class HeightMapTerrain(Terrain):
                                  physicsClientId=client_id)
         p.changeDynamics(body, -1, lateralFriction=TERRAIN_LATERAL_FRICTION,
                          physicsClientId=client_id)
-        return body
-
-    def add_drawing_to_pybullet(self, client_id: int) -> int:
-        """A body that draws the map (the renderer's mesh of the same heightfield) and collides
-        with nothing (collision group and mask 0), for rendering: created after the rover,
-        it leaves every contact, and so every trajectory, as it is."""
-        col, position = self._heightfield_shape(client_id)
-        body = p.createMultiBody(baseMass=0.0, baseCollisionShapeIndex=col,
-                                 basePosition=position, physicsClientId=client_id)
-        p.setCollisionFilterGroupMask(body, -1, 0, 0, physicsClientId=client_id)
-        p.changeVisualShape(body, -1, rgbaColor=list(SAND_RGBA), physicsClientId=client_id)
         return body

@@ -1,11 +1,11 @@
-"""The traverse drawn on a height map, for rendering: a drawing of the map's heightfield (the
-physics body itself is not drawn) gets a texture (its relief hill-shaded, drift soil lighter,
-a 0.5 m grid in world x and y, the start and goal discs) and a green pole stands on the goal;
+"""The traverse drawn on a height map, for rendering: a mesh of the map's collision grid (the
+physics heightfield itself is not drawn) with a texture (its relief hill-shaded, drift soil
+lighter, a 0.5 m grid in world x and y, the start and goal discs) and a green pole on the goal;
 :class:`Trail` leaves dots where the rover drove (on any terrain).
 
-Everything here is visual only (a texture, bodies without collision shape or mass, and the
-drawing, whose collision group and mask are 0) and created only when rendering, after the
-rover: the physics, and so every seeded trajectory, is the same in every render mode.
+Everything here is visual only (a texture, meshes and bodies without collision shape or mass)
+and created only when rendering, after the rover: the physics, and so every seeded
+trajectory, is the same in every render mode.
 """
 
 from __future__ import annotations
@@ -24,8 +24,9 @@ from .camera import (
     png_bytes,
 )
 
-__all__ = ["MapMarkings", "Trail", "map_texture", "TEXELS_PER_M", "MAX_TEXELS", "DRIFT_RGB",
-           "GOAL_RGB", "START_RGB", "TRAIL_RGBA", "TRAIL_SPACING_M", "MAX_TRAIL_DOTS"]
+__all__ = ["MapMarkings", "Trail", "map_texture", "map_mesh_bodies", "TEXELS_PER_M",
+           "MAX_TEXELS", "DRIFT_RGB", "GOAL_RGB", "START_RGB", "START_DISC_RADIUS_M",
+           "TILE_NODES", "TRAIL_RGBA", "TRAIL_SPACING_M", "MAX_TRAIL_DOTS"]
 
 #: Texels per metre of the map texture, and the most texels along its longer side (a large
 #: map gets a coarser texture).
@@ -41,6 +42,11 @@ HILLSHADE_GAIN = 1.6
 GOAL_POLE_HEIGHT_M = 0.6
 GOAL_POLE_RADIUS_M = 0.02
 GOAL_POLE_RGBA = (0.1, 0.8, 0.2, 1.0)
+#: Radius of the start disc [m].
+START_DISC_RADIUS_M = 0.25
+#: Nodes along each side of one tile of the map's mesh (PyBullet bounds the vertices of a mesh
+#: given as data, so the map is drawn in tiles of at most TILE_NODES ** 2 vertices).
+TILE_NODES = 64
 #: The trail of the driven path: a dot every TRAIL_SPACING_M of travel, at most MAX_TRAIL_DOTS.
 TRAIL_RGBA = (0.95, 0.45, 0.05, 1.0)
 TRAIL_RADIUS_M = 0.025
@@ -84,6 +90,41 @@ def map_texture(terrain, soil_map=None, discs=()) -> np.ndarray:
     return np.clip(image, 0, 255).astype(np.uint8)
 
 
+def map_mesh_bodies(client_id: int, terrain, texture_id: int) -> list[int]:
+    """Visual-only bodies drawing ``terrain`` (a height map: ``collision_grid``, ``extent_m``,
+    ``normal``) as a textured mesh of its collision grid, in tiles of at most
+    :data:`TILE_NODES` nodes a side (neighbouring tiles share their edge nodes); the texture
+    coordinates span the map, u along x and v along y."""
+    heights, cx, cy = terrain.collision_grid()
+    nyc, nxc = heights.shape
+    x_min, x_max, y_min, y_max = terrain.extent_m
+    bodies = []
+    step = TILE_NODES - 1
+    for j0 in range(0, nyc - 1, step):
+        for i0 in range(0, nxc - 1, step):
+            i1, j1 = min(i0 + step, nxc - 1), min(j0 + step, nyc - 1)
+            gi, gj = np.meshgrid(np.arange(i0, i1 + 1), np.arange(j0, j1 + 1))
+            x, y = x_min + gi * cx, y_min + gj * cy
+            vertices = np.stack([x, y, heights[gj, gi]], axis=-1).reshape(-1, 3)
+            normals = np.asarray(terrain.normal(x.ravel(), y.ravel())).reshape(-1, 3)
+            uvs = np.stack([(x - x_min) / (x_max - x_min), (y - y_min) / (y_max - y_min)],
+                           axis=-1).reshape(-1, 2)
+            n = i1 - i0 + 1
+            rows, cols = np.meshgrid(np.arange(j1 - j0), np.arange(i1 - i0), indexing="ij")
+            a = (rows * n + cols).ravel()
+            quads = np.stack([a, a + 1, a + n + 1, a + n], axis=-1)
+            visual = p.createVisualShape(
+                p.GEOM_MESH, vertices=vertices.tolist(),
+                indices=quads[:, [0, 1, 2, 0, 2, 3]].ravel().tolist(), uvs=uvs.tolist(),
+                normals=normals.tolist(), physicsClientId=client_id)
+            body = p.createMultiBody(baseMass=0.0, baseCollisionShapeIndex=-1,
+                                     baseVisualShapeIndex=visual, physicsClientId=client_id)
+            p.changeVisualShape(body, -1, textureUniqueId=texture_id, rgbaColor=[1, 1, 1, 1],
+                                physicsClientId=client_id)
+            bodies.append(body)
+    return bodies
+
+
 class MapMarkings:
     """The traverse on a height map (module docstring): created after every rebuild of the world,
     once the rover exists. ``start_xy_m`` and ``goal_xy_m`` are world (x, y)."""
@@ -93,14 +134,12 @@ class MapMarkings:
         self.client_id = client_id
         self.terrain = terrain
         texture = map_texture(terrain, soil_map, discs=(
-            (*start_xy_m, 0.25, START_RGB), (*goal_xy_m, goal_tolerance_m, GOAL_RGB)))
-        # PyBullet maps a heightfield's texture u along x from the high end (checked by a
-        # top-down render in the tests): flip the columns
-        self.texture_id = load_texture(client_id, png_bytes(texture[:, ::-1]))
-        # the physics body is not drawn (HeightMapTerrain.add_to_pybullet): a drawing of it
-        self.drawing_id = terrain.add_drawing_to_pybullet(client_id)
-        p.changeVisualShape(self.drawing_id, -1, textureUniqueId=self.texture_id,
-                            rgbaColor=[1, 1, 1, 1], physicsClientId=client_id)
+            (*start_xy_m, START_DISC_RADIUS_M, START_RGB),
+            (*goal_xy_m, goal_tolerance_m, GOAL_RGB)))
+        # the texture's first row at v = 0 (the map's lowest y): TinyRenderer reads images
+        # from their last row up (checked by a top-down render in the tests)
+        self.texture_id = load_texture(client_id, png_bytes(texture[::-1]))
+        self.mesh_ids = map_mesh_bodies(client_id, terrain, self.texture_id)
         gx, gy = goal_xy_m
         ground_m = float(terrain.height_m(np.array([gx]), np.array([gy]))[0])
         pole = p.createVisualShape(p.GEOM_CYLINDER, radius=GOAL_POLE_RADIUS_M,

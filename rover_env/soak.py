@@ -205,6 +205,7 @@ class _Tally:
         self.steps_by_mode: Counter = Counter()
         self.steps_by_soil: Counter = Counter()
         self.steps_by_contact_model: Counter = Counter()
+        self.steps_by_condition: Counter = Counter()
         self.steps_by_randomize: Counter = Counter()
         self.steps_by_slope_band: Counter = Counter()
         self.skipped: dict[str, dict[str, Any]] = {}
@@ -216,6 +217,8 @@ class _Tally:
         self.steps_by_mode[mode] += 1
         self.steps_by_soil[condition.get("soil", "soil_map")] += 1
         self.steps_by_contact_model[condition["contact_model"]] += 1
+        if "condition" in condition:
+            self.steps_by_condition[condition["condition"]] += 1
         self.steps_by_randomize[condition["randomize"]] += 1
         self.steps_by_slope_band[slope_band] += 1
 
@@ -272,6 +275,7 @@ class _Tally:
             "steps_by_mode": dict(self.steps_by_mode),
             "steps_by_soil": dict(sorted(self.steps_by_soil.items())),
             "steps_by_contact_model": dict(sorted(self.steps_by_contact_model.items())),
+            "steps_by_condition": dict(sorted(self.steps_by_condition.items())),
             "steps_by_randomize": {str(k): v
                                    for k, v in sorted(self.steps_by_randomize.items())},
             "steps_by_slope_band_deg": {f"{10 * k}-{10 * k + 10}": v
@@ -303,7 +307,7 @@ def run_soak(steps: int, seed: int = 0, *, episodes_per_env: int = 4,
              rover: str | None = None, env_id: str = ENV_ID) -> dict[str, Any]:
     """Run the soak for ``steps`` env steps and return the report (see the module docstring).
 
-    ``max_episode_steps`` overrides the registered time limit (600 steps); ``soils`` defaults to
+    ``max_episode_steps`` overrides the registered time limit (600 steps, the traverse 1500); ``soils`` defaults to
     every preset; ``progress``, if given, is called as ``progress(report_so_far)`` about every
     30 s of wall time; ``progress_bar`` (a tqdm bar, or anything with ``update(n)`` and
     ``n``), if given, is moved to the steps done after every episode. ``num_envs`` >= 2 runs
@@ -646,6 +650,9 @@ def main(argv: Sequence[str] | None = None) -> int:
                         help="every env with this rover (default: the env's, ishigami_4wheel)")
     add_progress_bar_flag(parser)
     args = parser.parse_args(argv)
+    if args.env == TRAVERSE_ENV_ID and args.num_envs != 1:
+        parser.error(f"argument --num-envs: {args.num_envs} is invalid with --env {args.env}: "
+                     "the traverse's soak runs the single env")
 
     def progress(report: dict[str, Any]) -> None:
         _write(args.out, {**report, "partial": True})

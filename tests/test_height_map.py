@@ -260,17 +260,16 @@ def test_memory_of_a_100_m_map_at_5_cm():
     assert t.heights_m.nbytes + soil.indices.nbytes <= 50e6
 
 
-def test_the_physics_body_is_not_drawn_and_its_drawing_collides_with_nothing():
+def test_the_physics_body_is_not_drawn_and_carries_contacts():
     """The contact body's visual is an invisible speck (the renderer's mesh of a heightfield
-    costs memory); the drawing made for rendering has the map's mesh and no contacts."""
+    costs memory; rendering draws a visual-only mesh, rover_env.map_markings); a ball rests on
+    it."""
     client = p.connect(p.DIRECT)
     try:
         terrain = HeightMapTerrain(np.zeros((11, 11)), 0.1)
         body = terrain.add_to_pybullet(client)
         (visual,) = p.getVisualShapeData(body, physicsClientId=client)
         assert visual[2] == p.GEOM_SPHERE and visual[7][3] == 0.0  # geometry, rgba alpha
-        drawing = terrain.add_drawing_to_pybullet(client)
-        assert p.getVisualShapeData(drawing, physicsClientId=client)[0][2] == p.GEOM_HEIGHTFIELD
         p.setGravity(0, 0, -9.81, physicsClientId=client)
         ball = p.createMultiBody(1.0, p.createCollisionShape(p.GEOM_SPHERE, radius=0.05,
                                                              physicsClientId=client),
@@ -278,7 +277,6 @@ def test_the_physics_body_is_not_drawn_and_its_drawing_collides_with_nothing():
         for _ in range(120):
             p.stepSimulation(physicsClientId=client)
         assert p.getContactPoints(ball, body, physicsClientId=client)
-        assert not p.getContactPoints(ball, drawing, physicsClientId=client)
         assert abs(p.getBasePositionAndOrientation(ball, physicsClientId=client)[0][2]
                    - 0.05) < 0.01  # resting on the map
     finally:

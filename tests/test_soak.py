@@ -215,6 +215,8 @@ def test_traverse_soak_covers_its_conditions_and_is_reproducible():
     a = soak.run_soak(240, seed=5, episodes_per_env=2, max_episode_steps=20,
                       env_id=TRAVERSE_ENV_ID)
     assert a["env_id"] == TRAVERSE_ENV_ID and a["steps"] == 240
+    assert set(a["steps_by_condition"]) == {"traverse-easy", "traverse-hard", "traverse-drifts"}
+    assert sum(a["steps_by_condition"].values()) == 240
     assert a["non_finite"] == a["exceptions"] == a["out_of_space"] == 0
     assert sum(a["steps_by_soil"].values()) == 240
     ends = set(TRAVERSE_TERMINATION_REASONS) | {"time_limit", "unfinished"}

@@ -47,12 +47,12 @@ def export(run_dir: Path, which: str = "best", dest: Path = Path("assets/policie
             raise FileNotFoundError(f"model={str(model)!r} has no VecNormalize statistics")
     else:
         model, stats = (run_dir / n for n in names[which])
+    if not stem or Path(stem).name != stem:
+        raise ValueError(f"stem={stem!r} is invalid: must be a file name without folders")
     for path in (model, stats, run_dir / "config.yml"):
         if not path.is_file():
             raise FileNotFoundError(f"{path} is missing")
     dest.mkdir(parents=True, exist_ok=True)
-    if not stem or Path(stem).name != stem:
-        raise ValueError(f"stem={stem!r} is invalid: must be a file name without folders")
     shutil.copy(model, dest / f"{stem}.zip")
     shutil.copy(stats, dest / f"{stem}_vecnormalize.pkl")
     shutil.copy(run_dir / "config.yml", dest / "config.yml")

@@ -318,10 +318,10 @@ class RoverSlopeTraverseEnv(gym.Env, EzPickle):
         return obs, reward, reason is not None, False, info
 
     def render(self) -> np.ndarray | None:
-        """"rgb_array": an (H, W, 3) uint8 chase-camera frame (TinyRenderer, works headless) of
-        the rover on the slope, the course drawn on it (:class:`rover_env.camera.
-        CourseMarkings`: grid, corridor, goal line, ruts).
-        "human": move the GUI camera behind the rover and pace the loop to real time."""
+        """"rgb_array": an (H, W, 3) uint8 chase-camera frame (TinyRenderer, works headless):
+        the rover, the course on the ground and the trail of the path driven (
+        :mod:`rover_env.envs.rendering`). "human": move the GUI camera behind the rover and
+        pace the loop to real time."""
         if self.render_mode is None:
             gym.logger.warn("render() called without a render_mode; pass render_mode to make()")
             return None

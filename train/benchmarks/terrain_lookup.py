@@ -7,8 +7,8 @@ Times :meth:`SlopeTerrain.height_and_normal` (a constant normal, the cheapest te
 on 4 and 6 points (the four- and six-wheeler's wheel centres, moved every call so that no
 cache helps). Each is timed in 5 interleaved blocks (so that machine noise hits both alike);
 prints JSON with the median cost per call [us] of each and their ratio per point count, the
-memory one 201 x 201 heightfield adds to the process per node (the physics body, and the
-drawing made only when rendering), and a 100 m x 100 m map at 5 cm in full: its heights, its
+memory one 201 x 201 heightfield adds to the process per node (the contact body, and the
+same heightfield drawn by PyBullet's renderer), and a 100 m x 100 m map at 5 cm in full: its heights, its
 soil indices and its physics body (``map_100m_mb``, the target being 50 MB per env).
 """
 
@@ -131,9 +131,10 @@ def _warm_up(terrain) -> None:
     p.disconnect(client)
 
 
-def _heightfield_rss(nodes_per_side: int, method: str) -> tuple[float, float | None]:
-    """(RSS, heap in use) [bytes] added by ``terrain.<method>(client)`` of a map at its own
-    collision cell."""
+def _heightfield_rss(nodes_per_side: int, drawn: bool) -> tuple[float, float | None]:
+    """(RSS, heap in use) [bytes] added by a map's heightfield body at its own collision cell:
+    the env's contact body (``add_to_pybullet``, not drawn) or, ``drawn``, the same shape in a
+    body without a visual, which PyBullet's renderer draws from a mesh it makes of it."""
     import pybullet as p
 
     from rover_env.height_map import HeightMapTerrain
@@ -142,19 +143,24 @@ def _heightfield_rss(nodes_per_side: int, method: str) -> tuple[float, float | N
     terrain = HeightMapTerrain(heights, 0.05, collision_cell_size_m=0.05)
     _warm_up(terrain)
     client = p.connect(p.DIRECT)
-    return _added(lambda: getattr(terrain, method)(client))
+
+    def drawn_body() -> None:
+        col, position = terrain.heightfield_shape(client)
+        p.createMultiBody(baseMass=0.0, baseCollisionShapeIndex=col, basePosition=position,
+                          physicsClientId=client)
+
+    return _added(drawn_body if drawn else lambda: terrain.add_to_pybullet(client))
 
 
 def heightfield_memory(nodes_per_side: int = 201) -> dict:
-    """RSS added by one map's PyBullet heightfield in a DIRECT client (each in a fresh
-    process), its collision grid at the map's own cell, per node: the physics body
-    (``add_to_pybullet``, what ``MAX_COLLISION_NODES`` bounds) and the drawing made when
-    rendering (``add_drawing_to_pybullet``)."""
+    """RSS and heap added by one map's PyBullet heightfield in a DIRECT client (each in a fresh
+    process), its collision grid at the map's own cell, per node: the env's contact body
+    (``heightfield_*``, what ``MAX_COLLISION_NODES`` bounds) and the same heightfield drawn by
+    PyBullet's renderer (``drawing_*``: why the contact body is not drawn)."""
     nodes = nodes_per_side * nodes_per_side
     result: dict = {"heightfield_nodes": nodes}
-    for key, method in (("heightfield", "add_to_pybullet"),
-                        ("drawing", "add_drawing_to_pybullet")):
-        rss, heap = _in_fresh_process(_heightfield_rss, nodes_per_side, method)
+    for key, drawn in (("heightfield", False), ("drawing", True)):
+        rss, heap = _in_fresh_process(_heightfield_rss, nodes_per_side, drawn)
         result[f"{key}_rss_added_mb"] = rss / 1e6
         result[f"{key}_bytes_per_node"] = rss / nodes
         result[f"{key}_heap_bytes_per_node"] = None if heap is None else heap / nodes
@@ -162,6 +168,7 @@ def heightfield_memory(nodes_per_side: int = 201) -> dict:
 
 
 def _map_memory(size_m: float, cell_m: float) -> dict:
+    """:func:`map_memory` in this process."""
     import pybullet as p
 
     from rover_env.height_map import HeightMapTerrain

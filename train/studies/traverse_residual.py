@@ -24,6 +24,9 @@ from rover_env.cli import command_prog, int_at_least
 
 
 def run(policy: str, episodes: int, first_seed: int, condition: str) -> dict:
+    """Drive ``episodes`` episodes from ``first_seed`` with ``policy`` (a residual on the path
+    follower) and summarize its corrections (module docstring). The default seeds are the
+    checkpoint selection's (docs/experiments/traverse_residual.md), not the reported ones."""
     import gymnasium as gym
 
     from agents.registry import make_agent
@@ -32,8 +35,11 @@ def run(policy: str, episodes: int, first_seed: int, condition: str) -> dict:
 
     env = gym.make(TRAVERSE_ENV_ID, condition=condition)
     agent = make_agent(policy, env)
-    if not isinstance(agent, ResidualAgent):
-        raise ValueError(f"policy={policy!r} is not a residual policy")
+    from agents.path_planner import PathFollowingController
+
+    if not (isinstance(agent, ResidualAgent)
+            and isinstance(agent.base, PathFollowingController)):
+        raise ValueError(f"policy={policy!r} is not a residual policy on path_planner")
     max_steer_rad = env.unwrapped.action_scaling.max_steering_rad
     base_wheels, wheels, steer_deg, ends = [], [], [], Counter()
     try:
