@@ -667,7 +667,7 @@ def test_the_hyperparams_layout():
     top = {p.name for p in _YMLS if p.parent == common.HYPERPARAMS_DIR}
     archived = {p.name for p in _YMLS if p.parent == common.ARCHIVE_DIR}
     assert top == {"ppo.yml", "sac.yml", "ppo_residual.yml", "ppo_residual_v5.yml",
-                   "zoo_ppo.yml"}
+                   "ppo_residual_traverse.yml", "zoo_ppo.yml"}
     assert archived == {"ppo_residual_v2.yml", "ppo_residual_v3.yml", "ppo_residual_v4.yml",
                         "ppo_residual_v2_hardtrain.yml", "ppo_scratch_v2.yml"}
 
@@ -692,21 +692,26 @@ def _algo_of(path: Path) -> str:
 def test_each_hyperparams_yml_loads_and_its_env_kwargs_build_an_env(path):
     """Through train.train's loader; every env of the run (env_kwargs updated per env, and the
     evaluation env) is built and reset; a condition is named, not repeated."""
-    from rover_env.conditions import CONDITIONS
+    import yaml
 
-    hp = common.load_hyperparams(_algo_of(path), rover_env.ENV_NAME, path)
+    from rover_env.conditions import CONDITIONS, TRAVERSE_CONDITIONS
+
+    (env_name,) = yaml.safe_load(path.read_text())  # one env id per file
+    assert env_name in (rover_env.ENV_NAME, rover_env.TRAVERSE_ENV_NAME)
+    conditions = TRAVERSE_CONDITIONS if env_name == rover_env.TRAVERSE_ENV_NAME else CONDITIONS
+    hp = common.load_hyperparams(_algo_of(path), env_name, path)
     train_kwargs = dict(hp.get("env_kwargs") or {})
-    assert train_kwargs.get("condition") in CONDITIONS, train_kwargs
+    assert train_kwargs.get("condition") in conditions, train_kwargs
     per_env = common.per_env_kwargs(hp.get("env_kwargs_per_env")) or [{}]
     kwargs_list = [{**train_kwargs, **e} for e in per_env]
     if "eval_env_kwargs" in hp:
-        assert hp["eval_env_kwargs"].get("condition") in CONDITIONS
+        assert hp["eval_env_kwargs"].get("condition") in conditions
         kwargs_list.append(dict(hp["eval_env_kwargs"]))
     for kwargs in kwargs_list:
-        for condition in CONDITIONS.values():  # no yml spells out a condition's kwargs
+        for condition in conditions.values():  # no yml spells out a condition's kwargs
             assert _as_tuples({k: v for k, v in kwargs.items() if k != "condition"}) not in [
                 _as_tuples(f) for f in condition.families], (path.name, kwargs)
-        env = common.make_env(rover_env.ENV_NAME, False, **kwargs)
+        env = common.make_env(env_name, False, **kwargs)
         try:
             obs, info = env.reset(seed=0)
             assert env.observation_space.contains(obs)
