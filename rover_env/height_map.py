@@ -32,7 +32,7 @@ import pybullet as p
 
 from .compiled import HAVE_NUMBA
 from .compiled import jit as _jit
-from .terrain import TERRAIN_LATERAL_FRICTION, Terrain
+from .terrain import Terrain
 from .terrain_grid import TerrainGrid
 from .validation import invalid, pair, positive
 
@@ -420,6 +420,4 @@ class HeightMapTerrain(Terrain):
         body = p.createMultiBody(baseMass=0.0, baseCollisionShapeIndex=col,
                                  baseVisualShapeIndex=speck, basePosition=position,
                                  physicsClientId=client_id)
-        p.changeDynamics(body, -1, lateralFriction=TERRAIN_LATERAL_FRICTION,
-                         physicsClientId=client_id)
-        return body
+        return self._finish_body(body, client_id, drawn=False)

@@ -93,12 +93,14 @@ class Terrain(abc.ABC):
         return np.array([0.0, 0.0, 1.0])
 
     @staticmethod
-    def _finish_body(body_id: int, client_id: int) -> int:
-        """Give a new terrain body its friction and sandy colour."""
+    def _finish_body(body_id: int, client_id: int, drawn: bool = True) -> int:
+        """Give a new terrain body its friction and, if it is ``drawn``, its sandy colour."""
         p.changeDynamics(
             body_id, -1, lateralFriction=TERRAIN_LATERAL_FRICTION, physicsClientId=client_id
         )
-        p.changeVisualShape(body_id, -1, rgbaColor=list(SAND_RGBA), physicsClientId=client_id)
+        if drawn:
+            p.changeVisualShape(body_id, -1, rgbaColor=list(SAND_RGBA),
+                                physicsClientId=client_id)
         return body_id
 
 

@@ -196,7 +196,7 @@ def test_the_height_map_frame_shows_the_goal_where_it_is_and_the_path_driven():
                        (x_min + x_max - gx, y_min + y_max - gy)):
             assert np.abs(seen(mx, my) - green).max() > 60
         dots = bodies[-1] - bodies[0]  # the trail's dots after the first
-        travelled = float(np.hypot(*(u.sim.pose().position_m[:2])))
+        travelled = float(np.hypot(*(u.sim.pose().position_m[:2])))  # a straight drive
         assert travelled > 0.5 and 1 <= dots <= travelled / TRAIL_SPACING_M + 1
     finally:
         env.close()
