@@ -56,9 +56,9 @@ class EnvRenderer:
 
     def draw_course(self, sim: RoverSim, episode: Episode, task: TaskConfig) -> None:
         """Draw the episode's course on the sim's ground, once the rover is placed: on a plane
-        the grid, corridor, goal line and disc; on a height map its texture (relief, soil,
-        grid, start and goal discs) and the goal pole; on every terrain the trail, its first dot at the start. Nothing
-        without a render mode."""
+        the grid, corridor, goal line and disc; on a height map its textured mesh (relief,
+        soil, grid, start and goal discs) and the goal pole; on every terrain the trail, its
+        first dot at the start. Nothing without a render mode."""
         self.markings = self.trail = None
         if self.config.mode is None:
             return
