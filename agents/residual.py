@@ -214,7 +214,9 @@ class ResidualAgent:
                 f"{self.observation_builder.size}: it was trained on another task or sensing "
                 "(e.g. the traverse, whose observation holds the height scan)")
 
-    def predict(self, observation, state=None, episode_start=None, deterministic=True):
+    def act(self, observation, state=None, episode_start=None, deterministic=True):
+        """(env action, base action, state) of ``observation``: what :meth:`predict` returns,
+        with the base's own action beside it (what the correction changed)."""
         obs = np.asarray(observation, dtype=np.float64)
         net_obs, base_action = self.observation_builder(obs, episode_start)
         residual, _ = self.residual_policy.predict(net_obs, state=state,
@@ -222,4 +224,10 @@ class ResidualAgent:
                                                    deterministic=deterministic)
         action = combine(base_action, np.asarray(residual).reshape(base_action.shape),
                          self.scale)
-        return (action if obs.ndim == 2 else action[0]), state
+        if obs.ndim != 2:
+            return action[0], base_action[0], state
+        return action, base_action, state
+
+    def predict(self, observation, state=None, episode_start=None, deterministic=True):
+        action, _, state = self.act(observation, state, episode_start, deterministic)
+        return action, state

@@ -30,7 +30,7 @@ import numpy as np
 import pybullet as p
 
 __all__ = ["chase_camera", "render_rgb", "point_gui_camera", "CourseMarkings", "GoalMarker",
-           "load_texture", "png_bytes",
+           "load_texture", "png_bytes", "GOAL_MARKER_RGBA",
            "CAMERA_BACK_M", "CAMERA_UP_M", "CAMERA_AHEAD_M", "CAMERA_FOV_DEG",
            "LIGHT_DIRECTION", "GRID_SPACING_M", "CORRIDOR_RGBA", "GOAL_LINE_RGBA", "RUT_RGBA",
            "RUT_SHOWN_M"]

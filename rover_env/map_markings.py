@@ -16,6 +16,7 @@ import numpy as np
 import pybullet as p
 
 from .camera import (
+    GOAL_MARKER_RGBA,
     GRID_LINE_RGB,
     GRID_SPACING_M,
     GROUND_RGB,
@@ -38,10 +39,9 @@ GOAL_RGB = (40, 200, 60)
 START_RGB = (245, 245, 245)
 #: How strongly the relief is shaded: brightness = 1 + HILLSHADE_GAIN x (n . l - flat . l).
 HILLSHADE_GAIN = 1.6
-#: The goal pole: height and radius [m], colour.
+#: The goal pole: height and radius [m] (coloured as the slope task's goal disc).
 GOAL_POLE_HEIGHT_M = 0.6
 GOAL_POLE_RADIUS_M = 0.02
-GOAL_POLE_RGBA = (0.1, 0.8, 0.2, 1.0)
 #: Radius of the start disc [m].
 START_DISC_RADIUS_M = 0.25
 #: Nodes along each side of one tile of the map's mesh (PyBullet bounds the vertices of a mesh
@@ -143,7 +143,7 @@ class MapMarkings:
         gx, gy = goal_xy_m
         ground_m = float(terrain.height_m(np.array([gx]), np.array([gy]))[0])
         pole = p.createVisualShape(p.GEOM_CYLINDER, radius=GOAL_POLE_RADIUS_M,
-                                   length=GOAL_POLE_HEIGHT_M, rgbaColor=list(GOAL_POLE_RGBA),
+                                   length=GOAL_POLE_HEIGHT_M, rgbaColor=list(GOAL_MARKER_RGBA),
                                    physicsClientId=client_id)
         self.goal_pole_id = p.createMultiBody(
             baseMass=0.0, baseCollisionShapeIndex=-1, baseVisualShapeIndex=pole,

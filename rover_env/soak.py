@@ -168,6 +168,12 @@ def _condition(rng: np.random.Generator, soils: Sequence[str],
     if randomize:
         kwargs["slope_deg_range"] = (slope, min(slope + RANDOMIZED_SLOPE_SPAN_DEG,
                                                 MAX_SOAK_SLOPE_DEG))
+    return _with_model_and_rover(rng, kwargs, rover)
+
+
+def _with_model_and_rover(rng: np.random.Generator, kwargs: dict[str, Any],
+                          rover: str | None) -> dict[str, Any]:
+    """``kwargs`` with a contact model drawn from ``rng`` and the ``rover`` (if any)."""
     models = sorted(CONTACT_MODELS)
     kwargs["contact_model"] = models[int(rng.integers(len(models)))]
     if rover is not None:
@@ -187,11 +193,7 @@ def _traverse_condition(rng: np.random.Generator, soils: Sequence[str],
     has_soil_map = any("soil_map" in family for family in TRAVERSE_CONDITIONS[name].families)
     if not has_soil_map:
         kwargs["soil"] = soil
-    models = sorted(CONTACT_MODELS)
-    kwargs["contact_model"] = models[int(rng.integers(len(models)))]
-    if rover is not None:
-        kwargs["rover"] = rover
-    return kwargs
+    return _with_model_and_rover(rng, kwargs, rover)
 
 
 class _Tally:

@@ -20,6 +20,18 @@ KWARGS = dict(randomize=True, sensing="realistic")
 OPTIONS = dict(scale=[0.5, 1.0], observe_base=True, history_steps=4)
 
 
+def _drive(agent, env, seed: int, steps: int) -> list[tuple[float, float]]:
+    """(x, y) after each of ``steps`` control steps of ``agent`` from ``env.reset(seed)``."""
+    obs, _ = env.reset(seed=seed)
+    start, xy = np.array([True]), []
+    for _ in range(steps):
+        action, _ = agent.predict(obs, episode_start=start)
+        start = np.array([False])
+        obs, _, _, _, info = env.step(action)
+        xy.append((info["x_m"], info["y_m"]))
+    return xy
+
+
 def test_wrapper_and_agent_see_and_do_the_same():
     wrapped = ResidualActionWrapper(gym.make("rover_env:RoverSlopeTraverse-v1", **KWARGS),
                                     **OPTIONS)
@@ -37,13 +49,7 @@ def test_wrapper_and_agent_see_and_do_the_same():
             train_obs.append(obs)
             infos_w.append(info["x_m"])
         agent = ResidualAgent(RecordingNetwork(0), **OPTIONS)
-        obs, _ = plain.reset(seed=3)
-        start, infos_p = np.array([True]), []
-        for _ in range(30):
-            action, _ = agent.predict(obs, episode_start=start)
-            start = np.array([False])
-            obs, _, _, _, info = plain.step(action)
-            infos_p.append(info["x_m"])
+        infos_p = [x for x, _ in _drive(agent, plain, seed=3, steps=30)]
         for a, b in zip(train_obs, agent.residual_policy.seen):
             np.testing.assert_array_equal(a, b)
         assert infos_w == infos_p  # same residuals -> same env actions -> same trajectory
@@ -115,30 +121,14 @@ def test_path_planner_base_on_the_traverse():
             train_obs.append(obs)
             x_wrapped.append(info["x_m"])
         agent = ResidualAgent(RecordingNetwork(0), env=plain, **options)
-        obs, _ = plain.reset(seed=5)
-        start, x_plain = np.array([True]), []
-        for _ in range(25):
-            action, _ = agent.predict(obs, episode_start=start)
-            start = np.array([False])
-            obs, _, _, _, info = plain.step(action)
-            x_plain.append(info["x_m"])
+        x_plain = [x for x, _ in _drive(agent, plain, seed=5, steps=25)]
         for a, b in zip(train_obs, agent.residual_policy.seen):
             np.testing.assert_array_equal(a, b)
         assert x_wrapped == x_plain
 
         zero = ResidualAgent(ZeroNetwork(), env=plain, **options)
         follower = make_agent("path_planner", plain)
-        runs = []
-        for driver in (zero, follower):
-            obs, _ = plain.reset(seed=6)
-            start, xs = np.array([True]), []
-            for _ in range(25):
-                action, _ = driver.predict(obs, episode_start=start)
-                start = np.array([False])
-                obs, _, _, _, info = plain.step(action)
-                xs.append((info["x_m"], info["y_m"]))
-            runs.append(xs)
-        assert runs[0] == runs[1]
+        assert _drive(zero, plain, seed=6, steps=25) == _drive(follower, plain, seed=6, steps=25)
         with pytest.raises(ValueError, match="path_planner.*needs the env"):
             ResidualAgent(ZeroNetwork(), **options)
         with pytest.raises(ValueError, match="drives one env"):

@@ -78,6 +78,16 @@ PAD_RADII_M = (0.6, 1.2)
 MAP_EDGE_MARGIN_M = 0.3
 
 
+def _pad_distances_m(episode: Episode, grid) -> tuple[np.ndarray, np.ndarray]:
+    """Each node's horizontal distance [m] from the start and from the goal (the pads'
+    centres; slope-frame y is along the surface, so its world y is y cos(slope))."""
+    xs, ys = grid.node_x_m()[None, :], grid.node_y_m()[:, None]
+    cos_a = math.cos(math.radians(episode.slope_deg))
+    return tuple(np.hypot(xs - px, ys - py * cos_a)
+                 for px, py in ((episode.start_x_m, episode.start_y_m),
+                                (episode.goal_x_m, episode.goal_y_m)))
+
+
 class TraverseTask(SlopeTraverseTask):
     """Episode draw, reward and termination of the traverse (module docstring) for one
     config, which must have a ``height_map`` holding every goal it can draw."""
@@ -132,11 +142,9 @@ class TraverseTask(SlopeTraverseTask):
         of the start and the goal."""
         soil_map = episode.soil_map
         grid = soil_map.grid
-        xs, ys = grid.node_x_m()[None, :], grid.node_y_m()[:, None]
-        cos_a = math.cos(math.radians(episode.slope_deg))
         indices = soil_map.indices.copy()
-        for px, py in ((episode.start_x_m, episode.start_y_m), (episode.goal_x_m, episode.goal_y_m)):
-            indices[np.hypot(xs - px, ys - py * cos_a) <= PAD_RADII_M[1]] = 0
+        for r in _pad_distances_m(episode, grid):
+            indices[r <= PAD_RADII_M[1]] = 0
         return SoilMap(indices, soil_map.soils, grid.cell_size_m, grid.origin_m)
 
     def _course_map(self, episode: Episode, rng: np.random.Generator) -> HeightMapTerrain:
@@ -157,8 +165,7 @@ class TraverseTask(SlopeTraverseTask):
                 np.hypot(xs - cx, ys - cy) / (diameter_m / 2), diameter_m)
         plane = ys * math.tan(math.radians(episode.slope_deg))  # (ny, 1), broadcast
         inner, outer = PAD_RADII_M
-        for px, py in ((episode.start_x_m, episode.start_y_m), (episode.goal_x_m, episode.goal_y_m)):
-            r = np.hypot(xs - px, ys - py * cos_a)
+        for r in _pad_distances_m(episode, grid):
             w = np.clip((r - inner) / (outer - inner), 0.0, 1.0)
             w = w * w * (3.0 - 2.0 * w)  # smoothstep: the pad's edge has no kink
             heights = plane + w * (heights - plane)

@@ -30,7 +30,7 @@ def run(policy: str, episodes: int, first_seed: int, condition: str) -> dict:
     import gymnasium as gym
 
     from agents.registry import make_agent
-    from agents.residual import ResidualAgent, combine
+    from agents.residual import ResidualAgent
     from rover_env import TRAVERSE_ENV_ID
 
     env = gym.make(TRAVERSE_ENV_ID, condition=condition)
@@ -47,14 +47,12 @@ def run(policy: str, episodes: int, first_seed: int, condition: str) -> dict:
             obs, _ = env.reset(seed=seed)
             start, done, info = np.array([True]), False, {}
             while not done:
-                net_obs, base = agent.observation_builder(np.asarray(obs)[None], start)
-                residual, _ = agent.residual_policy.predict(net_obs, deterministic=True)
-                action = combine(base[0], np.asarray(residual).reshape(8), agent.scale)
+                action, base, _ = agent.act(obs, episode_start=start, deterministic=True)
                 start = np.array([False])
-                base_wheels.append(base[0, 4:].mean())
+                base_wheels.append(base[4:].mean())
                 wheels.append(action[4:].mean())
                 steer_deg.append(math.degrees(max_steer_rad)
-                                 * np.abs(action[:4] - base[0, :4]).mean())
+                                 * np.abs(action[:4] - base[:4]).mean())
                 obs, _, terminated, truncated, info = env.step(action)
                 done = terminated or truncated
             ends[info["termination_reason"] or "time_limit"] += 1
